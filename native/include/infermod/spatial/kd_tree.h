@@ -1,0 +1,42 @@
+#pragma once
+// k-nearest-neighbour and radius queries over a fixed point set. Wraps nanoflann behind a
+// PImpl so that no public header includes it.
+#include <memory>
+#include <vector>
+
+#include "infermod/geometry/point_cloud.h"
+
+namespace infermod {
+
+/// #P by k neighbour indices, row i sorted by increasing distance to point i.
+using NeighborIndices = Eigen::Matrix<std::int32_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+class KdTree {
+ public:
+  /// Builds the tree over a copy of positions. Throws Error when positions is empty.
+  explicit KdTree(const Points& positions);
+  ~KdTree();
+  KdTree(KdTree&&) noexcept;
+  KdTree& operator=(KdTree&&) noexcept;
+
+  std::size_t size() const;
+
+  /// The min(k, size()) points nearest to query, nearest first; the query point itself is
+  /// included when it is in the set.
+  Indices knn(const Eigen::Vector3f& query, int k) const;
+  /// Same, also returning squared distances.
+  void knn(const Eigen::Vector3f& query, int k, Indices& indices, std::vector<float>& squared_distances) const;
+
+  /// All points within radius of query (inclusive), nearest first.
+  Indices radius(const Eigen::Vector3f& query, float radius) const;
+
+  /// k nearest neighbours of every point of the set itself (each row starts with the point),
+  /// computed in parallel. k is clamped to size(). Throws Error when k < 1.
+  NeighborIndices knn_all(int k) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace infermod

@@ -1,0 +1,15 @@
+#include "infermod/geometry/bounds.h"
+
+#include "infermod/core/error.h"
+
+namespace infermod {
+
+AxisAlignedBox bounding_box(const Points& positions) {
+  INFERMOD_CHECK(positions.rows() > 0, "bounding_box: no points");
+  AxisAlignedBox box;
+  box.min = positions.colwise().minCoeff().transpose();
+  box.max = positions.colwise().maxCoeff().transpose();
+  return box;
+}
+
+}  // namespace infermod
