@@ -1,0 +1,18 @@
+#pragma once
+// Each CLI verb registers its subcommand and the function that runs it. A verb file holds
+// only argument handling and printing; the work is one call into the core.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace infermod::cli {
+
+/// A registered subcommand and the function that runs it after parsing (returns the exit code).
+struct Verb {
+  CLI::App* command = nullptr;
+  std::function<int()> run;
+};
+
+Verb add_info_verb(CLI::App& app);
+Verb add_convert_verb(CLI::App& app);
+
+}  // namespace infermod::cli

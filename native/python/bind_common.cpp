@@ -1,0 +1,65 @@
+#include "bind_common.h"
+
+#include <cstring>
+
+#include "infermod/core/error.h"
+
+namespace infermod::python {
+
+void bind_errors(py::module_& m) {
+  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+  static py::exception<Cancelled> cancelled(m, "Cancelled", error.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Cancelled& e) {
+      PyErr_SetString(cancelled.ptr(), e.what());
+    } catch (const Error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    }
+  });
+}
+
+Points points_from_array(const py::array& a, const char* name) {
+  INFERMOD_CHECK(a.dtype().is(py::dtype::of<float>()), name << " must be float32, got " << std::string(py::str(a.dtype())));
+  INFERMOD_CHECK(a.ndim() == 2 && a.shape(1) == 3, name << " must have shape (N, 3)");
+  INFERMOD_CHECK(a.flags() & py::array::c_style, name << " must be C-contiguous");
+  Points out(a.shape(0), 3);
+  if (a.shape(0) > 0) std::memcpy(out.data(), a.data(), static_cast<std::size_t>(a.shape(0)) * 3 * sizeof(float));
+  return out;
+}
+
+namespace {
+template <typename Matrix>
+py::array array_from_matrix(Matrix&& m) {
+  using Scalar = typename std::decay_t<Matrix>::Scalar;
+  auto* owned = new std::decay_t<Matrix>(std::move(m));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::decay_t<Matrix>*>(p); });
+  const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(owned->rows()), static_cast<py::ssize_t>(owned->cols())};
+  return py::array_t<Scalar>(shape, owned->data(), free_when_done);
+}
+}  // namespace
+
+py::array array_from_points(Points&& m) { return array_from_matrix(std::move(m)); }
+py::array array_from_faces(Faces&& m) { return array_from_matrix(std::move(m)); }
+py::array array_from_indices(Indices&& v) {
+  auto* owned = new Indices(std::move(v));
+  py::capsule free_when_done(owned, [](void* p) { delete static_cast<Indices*>(p); });
+  return py::array_t<std::int32_t>({static_cast<py::ssize_t>(owned->size())}, owned->data(), free_when_done);
+}
+
+void PyProgress::report(double fraction, const std::string& message) {
+  if (callback_.is_none() || cancelled_) return;
+  py::gil_scoped_acquire gil;
+  try {
+    py::object r = callback_(fraction, message);
+    if (!r.is_none() && !r.cast<bool>()) cancelled_ = true;
+  } catch (py::error_already_set& e) {
+    // A failing callback must not unwind through the core with the GIL in an odd state;
+    // treat it as a cancellation and let the caller see Cancelled.
+    e.discard_as_unraisable("infermod progress callback");
+    cancelled_ = true;
+  }
+}
+
+}  // namespace infermod::python

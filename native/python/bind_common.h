@@ -1,0 +1,41 @@
+#pragma once
+// Shared pieces of the binding: exception translation, numpy <-> Eigen conversion, and the
+// Python progress callback.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+#include "infermod/core/progress.h"
+#include "infermod/geometry/point_cloud.h"
+
+namespace infermod::python {
+
+namespace py = pybind11;
+
+void bind_errors(py::module_& m);
+void bind_io(py::module_& m);
+void bind_cloud(py::module_& m);
+
+/// Copies an (N, 3) float32 C-contiguous array into Points; name is used in the error message.
+Points points_from_array(const py::array& a, const char* name);
+/// Moves m into a new numpy array without copying its data.
+py::array array_from_points(Points&& m);
+py::array array_from_faces(Faces&& m);
+py::array array_from_indices(Indices&& v);
+
+/// Forwards Progress to a Python callable(fraction, message) -> bool|None; False (or an
+/// exception in the callable) cancels. The GIL must be released by the caller around the work;
+/// this re-acquires it for each call.
+class PyProgress : public Progress {
+ public:
+  explicit PyProgress(py::object callback) : callback_(std::move(callback)) {}
+  void report(double fraction, const std::string& message) override;
+  bool cancelled() override { return cancelled_; }
+
+ private:
+  py::object callback_;
+  bool cancelled_ = false;
+};
+
+}  // namespace infermod::python

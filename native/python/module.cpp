@@ -1,0 +1,15 @@
+// The private extension module _infermod. The typed public face is addon/core/__init__.py;
+// each docstring of a public function lives there, not here.
+#include <pybind11/pybind11.h>
+
+#include "bind_common.h"
+
+namespace py = pybind11;
+
+PYBIND11_MODULE(_infermod, m) {
+  m.doc() = "infermod native core (private; use infermod.core)";
+  m.attr("__version__") = INFERMOD_VERSION;
+  infermod::python::bind_errors(m);
+  infermod::python::bind_io(m);
+  infermod::python::bind_cloud(m);
+}
