@@ -1,0 +1,22 @@
+"""The Blender-facing layer: operators, panels, menu entries. Everything with bpy lives here."""
+import bpy
+
+from .operators.import_cloud import INFERMOD_OT_import_cloud, menu_func_import
+from .ui.panel import INFERMOD_PT_main
+
+classes = (
+    INFERMOD_OT_import_cloud,
+    INFERMOD_PT_main,
+)
+
+
+def register():
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.types.TOPBAR_MT_file_import.append(menu_func_import)
+
+
+def unregister():
+    bpy.types.TOPBAR_MT_file_import.remove(menu_func_import)
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)

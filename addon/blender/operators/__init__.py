@@ -1,0 +1,1 @@
+"""Operators: each gathers bpy data, calls one pure function, and writes the result back."""
