@@ -1,0 +1,84 @@
+#include "infermod/cloud/estimate_normals.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+
+#include "cloud/detail/check_positions.h"
+#include "infermod/core/error.h"
+#include "infermod/spatial/kd_tree.h"
+#include "spatial/detail/spatial_order.h"
+
+namespace infermod {
+
+namespace {
+
+constexpr std::size_t kChunk = 65536;
+const char* const kStage = "estimating normals";
+
+// Covariance about the neighbourhood mean, in double: float sums of squared coordinates far
+// from the origin lose the small spread across a thin surface.
+Eigen::Matrix3d neighbourhood_covariance(const Points& positions, const Indices& neighbours) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const std::int32_t j : neighbours) mean += positions.row(j).transpose().cast<double>();
+  mean /= static_cast<double>(neighbours.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const std::int32_t j : neighbours) {
+    const Eigen::Vector3d d = positions.row(j).transpose().cast<double>() - mean;
+    cov.selfadjointView<Eigen::Lower>().rankUpdate(d);
+  }
+  return cov.selfadjointView<Eigen::Lower>();
+}
+
+// The iterative solver rather than computeDirect(): the closed form loses accuracy exactly
+// where normals matter most (very flat neighbourhoods, whose smallest eigenvalue is tiny
+// relative to the others), and on 1M points the iterative one costs well under a second.
+Eigen::Vector3f smallest_eigenvector(const Eigen::Matrix3d& cov) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov, Eigen::ComputeEigenvectors);
+  // Eigenvalues come sorted ascending; a zero covariance (all neighbours coincide) still yields
+  // a unit vector, which is as good an answer as any.
+  Eigen::Vector3d n = solver.eigenvectors().col(0);
+  return n.normalized().cast<float>();
+}
+
+// Points order[begin .. end); visiting them along a space-filling curve keeps the neighbour
+// rows of consecutive queries in cache.
+void estimate_range(const KdTree& tree, const Points& positions, int k, const Indices& order, std::size_t begin,
+                    std::size_t end, Points& normals) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    Indices neighbours;
+    std::vector<float> squared;
+    for (std::size_t s = r.begin(); s != r.end(); ++s) {
+      const std::int32_t i = order[s];
+      tree.knn(positions.row(i).transpose(), k, neighbours, squared);
+      normals.row(i) = smallest_eigenvector(neighbourhood_covariance(positions, neighbours)).transpose();
+    }
+  });
+}
+
+}  // namespace
+
+Points estimate_normals(const Points& positions, const NormalEstimationOptions& options, Progress& progress) {
+  INFERMOD_CHECK(options.k >= 3, "estimate_normals: k must be >= 3, got " << options.k);
+  INFERMOD_CHECK(positions.rows() >= 3, "estimate_normals: need at least 3 points, got " << positions.rows());
+  detail::check_finite_positions(positions, "estimate_normals");
+  progress.step(0.0, kStage);
+
+  const KdTree tree(positions);
+  // More neighbours than points would only repeat the whole cloud; KdTree clamps k anyway.
+  const int k = static_cast<int>(std::min<Eigen::Index>(options.k, positions.rows()));
+  const Indices order = detail::spatial_order(positions);
+  const std::size_t n = order.size();
+  Points normals(positions.rows(), 3);
+  // Chunks keep progress and cancellation on the calling thread while TBB works inside each.
+  for (std::size_t begin = 0; begin < n; begin += kChunk) {
+    progress.step(0.1 + 0.9 * static_cast<double>(begin) / static_cast<double>(n), kStage);
+    estimate_range(tree, positions, k, order, begin, std::min(begin + kChunk, n), normals);
+  }
+  progress.report(1.0, kStage);
+  return normals;
+}
+
+}  // namespace infermod
