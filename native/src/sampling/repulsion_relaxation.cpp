@@ -1,0 +1,130 @@
+#include "infermod/sampling/repulsion_relaxation.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "infermod/core/error.h"
+#include "infermod/spatial/kd_tree.h"
+#include "sampling/detail/surface_walk.h"
+
+namespace infermod {
+namespace {
+
+using detail::Vec3;
+
+/// Small sets are searched by brute force (cheaper than building a tree every iteration).
+constexpr std::int32_t kBruteForceLimit = 192;
+/// Sets at least this large compute their forces in parallel.
+constexpr std::int32_t kParallelLimit = 1024;
+
+/// Snaps p (on face) back inside the region's sphere; returns false when it cannot.
+bool keep_in_sphere(const SurfaceMesh& mesh, const RelaxationRegion& region, std::int32_t face, Vec3& p) {
+  const double r = region.sphere_radius;
+  if ((p - region.sphere_centre).squaredNorm() <= r * r) return true;
+  // The sphere cuts the face's plane in a disk around the centre's projection.
+  const Vec3 n = mesh.face_normals.row(face).transpose();
+  const double h = (region.sphere_centre - mesh.corner(face, 0)).dot(n);
+  const Vec3 c = region.sphere_centre - h * n;
+  const double rho_sq = r * r - h * h;
+  if (rho_sq <= 0.0) return false;
+  const Vec3 radial = p - c;
+  Vec3 q = c + radial * (std::sqrt(rho_sq) * (1.0 - 1e-9) / std::max(radial.norm(), 1e-300));
+  q = detail::closest_point_on_face(mesh, face, q);
+  if ((q - region.sphere_centre).squaredNorm() > r * r) return false;
+  p = q;
+  return true;
+}
+
+}  // namespace
+
+void relax_samples(const SurfaceMesh& mesh, SurfaceSamples& samples, const RelaxationOptions& options,
+                   const RelaxationRegion& region, Progress& progress) {
+  INFERMOD_CHECK(options.iterations >= 0, "relaxation iterations must be >= 0, got " << options.iterations);
+  INFERMOD_CHECK(std::isfinite(options.step) && options.step > 0.0, "relaxation step must be > 0, got " << options.step);
+  INFERMOD_CHECK(std::isfinite(options.max_move) && options.max_move > 0.0,
+                 "relaxation max_move must be > 0, got " << options.max_move);
+  INFERMOD_CHECK(std::isfinite(options.radius) && options.radius >= 0.0,
+                 "repulsion radius must be >= 0, got " << options.radius);
+  const std::int32_t n = samples.size();
+  if (n < 2 || options.iterations == 0) return;
+  const double area = options.region_area > 0.0 ? options.region_area : mesh.total_area;
+  const double r = options.radius > 0.0 ? options.radius : 2.0 * std::sqrt(area / n);  // Eq. A.1
+  const double r_sq = r * r;
+
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> force(n, 3);
+  Points query(n, 3);
+  for (int it = 0; it < options.iterations; ++it) {
+    progress.step(static_cast<double>(it) / options.iterations, "relaxing samples");
+    std::unique_ptr<KdTree> tree;
+    if (n > kBruteForceLimit) {
+      query = samples.positions.cast<float>();
+      tree = std::make_unique<KdTree>(query);
+    }
+    // Pass 1 (Algorithm 10, lines 3-9): the summed repulsion on each sample.
+    auto forces = [&](std::int32_t begin, std::int32_t end) {
+      Indices near;
+      for (std::int32_t i = begin; i < end; ++i) {
+        const Vec3 mu = samples.positions.row(i).transpose();
+        const std::int32_t a = samples.faces[static_cast<std::size_t>(i)];
+        near.clear();
+        if (tree) {
+          near = tree->radius(mu.cast<float>(), static_cast<float>(r));
+        } else {
+          for (std::int32_t j = 0; j < n; ++j)
+            if ((samples.positions.row(j).transpose() - mu).squaredNorm() < r_sq) near.push_back(j);
+        }
+        Vec3 v = Vec3::Zero();
+        for (const std::int32_t j : near) {
+          if (j == i) continue;
+          const Vec3 g = detail::map_onto_face_plane(mesh, a, samples.faces[static_cast<std::size_t>(j)],
+                                                     samples.positions.row(j).transpose());
+          const Vec3 diff = mu - g;
+          const double d = diff.norm();
+          if (d >= r) continue;
+          if (d > 1e-12 * r) {
+            v += (1.0 - d / r) * diff / d;  // linear fall-off, zero at r
+          } else {
+            // Coincident samples: push apart along a fixed in-plane direction chosen by index.
+            const Vec3 e = (mesh.corner(a, 1) - mesh.corner(a, 0)).normalized();
+            v += (i < j ? 1.0 : -1.0) * e;
+          }
+        }
+        force.row(i) = v.transpose();
+      }
+    };
+    if (n >= kParallelLimit) {
+      tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, n, 64),
+                        [&](const tbb::blocked_range<std::int32_t>& b) { forces(b.begin(), b.end()); });
+    } else {
+      forces(0, n);
+    }
+    // Pass 2 (lines 11-13, Eq. A.2): move, then walk back onto the surface.
+    auto move = [&](std::int32_t begin, std::int32_t end) {
+      for (std::int32_t i = begin; i < end; ++i) {
+        Vec3 d = options.step * r * force.row(i).transpose();
+        const double len = d.norm();
+        if (len > options.max_move * r) d *= options.max_move * r / len;
+        if (len == 0.0) continue;
+        std::int32_t f = samples.faces[static_cast<std::size_t>(i)];
+        Vec3 p = samples.positions.row(i).transpose();
+        detail::walk_on_surface(mesh, f, p, d, region.faces);
+        if (region.sphere_radius > 0.0 && !keep_in_sphere(mesh, region, f, p)) continue;  // undo the move
+        samples.faces[static_cast<std::size_t>(i)] = f;
+        samples.positions.row(i) = p.transpose();
+      }
+    };
+    if (n >= kParallelLimit) {
+      tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, n, 64),
+                        [&](const tbb::blocked_range<std::int32_t>& b) { move(b.begin(), b.end()); });
+    } else {
+      move(0, n);
+    }
+  }
+  progress.step(1.0, "relaxing samples");
+}
+
+}  // namespace infermod
