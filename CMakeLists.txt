@@ -24,6 +24,9 @@ find_package(nanoflann REQUIRED)
 find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(liblzf REQUIRED)
+# Debian installs FindOpenVDB.cmake outside CMake's default module path.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
 
 add_subdirectory(native)
 

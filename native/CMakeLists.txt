@@ -5,7 +5,7 @@ add_library(infermod_core STATIC ${INFERMOD_CORE_SOURCES})
 target_include_directories(infermod_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(infermod_core PUBLIC Eigen3::Eigen
-                                    PRIVATE nanoflann::nanoflann TBB::tbb embree liblzf::liblzf)
+                                    PRIVATE nanoflann::nanoflann TBB::tbb embree liblzf::liblzf OpenVDB::openvdb)
 target_compile_options(infermod_core PRIVATE -Wall -Wextra)
 target_compile_definitions(infermod_core PUBLIC INFERMOD_VERSION="${PROJECT_VERSION}")
 
