@@ -30,7 +30,8 @@ struct ConvertArgs {
   bool ascii = false;
 };
 
-void orient(PointCloud& cloud, const ConvertArgs& a, Progress& progress) {
+/// Orients cloud.normals as --orient asks; returns the mode used (auto resolved).
+std::string orient(PointCloud& cloud, const ConvertArgs& a, Progress& progress) {
   std::optional<Eigen::Vector3f> vp = cloud.viewpoint;
   if (!a.viewpoint.empty()) vp = Eigen::Vector3f(a.viewpoint[0], a.viewpoint[1], a.viewpoint[2]);
   std::string mode = a.orient;
@@ -43,6 +44,7 @@ void orient(PointCloud& cloud, const ConvertArgs& a, Progress& progress) {
     opt.k = a.k;
     cloud.normals = orient_normals_by_propagation(cloud.positions, cloud.normals, opt, progress);
   }
+  return mode;
 }
 
 int run_convert(const ConvertArgs& a) {
@@ -71,8 +73,8 @@ int run_convert(const ConvertArgs& a) {
     NormalEstimationOptions opt;
     opt.k = a.k;
     cloud.normals = estimate_normals(cloud.positions, opt, progress);
-    orient(cloud, a, progress);
-    std::printf("normals   %9zu points  %7.3f s  (k %d, orient %s)\n", cloud.size(), t.seconds(), a.k, a.orient.c_str());
+    const std::string mode = orient(cloud, a, progress);
+    std::printf("normals   %9zu points  %7.3f s  (k %d, orient %s)\n", cloud.size(), t.seconds(), a.k, mode.c_str());
   }
   t = Stopwatch();
   write_point_cloud(a.out, cloud, a.ascii);

@@ -35,8 +35,12 @@ py::array array_from_matrix(Matrix&& m) {
   using Scalar = typename std::decay_t<Matrix>::Scalar;
   auto* owned = new std::decay_t<Matrix>(std::move(m));
   py::capsule free_when_done(owned, [](void* p) { delete static_cast<std::decay_t<Matrix>*>(p); });
+  // Strides are given explicitly: pybind11 2.10's shape-only constructor computes them from a
+  // moved-from shape (argument evaluation order), which yields zero strides on this compiler.
   const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(owned->rows()), static_cast<py::ssize_t>(owned->cols())};
-  return py::array_t<Scalar>(shape, owned->data(), free_when_done);
+  const std::vector<py::ssize_t> strides{static_cast<py::ssize_t>(owned->cols() * sizeof(Scalar)),
+                                         static_cast<py::ssize_t>(sizeof(Scalar))};
+  return py::array_t<Scalar>(shape, strides, owned->data(), free_when_done);
 }
 }  // namespace
 
@@ -45,7 +49,9 @@ py::array array_from_faces(Faces&& m) { return array_from_matrix(std::move(m)); 
 py::array array_from_indices(Indices&& v) {
   auto* owned = new Indices(std::move(v));
   py::capsule free_when_done(owned, [](void* p) { delete static_cast<Indices*>(p); });
-  return py::array_t<std::int32_t>({static_cast<py::ssize_t>(owned->size())}, owned->data(), free_when_done);
+  const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(owned->size())};
+  const std::vector<py::ssize_t> strides{static_cast<py::ssize_t>(sizeof(std::int32_t))};
+  return py::array_t<std::int32_t>(shape, strides, owned->data(), free_when_done);
 }
 
 void PyProgress::report(double fraction, const std::string& message) {

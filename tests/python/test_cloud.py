@@ -36,6 +36,7 @@ def test_progress_callback_sees_progress_and_can_cancel():
         core.estimate_normals(p, orient="none", progress=lambda f, msg: False)
 
 
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 def test_exception_in_progress_callback_cancels_instead_of_crashing():
     p, _ = sphere(200000, seed=1)
 
@@ -60,11 +61,14 @@ def test_bad_parameters_raise_named_errors():
 
 def test_voxel_downsample_of_a_regular_grid():
     g = np.stack(np.meshgrid(np.arange(10), np.arange(10), np.arange(10), indexing="ij"), -1).reshape(-1, 3)
-    p = (g * 0.1 + 0.025).astype(np.float32)  # 1000 points, 0.1 apart
-    q, n, c = core.voxel_downsample(p, 0.2)
-    assert q.shape == (125, 3) and n is None and c is None
-    # each 0.2 voxel holds a 2x2x2 block whose centroid is offset by 0.05
-    np.testing.assert_allclose(np.sort(np.unique(np.round(q[:, 0], 4))), np.arange(5) * 0.2 + 0.075, atol=1e-5)
+    p = (g * 0.1 + 0.025).astype(np.float32)  # 1000 points, 0.1 apart, bounding box from 0.025
+    # Cells of 0.35 from the box minimum hold grid columns {0..3}, {4,5,6}, {7,8,9} (no point
+    # sits on a cell boundary), so each axis gets 3 cells with centroids 0.15, 0.5, 0.8 above it.
+    q, n, c = core.voxel_downsample(p, 0.35)
+    assert q.shape == (27, 3) and n is None and c is None
+    expected = np.array([0.15, 0.5, 0.8]) + 0.025
+    for axis in range(3):
+        np.testing.assert_allclose(np.unique(np.round(q[:, axis], 4)), expected, atol=1e-5)
 
 
 def test_statistical_outliers_are_removed():

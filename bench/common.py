@@ -1,0 +1,51 @@
+"""Shared pieces of the benchmark scripts: timing, machine description, peer loading."""
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import sys
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+OUT = os.path.join(REPO, "bench", "out")
+sys.path.insert(0, os.path.join(REPO, "build", "addon_stage"))
+
+
+def best_of(fn, repeats=3):
+    """Smallest wall time of repeats calls (this machine is noisy; the minimum is the most
+    repeatable statistic) and the last result."""
+    best, result = float("inf"), None
+    for _ in range(repeats):
+        t = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, result
+
+
+def machine() -> str:
+    cpu = "unknown CPU"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    mem = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30
+    return "%s, %d cores, %.0f GiB, %s, Python %s" % (cpu, os.cpu_count(), mem, platform.platform(), platform.python_version())
+
+
+def git_revision() -> str:
+    try:
+        return subprocess.check_output(["git", "-C", REPO, "rev-parse", "--short", "HEAD"], text=True).strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def open3d_or_none():
+    try:
+        import open3d  # noqa: F401
+        return open3d
+    except ImportError:
+        return None
