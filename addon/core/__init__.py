@@ -160,3 +160,74 @@ def voxel_downsample(positions, voxel_size: float, normals=None, colors=None):
 def statistical_inliers(positions, k: int = 16, std_ratio: float = 2.0) -> np.ndarray:
     """Indices (int32, ascending) of the points that are not statistical outliers."""
     return native().statistical_inliers(_points(positions, "positions"), int(k), float(std_ratio))
+
+
+# --- surface: MLS projection and meshing (dissertation App. B, Ch. III B.3.a) ----------------
+
+__all__ += ["mls_project", "SurfaceMesh", "mesh_from_samples"]
+
+
+def mls_project(points, normals, queries=None, h: float = 0.0, h_factor: float = 2.0, c: float = 0.1,
+                support: float = 2.0, max_neighbours: int = 256, max_iterations: int = 10,
+                tolerance: float = 1e-3, bracket: float = 2.0,
+                progress: Optional[ProgressCallback] = None):
+    """Projects points onto the moving-least-squares surface of oriented samples (Amenta and
+    Kil; dissertation Eqs. B.7-B.10): (projected points (Q, 3) float32, unit normals (Q, 3)).
+
+    points, normals: the samples, (N, 3), N >= 10, normals oriented (any non-zero length).
+    queries: points to project, (Q, 3); None projects the samples themselves (smoothing them).
+    h: Gaussian kernel width of Eq. B.8, a length; 0 = h_factor x the sample spacing (k-NN).
+    c: weight of the tangential distance in Eq. B.9 (0 = plane distance only, 1 = Euclidean).
+    support: samples farther than support x h are ignored; max_neighbours caps their number.
+    max_iterations, tolerance: line minimisations per point; stop when a step < tolerance x h.
+    bracket: Brent's method searches [-bracket x h, bracket x h] along the MLS normal.
+    Raises InfermodError for degenerate input (fewer than 10 samples, samples on one line,
+    zero normals) and ValueError for arrays of the wrong shape or with NaN."""
+    p = _points(points, "points")
+    n = _points(normals, "normals", len(p))
+    q = None if queries is None else _points(queries, "queries")
+    r = native().mls_project(p, n, q, float(h), float(h_factor), float(c), float(support), int(max_neighbours),
+                             int(max_iterations), float(tolerance), float(bracket), progress)
+    return r["points"], r["normals"]
+
+
+@dataclass
+class SurfaceMesh:
+    """A closed triangle mesh from mesh_from_samples; unpacks as ``vertices, faces = ...``."""
+
+    vertices: np.ndarray  #: (V, 3) float32
+    faces: np.ndarray  #: (F, 3) int32, counter-clockwise seen from outside
+    h: float = 0.0  #: MLS kernel width used (0 when project=False)
+    spacing: float = 0.0  #: sample spacing measured
+    voxel_size: float = 0.0
+    active_voxels: int = 0  #: voxels in the narrow band
+    components: int = 0  #: connected components before clean-up
+    components_removed: int = 0
+    seconds: dict = field(default_factory=dict)  #: wall time per stage: projection, grid, meshing, cleanup, total
+
+    def __iter__(self):
+        return iter((self.vertices, self.faces))
+
+
+def mesh_from_samples(points, normals, voxel_size: float = 0.0, h: float = 0.0, c: float = 0.1,
+                      adaptivity: float = 0.0, band_width: int = 1, voxel_factor: float = 1.5,
+                      h_factor: float = 2.0, max_iterations: int = 10, tolerance: float = 1e-3,
+                      min_component_volume_fraction: float = 0.01, project: bool = True,
+                      progress: Optional[ProgressCallback] = None) -> SurfaceMesh:
+    """A closed, manifold, outward-facing triangle mesh from oriented samples covering an
+    object's whole boundary: MLS projection (see mls_project; skipped when project is False),
+    the signed distance in a narrow band of an OpenVDB grid, OpenVDB volume-to-mesh, and removal
+    of components enclosing less than min_component_volume_fraction of the largest (interior
+    bubbles, loose fragments).
+
+    voxel_size: 0 = voxel_factor x the sample spacing. band_width: voxels kept on each side of
+    every voxel holding a sample. adaptivity in [0, 1]: 0 gives uniform triangles, higher
+    values merge flat regions. h, c, h_factor, max_iterations, tolerance: as in mls_project.
+    Raises InfermodError for degenerate input or options out of range, Cancelled when progress
+    returns False."""
+    p = _points(points, "points")
+    n = _points(normals, "normals", len(p))
+    r = native().mesh_from_samples(p, n, float(voxel_size), float(voxel_factor), int(band_width), float(h),
+                                   float(h_factor), float(c), int(max_iterations), float(tolerance),
+                                   float(adaptivity), float(min_component_volume_fraction), bool(project), progress)
+    return SurfaceMesh(**r)

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   const std::vector<infermod::cli::Verb> verbs = {
       infermod::cli::add_info_verb(app),
       infermod::cli::add_convert_verb(app),
+      infermod::cli::add_mesh_verb(app),
   };
 
   try {

@@ -14,5 +14,6 @@ struct Verb {
 
 Verb add_info_verb(CLI::App& app);
 Verb add_convert_verb(CLI::App& app);
+Verb add_mesh_verb(CLI::App& app);
 
 }  // namespace infermod::cli

@@ -12,4 +12,5 @@ PYBIND11_MODULE(_infermod, m) {
   infermod::python::bind_errors(m);
   infermod::python::bind_io(m);
   infermod::python::bind_cloud(m);
+  infermod::python::bind_surface(m);
 }
