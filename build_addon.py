@@ -169,12 +169,28 @@ def bundle_libraries(module: Path) -> list:
         shutil.copy2(os.path.realpath(path), target)  # the real file, under the name the loader asks for
         os.chmod(target, 0o755)
         bundled.append((soname, path, target))
+    for soname, path, _ in bundled:
+        copy_license(soname, path, libs_dir)
     # $ORIGIN/libs for the module, $ORIGIN for each bundled library (they may need each other:
     # DT_RUNPATH applies only to an object's own direct dependencies).
     run([patchelf, "--set-rpath", "$ORIGIN/libs", module])
     for _, _, target in bundled:
         run([patchelf, "--set-rpath", "$ORIGIN", target])
     return bundled
+
+
+def copy_license(soname: str, path: str, libs_dir: Path) -> None:
+    """Puts the Debian package's copyright file beside a bundled library (their licences, e.g.
+    oneTBB's Apache-2.0, ask for the notice to travel with the binary)."""
+    for candidate in (os.path.realpath(path), path, "/usr" + path):
+        r = subprocess.run(["dpkg", "-S", candidate], capture_output=True, text=True)
+        if r.returncode == 0:
+            package = r.stdout.split(":")[0].strip()
+            copyright_file = Path("/usr/share/doc") / package / "copyright"
+            if copyright_file.is_file():
+                shutil.copy2(copyright_file, libs_dir / ("%s.copyright.txt" % soname))
+                return
+    print("warning: no licence file found for %s (not from a Debian package?)" % soname)
 
 
 def check_bundle(module: Path, bundled: list) -> None:

@@ -39,7 +39,7 @@ def create_cloud_object(context, name: str, positions: np.ndarray, normals: Opti
         me = bpy.data.meshes.new(name)
         made.append((bpy.data.meshes, me))
         me.vertices.add(n)
-        me.vertices.foreach_set("co", _flat32(positions))
+        _set_positions(me, positions)
         if normals is not None:
             attr = me.attributes.new(name=NORMAL_ATTRIBUTE, type='FLOAT_VECTOR', domain='POINT')
             attr.data.foreach_set("vector", _flat32(normals))
@@ -61,7 +61,7 @@ def create_cloud_object(context, name: str, positions: np.ndarray, normals: Opti
         _set_modifier_input(mod, group, "Radius", float(radius))
         _set_modifier_input(mod, group, "Material", mat)
 
-        context.collection.objects.link(ob)
+        (context.collection or context.scene.collection).objects.link(ob)
     except Exception:
         for collection, block in reversed(made):
             collection.remove(block)
@@ -71,6 +71,15 @@ def create_cloud_object(context, name: str, positions: np.ndarray, normals: Opti
     ob.select_set(True)
     context.view_layer.objects.active = ob
     return ob
+
+
+def _set_positions(me, positions: np.ndarray) -> None:
+    position = me.attributes.get("position")
+    if position is not None:  # 3.5+: positions are a generic attribute, and this is fast
+        # (in 4.5, vertices.foreach_set("co") takes 0.6 s for 1M points, this 2 ms)
+        position.data.foreach_set("vector", _flat32(positions))
+    else:  # 3.4
+        me.vertices.foreach_set("co", _flat32(positions))
 
 
 def _flat32(a: np.ndarray) -> np.ndarray:

@@ -130,6 +130,12 @@ def addon():
 
 
 @pytest.fixture(scope="session")
+def addon_zip():
+    """The zip the session installs."""
+    return _addon_zip()
+
+
+@pytest.fixture(scope="session")
 def addon_core(addon):
     """The installed add-on's own core module (infermod.core or bl_ext.<repo>.infermod.core)."""
     import importlib

@@ -3,6 +3,7 @@ failure without side effects, and import speed. See conftest.py for how it is in
 import os
 import re
 import time
+import types
 
 import addon_utils
 import bpy
@@ -245,6 +246,15 @@ def test_malformed_file_cancels_without_side_effects(addon, tmp_path, name):
     with pytest.raises(RuntimeError) as info:
         bpy.ops.infermod.import_cloud(filepath=str(path))
     assert str(info.value).strip(), "the error report has no message"
+    assert data_counts() == before
+
+    # The same execute() called directly, to see its return value and its report.
+    reports = []
+    fake_self = types.SimpleNamespace(filepath=str(path), estimate_normals=True, k=16, voxel_size=0.0,
+                                      remove_outliers=False, point_radius=0.0,
+                                      report=lambda kind, message: reports.append((kind, message)))
+    assert bpy.types.INFERMOD_OT_import_cloud.execute(fake_self, bpy.context) == {'CANCELLED'}
+    assert len(reports) == 1 and reports[0][0] == {'ERROR'} and name in reports[0][1]
     assert data_counts() == before
 
 
