@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       infermod::cli::add_info_verb(app),
       infermod::cli::add_convert_verb(app),
       infermod::cli::add_mesh_verb(app),
+      infermod::cli::add_analyze_verb(app),
   };
 
   try {

@@ -15,5 +15,6 @@ struct Verb {
 Verb add_info_verb(CLI::App& app);
 Verb add_convert_verb(CLI::App& app);
 Verb add_mesh_verb(CLI::App& app);
+Verb add_analyze_verb(CLI::App& app);
 
 }  // namespace infermod::cli

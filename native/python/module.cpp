@@ -13,4 +13,5 @@ PYBIND11_MODULE(_infermod, m) {
   infermod::python::bind_io(m);
   infermod::python::bind_cloud(m);
   infermod::python::bind_surface(m);
+  infermod::python::bind_priors(m);
 }

@@ -171,7 +171,7 @@ TemplatePriors analyze_template(const Points& vertices, const Faces& faces, cons
     void report(double f, const std::string& m) override { outer.report(0.8 + 0.15 * f, m); }
     bool cancelled() override { return outer.cancelled(); }
   } occ_progress(progress);
-  out.occlusion_weights = occlusion_weights(caster, mesh, out.samples, out.sample_normals, occ, occ_progress);
+  out.occlusion_weights = occlusion_weights(caster, mesh, out.samples, occ, occ_progress);
   out.timings.occlusion = clock.lap();
 
   // Line 13: BuildNeighborGraph.

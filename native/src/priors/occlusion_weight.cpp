@@ -13,19 +13,17 @@
 namespace infermod {
 
 Eigen::VectorXd occlusion_weights(const RayCaster& caster, const SurfaceMesh& mesh, const PointsD& positions,
-                                  const PointsD& normals, const OcclusionOptions& options, Progress& progress) {
+                                  const OcclusionOptions& options, Progress& progress) {
   INFERMOD_CHECK(options.rays >= 1, "occlusion rays must be >= 1, got " << options.rays);
   INFERMOD_CHECK(std::isfinite(options.tau_scale) && options.tau_scale >= 1.0,
                  "occlusion tau_scale must be >= 1 (the sphere must enclose the template), got " << options.tau_scale);
-  INFERMOD_CHECK(std::isfinite(options.offset) && options.offset >= 0.0,
-                 "occlusion ray offset must be >= 0, got " << options.offset);
-  INFERMOD_CHECK(positions.rows() == normals.rows(),
-                 positions.rows() << " sample positions but " << normals.rows() << " normals");
+  INFERMOD_CHECK(std::isfinite(options.t_near) && options.t_near >= 0.0 && options.t_near < 0.5,
+                 "occlusion t_near must be within [0, 0.5), got " << options.t_near);
   const AxisAlignedBox box = bounding_box(mesh.vertices);
   const Eigen::Vector3d centre = 0.5 * (box.min + box.max).cast<double>();
   const double tau = options.tau_scale * 0.5 * mesh.diagonal;
   const Points dirs = hammersley_sphere(options.rays);
-  const double offset = options.offset * mesh.diagonal;
+  const double t_near = options.t_near * mesh.diagonal;
 
   const Eigen::Index n = positions.rows();
   Eigen::VectorXd w(n);
@@ -35,13 +33,17 @@ Eigen::VectorXd occlusion_weights(const RayCaster& caster, const SurfaceMesh& me
     const Eigen::Index end = std::min(n, start + block);
     tbb::parallel_for(tbb::blocked_range<Eigen::Index>(start, end, 1), [&](const tbb::blocked_range<Eigen::Index>& r) {
       for (Eigen::Index i = r.begin(); i != r.end(); ++i) {
-        const Eigen::Vector3d origin = positions.row(i).transpose() + offset * normals.row(i).transpose();
+        const Eigen::Vector3d origin = positions.row(i).transpose();
         const Eigen::Vector3f o = origin.cast<float>();
         int visible = 0;
         for (Eigen::Index k = 0; k < dirs.rows(); ++k) {
           const Eigen::Vector3d target = centre + tau * dirs.row(k).transpose().cast<double>();
-          const Eigen::Vector3f d = (target - origin).cast<float>();
-          if (d.squaredNorm() == 0.0f || !caster.occluded(o, d, 0.0f, 1.0f)) ++visible;
+          const Eigen::Vector3d d = target - origin;
+          const double length = d.norm();
+          // Unit direction, so that t_near and t_far are lengths.
+          if (length <= t_near || !caster.occluded(o, (d / length).cast<float>(), static_cast<float>(t_near),
+                                                   static_cast<float>(length)))
+            ++visible;
         }
         w[i] = std::sqrt(static_cast<double>(visible) / static_cast<double>(dirs.rows()));  // Eq. 3.6
       }

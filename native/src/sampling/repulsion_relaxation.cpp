@@ -8,7 +8,6 @@
 #include <memory>
 
 #include "infermod/core/error.h"
-#include "infermod/spatial/kd_tree.h"
 #include "sampling/detail/surface_walk.h"
 
 namespace infermod {
@@ -16,10 +15,48 @@ namespace {
 
 using detail::Vec3;
 
-/// Small sets are searched by brute force (cheaper than building a tree every iteration).
-constexpr std::int32_t kBruteForceLimit = 192;
 /// Sets at least this large compute their forces in parallel.
 constexpr std::int32_t kParallelLimit = 1024;
+/// Sets up to this size are searched by brute force over packed float coordinates (patch
+/// sub-samples: a grid does not pay off for a hundred points).
+constexpr std::int32_t kBruteForceLimit = 256;
+
+/// Samples bucketed in cubic cells of side r, sorted by cell: the samples within r of a point
+/// are in the 27 cells around it. Rebuilt each iteration (cheaper than a tree for this use).
+class CellGrid {
+ public:
+  CellGrid(const PointsD& p, double cell) : cell_(cell), origin_(p.colwise().minCoeff().transpose()) {
+    entries_.resize(static_cast<std::size_t>(p.rows()));
+    for (Eigen::Index i = 0; i < p.rows(); ++i)
+      entries_[static_cast<std::size_t>(i)] = {key(cell_of(p.row(i).transpose())), static_cast<std::int32_t>(i)};
+    std::sort(entries_.begin(), entries_.end());
+  }
+  /// Calls fn(j) for every sample j in the 27 cells around q.
+  template <typename Fn>
+  void around(const Vec3& q, Fn&& fn) const {
+    const Eigen::Array3i c = cell_of(q);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const std::uint64_t k = key(c + Eigen::Array3i(dx, dy, dz));
+          auto it = std::lower_bound(entries_.begin(), entries_.end(), std::make_pair(k, std::int32_t{-1}));
+          for (; it != entries_.end() && it->first == k; ++it) fn(it->second);
+        }
+  }
+
+ private:
+  Eigen::Array3i cell_of(const Vec3& q) const {
+    // Offset by one cell so that the neighbours of the lowest cell stay non-negative.
+    return (((q - origin_) / cell_).array().floor() + 1.0).cast<int>();
+  }
+  static std::uint64_t key(const Eigen::Array3i& c) {
+    auto part = [](int v) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v) & 0x1FFFFFu); };
+    return (part(c.x()) << 42) | (part(c.y()) << 21) | part(c.z());
+  }
+  double cell_;
+  Vec3 origin_;
+  std::vector<std::pair<std::uint64_t, std::int32_t>> entries_;
+};
 
 /// Snaps p (on face) back inside the region's sphere; returns false when it cannot.
 bool keep_in_sphere(const SurfaceMesh& mesh, const RelaxationRegion& region, std::int32_t face, Vec3& p) {
@@ -56,35 +93,43 @@ void relax_samples(const SurfaceMesh& mesh, SurfaceSamples& samples, const Relax
   const double r_sq = r * r;
 
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> force(n, 3);
-  Points query(n, 3);
   for (int it = 0; it < options.iterations; ++it) {
     progress.step(static_cast<double>(it) / options.iterations, "relaxing samples");
-    std::unique_ptr<KdTree> tree;
+    std::unique_ptr<CellGrid> grid;
+    std::vector<float> xs, ys, zs;
     if (n > kBruteForceLimit) {
-      query = samples.positions.cast<float>();
-      tree = std::make_unique<KdTree>(query);
+      grid = std::make_unique<CellGrid>(samples.positions, r);
+    } else {
+      xs.resize(static_cast<std::size_t>(n)), ys.resize(static_cast<std::size_t>(n)), zs.resize(static_cast<std::size_t>(n));
+      for (std::int32_t j = 0; j < n; ++j)
+        xs[static_cast<std::size_t>(j)] = static_cast<float>(samples.positions(j, 0)),
+        ys[static_cast<std::size_t>(j)] = static_cast<float>(samples.positions(j, 1)),
+        zs[static_cast<std::size_t>(j)] = static_cast<float>(samples.positions(j, 2));
     }
+    // A float prefilter a little wider than r; the exact test is in double.
+    const float prefilter = static_cast<float>(r_sq * (1.0 + 1e-4));
+    auto near_samples = [&](const Vec3& mu, auto&& fn) {
+      if (grid) return grid->around(mu, fn);
+      const float x = static_cast<float>(mu.x()), y = static_cast<float>(mu.y()), z = static_cast<float>(mu.z());
+      for (std::int32_t j = 0; j < n; ++j) {
+        const float dx = xs[static_cast<std::size_t>(j)] - x, dy = ys[static_cast<std::size_t>(j)] - y,
+                    dz = zs[static_cast<std::size_t>(j)] - z;
+        if (dx * dx + dy * dy + dz * dz < prefilter) fn(j);
+      }
+    };
     // Pass 1 (Algorithm 10, lines 3-9): the summed repulsion on each sample.
     auto forces = [&](std::int32_t begin, std::int32_t end) {
-      Indices near;
       for (std::int32_t i = begin; i < end; ++i) {
         const Vec3 mu = samples.positions.row(i).transpose();
         const std::int32_t a = samples.faces[static_cast<std::size_t>(i)];
-        near.clear();
-        if (tree) {
-          near = tree->radius(mu.cast<float>(), static_cast<float>(r));
-        } else {
-          for (std::int32_t j = 0; j < n; ++j)
-            if ((samples.positions.row(j).transpose() - mu).squaredNorm() < r_sq) near.push_back(j);
-        }
         Vec3 v = Vec3::Zero();
-        for (const std::int32_t j : near) {
-          if (j == i) continue;
+        near_samples(mu, [&](std::int32_t j) {
+          if (j == i || (samples.positions.row(j).transpose() - mu).squaredNorm() >= r_sq) return;
           const Vec3 g = detail::map_onto_face_plane(mesh, a, samples.faces[static_cast<std::size_t>(j)],
                                                      samples.positions.row(j).transpose());
           const Vec3 diff = mu - g;
           const double d = diff.norm();
-          if (d >= r) continue;
+          if (d >= r) return;
           if (d > 1e-12 * r) {
             v += (1.0 - d / r) * diff / d;  // linear fall-off, zero at r
           } else {
@@ -92,7 +137,7 @@ void relax_samples(const SurfaceMesh& mesh, SurfaceSamples& samples, const Relax
             const Vec3 e = (mesh.corner(a, 1) - mesh.corner(a, 0)).normalized();
             v += (i < j ? 1.0 : -1.0) * e;
           }
-        }
+        });
         force.row(i) = v.transpose();
       }
     };

@@ -68,6 +68,17 @@ SurfaceMesh build_surface_mesh(const Points& vertices, const Faces& faces) {
     }
     s.total_area += s.face_areas[static_cast<std::size_t>(f)];
   }
+  s.edge_directions.setZero(3 * static_cast<Eigen::Index>(nf), 3);
+  s.edge_outwards.setZero(3 * static_cast<Eigen::Index>(nf), 3);
+  for (std::int32_t f = 0; f < nf; ++f) {
+    if (s.face_areas[static_cast<std::size_t>(f)] == 0.0) continue;
+    const Eigen::Vector3d n = s.face_normals.row(f).transpose();
+    for (int e = 0; e < 3; ++e) {
+      const Eigen::Vector3d u = (s.corner(f, (e + 1) % 3) - s.corner(f, e)).normalized();
+      s.edge_directions.row(3 * f + e) = u.transpose();
+      s.edge_outwards.row(3 * f + e) = u.cross(n).normalized().transpose();
+    }
+  }
   INFERMOD_CHECK(s.total_area > 0.0, "the template mesh has zero surface area (all " << nf << " faces are degenerate)");
   s.diagonal = bounding_box(vertices).diagonal();
 

@@ -3,6 +3,7 @@
 #include "infermod/core/error.h"
 #include "infermod/priors/analyze_template.h"
 #include "infermod/priors/occlusion_weight.h"
+#include "infermod/sampling/hammersley_sphere.h"
 #include "priors/template_meshes.h"
 #include "test_helpers.h"
 
@@ -34,28 +35,39 @@ TEST(OcclusionWeight, TubeInnerWallLowerThanOuterWall) {
   EXPECT_LT(inner_max, 0.5);
 }
 
-TEST(OcclusionWeight, OpenPlaneSeesItsHalfSpace) {
-  // A single large square: a point on it sees the half of the sphere it faces, and rays to the
-  // other half pass through the square: w = sqrt(1/2).
+TEST(OcclusionWeight, ClosedCubeSeesHalfOpenSheetSeesAll) {
+  // The centre of a closed cube's top face sees exactly the points of the bounding sphere
+  // (centre (0.5, 0.5, 0.5), radius tau = sqrt(3)/2) above the face's plane, whichever way the
+  // faces are wound. A lone square is seen from both sides: w = 1.
+  const auto cube = test::cube_mesh(1);
+  PointsD pos(1, 3);
+  pos << 0.5, 0.5, 1.0;
+  OcclusionOptions o;
+  o.rays = 400;
+  const Points dirs = hammersley_sphere(o.rays);
+  const double tau = std::sqrt(3.0) / 2;
+  int above = 0;
+  for (int k = 0; k < o.rays; ++k) above += 0.5 + tau * dirs(k, 2) > 1.0;
+  const double want = std::sqrt(static_cast<double>(above) / o.rays);
+  {
+    const SurfaceMesh mesh = build_surface_mesh(cube.vertices, cube.faces);
+    const RayCaster caster(cube.vertices, cube.faces);
+    EXPECT_NEAR(occlusion_weights(caster, mesh, pos, o)[0], want, 1e-12);
+    const Faces flipped = cube.faces.rowwise().reverse();
+    const RayCaster caster_flipped(cube.vertices, flipped);
+    EXPECT_NEAR(occlusion_weights(caster_flipped, build_surface_mesh(cube.vertices, flipped), pos, o)[0], want, 1e-12);
+  }
   Points v(4, 3);
   v << -1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0;
   Faces f(2, 3);
   f << 0, 1, 2, 0, 2, 3;
   const SurfaceMesh mesh = build_surface_mesh(v, f);
   const RayCaster caster(v, f);
-  PointsD pos(1, 3), nrm(1, 3);
-  pos << 0, 0, 0;
-  nrm << 0, 0, 1;
-  OcclusionOptions o;
-  o.rays = 400;
-  const Eigen::VectorXd w = occlusion_weights(caster, mesh, pos, nrm, o);
-  // The sphere (radius half the diagonal, sqrt(2)) reaches below the square's rim, so a few rays
-  // below the plane pass beside it: at least half visible, not much more.
-  EXPECT_GE(w[0], std::sqrt(0.5) - 1e-9);
-  EXPECT_LT(w[0], std::sqrt(0.8));
+  pos << 0.1, 0.2, 0.0;
+  EXPECT_EQ(occlusion_weights(caster, mesh, pos, o)[0], 1.0);
   o.rays = 0;
-  EXPECT_THROW(occlusion_weights(caster, mesh, pos, nrm, o), Error);
+  EXPECT_THROW(occlusion_weights(caster, mesh, pos, o), Error);
   o.rays = 8;
   o.tau_scale = 0.5;
-  EXPECT_THROW(occlusion_weights(caster, mesh, pos, nrm, o), Error);
+  EXPECT_THROW(occlusion_weights(caster, mesh, pos, o), Error);
 }

@@ -31,6 +31,10 @@ struct SurfaceMesh {
   /// manifold, more = non-manifold), and its first two faces (-1 when absent).
   std::vector<std::int32_t> edge_face_count;
   std::vector<std::array<std::int32_t, 2>> edge_faces;
+  /// 3F rows: row 3 f + e holds the unit direction of edge e of face f (corner e to e + 1) and
+  /// its unit outward normal within the face's plane; zero for zero-area faces.
+  PointsD edge_directions;
+  PointsD edge_outwards;
   double total_area = 0.0;
   double diagonal = 0.0;  ///< bounding-box diagonal of the vertices
 

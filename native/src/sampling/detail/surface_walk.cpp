@@ -15,25 +15,18 @@ namespace {
 Vec3 normal_of(const SurfaceMesh& m, std::int32_t f) { return m.face_normals.row(f).transpose(); }
 
 /// Unit outward normal (in the face's plane) of edge e of face f.
-Vec3 edge_outward(const SurfaceMesh& m, std::int32_t f, int e) {
-  const Vec3 a = m.corner(f, e), b = m.corner(f, (e + 1) % 3);
-  return (b - a).cross(normal_of(m, f)).normalized();
-}
+Vec3 edge_outward(const SurfaceMesh& m, std::int32_t f, int e) { return m.edge_outwards.row(3 * f + e).transpose(); }
+
+Vec3 edge_direction(const SurfaceMesh& m, std::int32_t f, int e) { return m.edge_directions.row(3 * f + e).transpose(); }
 
 /// Unfolds point q about the line of edge e of face f into f's plane, on the outer side.
 Vec3 unfold_about_edge(const SurfaceMesh& m, std::int32_t f, int e, const Vec3& q) {
-  const Vec3 a = m.corner(f, e), b = m.corner(f, (e + 1) % 3);
-  const Vec3 u = (b - a).normalized();
+  const Vec3 a = m.corner(f, e);
+  const Vec3 u = edge_direction(m, f, e);
   const Vec3 rel = q - a;
   const double along = rel.dot(u);
   const double off = (rel - along * u).norm();
   return a + along * u + off * edge_outward(m, f, e);
-}
-
-double segment_distance_sq(const Vec3& a, const Vec3& b, const Vec3& q) {
-  const Vec3 ab = b - a;
-  const double t = std::clamp((q - a).dot(ab) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
-  return (a + t * ab - q).squaredNorm();
 }
 
 }  // namespace
@@ -61,7 +54,7 @@ void walk_on_surface(const SurfaceMesh& m, std::int32_t& face, Vec3& p, Vec3 d, 
     }
     // Move to the edge, then rotate the remaining displacement about it into the next face.
     const Vec3 a = m.corner(face, exit_edge), b = m.corner(face, (exit_edge + 1) % 3);
-    const Vec3 u = (b - a).normalized();
+    const Vec3 u = edge_direction(m, face, exit_edge);
     Vec3 hit = p + t_exit * d;
     hit = a + std::clamp((hit - a).dot(u), 0.0, (b - a).norm()) * u;  // exactly on the edge segment
     const Vec3 rest = (1.0 - t_exit) * d;
@@ -88,11 +81,14 @@ Vec3 map_onto_face_plane(const SurfaceMesh& m, std::int32_t a, std::int32_t gamm
   if (gamma_face == a) return gamma;
   for (int e = 0; e < 3; ++e)
     if (m.across(a, e) == gamma_face) return unfold_about_edge(m, a, e, gamma);
+  // A remote face: the nearest edge is the one gamma lies farthest beyond, measured in a's
+  // plane along the edges' outward normals (three dot products; for a point outside the
+  // triangle this is the edge whose outer side holds it).
   int best = 0;
-  double best_d = std::numeric_limits<double>::infinity();
+  double best_d = -std::numeric_limits<double>::infinity();
   for (int e = 0; e < 3; ++e) {
-    const double dd = segment_distance_sq(m.corner(a, e), m.corner(a, (e + 1) % 3), gamma);
-    if (dd < best_d) best_d = dd, best = e;
+    const double d = (gamma - m.corner(a, e)).dot(edge_outward(m, a, e));
+    if (d > best_d) best_d = d, best = e;
   }
   return unfold_about_edge(m, a, best, gamma);
 }

@@ -21,7 +21,7 @@ void walk_on_surface(const SurfaceMesh& mesh, std::int32_t& face, Vec3& p, Vec3 
 
 /// gamma (a point on face gamma_face) mapped into the plane of face a (App. A, Fig. 64): a point
 /// on a kept as it is; on a face sharing an edge with a, rotated about that edge into a's plane;
-/// otherwise rotated about a's nearest edge (the unfolding keeps its distance to the edge line
+/// otherwise rotated about a's nearest edge, the one it lies farthest beyond (the unfolding keeps its distance to the edge line
 /// and its position along it, and puts it on the far side of the edge).
 Vec3 map_onto_face_plane(const SurfaceMesh& mesh, std::int32_t a, std::int32_t gamma_face, const Vec3& gamma);
 
