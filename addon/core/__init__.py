@@ -231,3 +231,152 @@ def mesh_from_samples(points, normals, voxel_size: float = 0.0, h: float = 0.0, 
                                    float(h_factor), float(c), int(max_iterations), float(tolerance),
                                    float(adaptivity), float(min_component_volume_fraction), bool(project), progress)
     return SurfaceMesh(**r)
+
+
+# --- Template analysis: the prior library of Algorithm 1 (dissertation Ch. III B.1, App. A) ---
+
+__all__ += ["AnalysisParams", "Priors", "analysis_defaults", "analyze", "analyze_cached", "read_prior_library"]
+
+
+@dataclass
+class AnalysisParams:
+    """Parameters of the template analysis. A field left at None takes the core's default
+    (``analysis_defaults()`` lists them; the dissertation's values where it gives one). Lengths
+    are in the template's units."""
+
+    delta: Optional[float] = None  #: support radius; 0/None = delta_fraction x bounding-box diagonal
+    delta_fraction: Optional[float] = None  #: default 0.05
+    alpha: Optional[float] = None  #: support angle of Eq. 3.1 in degrees, default 95
+    omega: Optional[int] = None  #: moment order (Eq. 3.3), default 5 (55 moments)
+    samples: Optional[int] = None  #: number of priors; 0 = from spacing
+    spacing: Optional[float] = None  #: sample spacing when samples is 0; 0 = delta
+    sample_iterations: Optional[int] = None  #: App. A relaxation passes for the samples, default 20
+    subsamples: Optional[int] = None  #: sub-samples per patch, default 100
+    subsample_iterations: Optional[int] = None  #: relaxation passes for the sub-samples, default 10
+    feature_angle: Optional[float] = None  #: dihedral angle of a feature edge (Eq. 3.5), default 45
+    occlusion_rays: Optional[int] = None  #: Hammersley rays per sample (Eq. 3.6), default 256
+    tau_scale: Optional[float] = None  #: bounding-sphere radius in half-diagonals (>= 1), default 1
+    max_ring: Optional[int] = None  #: ring sizes stored in the graph (Eq. 3.9), default 2
+    seed: Optional[int] = None  #: every random choice derives from it, default 1
+
+    def to_native(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if v is not None}
+
+
+@dataclass
+class Priors:
+    """An analysed template: one prior (patch) per sample, and the neighbour graph (Fig. 18).
+
+    Per-sample arrays have S rows. Concatenated per-patch lists use offsets: the faces of patch i
+    are ``patch_faces[patch_offsets[i]:patch_offsets[i+1]]`` (likewise subsamples, rings)."""
+
+    samples: np.ndarray  #: (S, 3) float32 sample positions mu
+    normals: np.ndarray  #: (S, 3) float32 unit normals of the faces the samples lie on
+    sample_faces: np.ndarray  #: (S,) int32
+    patch_offsets: np.ndarray  #: (S+1,) int64
+    patch_faces: np.ndarray  #: int32 faces of each patch (Eq. 3.1)
+    subsample_offsets: np.ndarray  #: (S+1,) int64
+    subsamples: np.ndarray  #: (sum, 3) float32 sub-samples inside each support sphere
+    frames: np.ndarray  #: (S, 4, 4) float64 T_p->n, x_n = s R (x - c), as homogeneous matrices
+    signatures: np.ndarray  #: (S, M) float64 moment signatures (Eq. 3.3), M = 55 for omega 5
+    feature_lengths: np.ndarray  #: (S,) summed feature-edge length inside each support sphere
+    feature_weights: np.ndarray  #: (S,) w_feat in [0, 1] (Eq. 3.5); all 1 without features
+    occlusion_weights: np.ndarray  #: (S,) w_occl in [0, 1] (Eq. 3.6)
+    edges: np.ndarray  #: (E, 2) int32 node pairs i < j whose support spheres overlap
+    edge_offsets: np.ndarray  #: (E, 3) mu_j - mu_i (sigma_prior_offset of Eq. 3.8)
+    edge_canonical_offsets: np.ndarray  #: (E, 3) mu_j in node i's canonical frame
+    edge_relative: np.ndarray  #: (E, 4, 4) T_j T_i^-1: maps node i's frame onto node j's
+    ring_offsets: np.ndarray  #: (S+1,) int64
+    ring_nodes: np.ndarray  #: int32 nodes at graph distance 1..max_ring, nearer rings first
+    ring_distance: np.ndarray  #: uint8 their distances
+    max_ring: int = 2
+    delta: float = 0.0  #: support radius used
+    diagonal: float = 0.0  #: bounding-box diagonal of the template
+    area: float = 0.0  #: surface area of the template
+    delta_clamped: bool = False  #: delta was larger than the template and was reduced to the diagonal
+    options: dict = field(default_factory=dict)  #: the parameters as given (core names)
+    timings: dict = field(default_factory=dict)  #: wall seconds per stage and "total"
+
+    def __len__(self) -> int:
+        return int(self.samples.shape[0])
+
+    def patch(self, i: int) -> np.ndarray:
+        """Faces of patch i."""
+        return self.patch_faces[self.patch_offsets[i]:self.patch_offsets[i + 1]]
+
+    def patch_subsamples(self, i: int) -> np.ndarray:
+        """Sub-samples of patch i, (N, 3)."""
+        return self.subsamples[self.subsample_offsets[i]:self.subsample_offsets[i + 1]]
+
+    def ring(self, i: int):
+        """(nodes, distances) within max_ring edges of node i."""
+        b, e = self.ring_offsets[i], self.ring_offsets[i + 1]
+        return self.ring_nodes[b:e], self.ring_distance[b:e]
+
+
+def _faces(a, name: str, vertex_count: int) -> np.ndarray:
+    """a as a C-contiguous (F, 3) int32 array of valid vertex indices; raises ValueError."""
+    arr = np.asarray(a)
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError("%s must have shape (F, 3), got %s" % (name, arr.shape))
+    if arr.size and not np.issubdtype(arr.dtype, np.integer):
+        raise ValueError("%s must hold integer vertex indices, got %s" % (name, arr.dtype))
+    if arr.size and (arr.min() < 0 or arr.max() >= vertex_count):
+        raise ValueError("%s names vertex %d but there are %d vertices" % (
+            name, int(arr.max() if arr.max() >= vertex_count else arr.min()), vertex_count))
+    return np.ascontiguousarray(arr, dtype=np.int32)
+
+
+def _params(params, overrides) -> dict:
+    if params is None:
+        params = AnalysisParams()
+    elif isinstance(params, dict):
+        params = AnalysisParams(**params)
+    elif not isinstance(params, AnalysisParams):
+        raise TypeError("params must be an AnalysisParams, a dict or None, got %r" % type(params).__name__)
+    if overrides:
+        params = AnalysisParams(**{**params.__dict__, **overrides})
+    return params.to_native()
+
+
+def analysis_defaults() -> AnalysisParams:
+    """The core's default analysis parameters."""
+    return AnalysisParams(**native().analysis_defaults())
+
+
+def analyze(vertices, faces, params=None, progress: Optional[ProgressCallback] = None, **overrides) -> Priors:
+    """Analyses a template mesh into priors (Algorithm 1): evenly spread samples (area-weighted
+    placement and repulsion relaxation, App. A); per sample its patch (faces within delta whose
+    normals deviate less than alpha, Eq. 3.1), sub-samples inside the support sphere, canonical
+    frame, moment signature (Eqs. 3.2-3.3), feature-density weight (Eq. 3.5) and ambient-occlusion
+    weight (Eq. 3.6); and the neighbour graph with relative frames and rings.
+
+    vertices (V, 3) float32, faces (F, 3) int; params an AnalysisParams (or dict), overridden by
+    keyword arguments (``analyze(v, f, samples=500)``). Seeded and deterministic. Zero-area faces
+    are ignored, coincident vertices welded, a delta larger than the template clamped
+    (``delta_clamped``). Raises ValueError for malformed arrays, InfermodError for a degenerate
+    mesh or bad parameters, Cancelled when progress returns False."""
+    v = _points(vertices, "vertices")
+    f = _faces(faces, "faces", len(v))
+    return Priors(**native().analyze_template(v, f, _params(params, overrides), progress))
+
+
+def analyze_cached(cache_path: str, name: str, vertices, faces, params=None,
+                   progress: Optional[ProgressCallback] = None, **overrides):
+    """analyze(), through the prior library file at cache_path: when it holds an entry called
+    name for the same mesh and parameters (a hash of both), that entry is returned; otherwise the
+    template is analysed and the file rewritten. A missing, stale (other format version) or
+    corrupt file is never trusted: it is rebuilt.
+
+    Returns (priors, reused: bool, problem: str), problem saying why an existing file was not
+    usable ("" when it was, or when there was none)."""
+    v = _points(vertices, "vertices")
+    f = _faces(faces, "faces", len(v))
+    d, reused, problem = native().analyze_cached(str(cache_path), str(name), v, f, _params(params, overrides), progress)
+    return Priors(**d), bool(reused), str(problem)
+
+
+def read_prior_library(path: str) -> dict:
+    """The templates of a prior library file (written by analyze_cached or ``infermod analyze``)
+    as {name: Priors}. Raises InfermodError for a missing, stale or corrupt file."""
+    return {name: Priors(**d) for name, d in native().read_prior_library(str(path)).items()}

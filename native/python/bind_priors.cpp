@@ -3,6 +3,7 @@
 #include <pybind11/stl.h>
 
 #include <cstring>
+#include <filesystem>
 
 #include "bind_common.h"
 #include "infermod/core/error.h"
@@ -173,7 +174,8 @@ void bind_priors(py::module_& m) {
     TemplatePriors p;
     {
       py::gil_scoped_release nogil;
-      PriorLibrary lib = PriorLibrary::load_or_empty(path, &problem);
+      // No file yet is not a problem; an unreadable one is reported and rebuilt.
+      PriorLibrary lib = std::filesystem::exists(path) ? PriorLibrary::load_or_empty(path, &problem) : PriorLibrary{};
       p = lib.ensure(name, v, f, o, prog, &reused);
       if (!reused) lib.save(path);
     }
