@@ -380,3 +380,16 @@ def read_prior_library(path: str) -> dict:
     """The templates of a prior library file (written by analyze_cached or ``infermod analyze``)
     as {name: Priors}. Raises InfermodError for a missing, stale or corrupt file."""
     return {name: Priors(**d) for name, d in native().read_prior_library(str(path)).items()}
+
+
+__all__ += ["sample_surface"]
+
+
+def sample_surface(vertices, faces, count: int = 0, spacing: float = 0.0, iterations: int = 20, seed: int = 1):
+    """Evenly spread points on a mesh (App. A): count points placed with probability
+    proportional to area, then iterations passes of repulsion relaxation (0 keeps the random
+    placement). count 0 derives the count from spacing (hexagonal packing). Returns
+    (positions (N, 3) float32, faces (N,) int32: the face each point lies on)."""
+    v = _points(vertices, "vertices")
+    f = _faces(faces, "faces", len(v))
+    return native().sample_surface(v, f, int(count), float(spacing), int(iterations), int(seed))

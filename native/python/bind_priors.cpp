@@ -9,6 +9,7 @@
 #include "infermod/core/error.h"
 #include "infermod/priors/analyze_template.h"
 #include "infermod/priors/prior_library.h"
+#include "infermod/sampling/uniform_sampling.h"
 
 namespace infermod::python {
 
@@ -148,6 +149,25 @@ py::dict priors_to_dict(const TemplatePriors& p) {
 }  // namespace
 
 void bind_priors(py::module_& m) {
+  m.def("sample_surface", [](const py::array& vertices, const py::array& faces, std::int32_t count, double spacing,
+                             int iterations, std::uint64_t seed) {
+    const Points v = points_from_array(vertices, "vertices");
+    const Faces f = faces_from_array(faces, "faces");
+    SurfaceSamples s;
+    {
+      py::gil_scoped_release nogil;
+      const SurfaceMesh mesh = build_surface_mesh(v, f);
+      UniformSamplingOptions o;
+      o.count = count;
+      o.spacing = spacing;
+      o.seed = seed;
+      o.relaxation.iterations = iterations;
+      s = uniform_sample_mesh(mesh, o);
+    }
+    return py::make_tuple(float_points(s.positions), std_array(s.faces));
+  }, py::arg("vertices"), py::arg("faces"), py::arg("count"), py::arg("spacing") = 0.0,
+     py::arg("iterations") = RelaxationOptions{}.iterations, py::arg("seed") = 1);
+
   m.def("analysis_defaults", []() { return options_to_dict(TemplateAnalysisOptions{}); });
 
   m.def("analyze_template", [](const py::array& vertices, const py::array& faces, const py::dict& params, py::object progress) {
