@@ -21,7 +21,7 @@ namespace infermod {
 namespace {
 
 constexpr std::size_t kChunk = 32768;
-constexpr std::size_t kGroup = 16;
+constexpr std::size_t kGroup = 32;
 constexpr int kMaxBrentEvaluations = 40;
 const char* const kStage = "MLS projection";
 
