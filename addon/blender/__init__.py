@@ -1,11 +1,13 @@
 """The Blender-facing layer: operators, panels, menu entries. Everything with bpy lives here."""
 import bpy
 
+from .operators.analyze_template import INFERMOD_OT_analyze_template
 from .operators.import_cloud import INFERMOD_OT_import_cloud, menu_func_import
 from .ui.panel import INFERMOD_PT_main
 
 classes = (
     INFERMOD_OT_import_cloud,
+    INFERMOD_OT_analyze_template,
     INFERMOD_PT_main,
 )
 
