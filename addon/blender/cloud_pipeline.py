@@ -121,9 +121,9 @@ def prepare_cloud(path: str, opts: ImportOptions, progress: Optional[ProgressSin
     stages.done("Removing outliers")
 
     source = "file" if n is not None else "none"
-    if n is None and opts.estimate_normals:
-        if len(p) < opts.k:
-            raise ValueError("cannot estimate normals with k=%d from %d points" % (opts.k, len(p)))
+    if n is None and opts.estimate_normals and len(p) <= opts.k:
+        source = "none (%d points are too few for k=%d)" % (len(p), opts.k)  # import them anyway
+    elif n is None and opts.estimate_normals:
         # orient="auto" done as two calls, so each gets its own stretch of the progress bar:
         # towards the file's viewpoint when it records one (a PCD sensor origin), else by
         # propagation over the neighbour graph.

@@ -178,6 +178,14 @@ def test_no_normal_attribute_when_estimation_is_off(addon, clean_scene, tmp_path
     assert "infer_normal" not in ob.data.attributes
 
 
+def test_too_few_points_for_normals_still_import(addon, clean_scene, tmp_path):
+    path = tmp_path / "five.xyz"
+    write_xyz(path, np.arange(15, dtype=np.float64).reshape(5, 3) * [1.0, 0.5, 0.25])
+    ob = import_cloud(path, k=16)
+    assert len(ob.data.vertices) == 5
+    assert "infer_normal" not in ob.data.attributes
+
+
 def test_voxel_downsampling_and_outlier_removal(addon, clean_scene, tmp_path):
     centre = np.array([0.0, 1.0, 0.0])
     P, _ = sphere(4000, 0.5, centre, seed=5)
