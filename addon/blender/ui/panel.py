@@ -4,6 +4,7 @@ import textwrap
 import bpy
 
 from ... import core
+from ..operators.analyze_template import INFERMOD_OT_analyze_template
 from ..operators.import_cloud import INFERMOD_OT_import_cloud
 
 _native_failure = None  # the reason the native module did not load, once known
@@ -33,6 +34,7 @@ class INFERMOD_PT_main(bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         layout.operator(INFERMOD_OT_import_cloud.bl_idname, text="Import Point Cloud", icon='IMPORT')
+        layout.operator(INFERMOD_OT_analyze_template.bl_idname, text="Analyze Template", icon='MESH_DATA')
         failure = native_failure()
         if failure is not None:
             box = layout.box()
