@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
       infermod::cli::add_convert_verb(app),
       infermod::cli::add_mesh_verb(app),
       infermod::cli::add_analyze_verb(app),
+      infermod::cli::add_pile_verb(app),
+      infermod::cli::add_scan_verb(app),
+      infermod::cli::add_eval_verb(app),
   };
 
   try {

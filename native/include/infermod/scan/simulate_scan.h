@@ -1,0 +1,59 @@
+#pragma once
+// A synthetic range scanner: rays from viewpoints into a scene of posed meshes, first hit only,
+// with the noise and thinning of the dissertation's experiments (Ch. III C, Example 3, Table 2).
+#include <cstdint>
+#include <vector>
+
+#include "infermod/core/progress.h"
+#include "infermod/geometry/mesh.h"
+
+namespace infermod {
+
+enum class ScanNormals {
+  Mesh,       ///< the geometric normal of the hit triangle, facing the scanner
+  Estimated,  ///< estimate_normals (PCA, k = normal_k) on the final cloud, oriented towards each point's scanner
+};
+
+struct ScanOptions {
+  int views = 4;                  ///< scanners on a ring around and above the scene (when viewpoints is empty); >= 1
+  std::vector<Eigen::Vector3f> viewpoints;  ///< explicit scanner positions (overrides views)
+  std::vector<Eigen::Vector3f> targets;     ///< what each explicit viewpoint looks at; empty = the scene centre
+  double elevation_degrees = 40;  ///< ring scanners' elevation above the horizontal, seen from the scene centre
+  double azimuth_degrees = 30;    ///< azimuth of the first ring scanner (the others are spaced evenly)
+  double distance = 2.5;          ///< ring scanners' distance from the scene centre, in bounding-sphere radii of the objects; > 1
+  int resolution = 256;           ///< rays per view along each image axis (resolution^2 rays per view); >= 1
+  double field_of_view_degrees = 0;  ///< full opening angle of each view; 0 = just covers the objects' bounding sphere
+  double noise = 0;               ///< Gaussian noise per coordinate, sigma as a fraction of the largest object size; >= 0
+  double keep = 1;                ///< fraction of the hits kept by random thinning (exactly round(keep * hits)); (0, 1]
+  ScanNormals normals = ScanNormals::Mesh;
+  int normal_k = 16;              ///< neighbours for ScanNormals::Estimated
+  bool ground = true;             ///< a ground plane at ground_z is scanned too (instance -1)
+  double ground_z = 0;            ///< height of the ground plane
+  double ground_margin = 0.25;    ///< the ground quad extends this fraction of the objects' xy diagonal beyond them
+  std::uint64_t seed = 1;         ///< noise and thinning; the same scene, options and seed give the same cloud
+};
+
+struct ScanResult {
+  PointCloud cloud;                     ///< positions and unit normals
+  std::vector<std::int32_t> instance;   ///< per point: index of the object hit, -1 for the ground
+  std::vector<std::int32_t> view;       ///< per point: index of the view that saw it
+  std::vector<Eigen::Vector3f> viewpoints;  ///< scanner positions used
+  double object_size = 0;               ///< largest side of any object's axis-aligned bounding box
+  double noise_sigma = 0;               ///< absolute sigma used (noise * object_size)
+  std::size_t rays = 0;                 ///< rays cast
+  std::size_t hits = 0;                 ///< hits before thinning
+};
+
+/// Scans objects (meshes already in scene coordinates, one per scene object) from each view: a
+/// pinhole camera looking at its target casts resolution x resolution rays through a square
+/// image and keeps each ray's first hit (Embree RayCaster), so a single view sees only what faces
+/// it and what is not hidden behind other objects. Then adds Gaussian noise of sigma =
+/// noise * object_size to every coordinate, keeps a random round(keep * hits) of the points
+/// (order preserved), and gives normals as options.normals says (computed after the noise, as
+/// a real scan's would be; mesh normals are not perturbed). Threaded casting, deterministic.
+/// Throws Error for no objects, invalid meshes, options out of range, or a scan with no hits;
+/// Cancelled via progress.
+ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& options = {},
+                         Progress& progress = no_progress());
+
+}  // namespace infermod

@@ -1,0 +1,201 @@
+#include "infermod/scan/simulate_scan.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "infermod/cloud/estimate_normals.h"
+#include "infermod/cloud/orient_normals.h"
+#include "infermod/core/error.h"
+#include "infermod/spatial/ray_caster.h"
+#include "sampling/detail/random.h"
+
+namespace infermod {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void check_options(const ScanOptions& o, std::size_t objects) {
+  INFERMOD_CHECK(objects > 0, "scan: the scene has no objects");
+  INFERMOD_CHECK(o.viewpoints.empty() ? o.views >= 1 : true, "scan: views must be >= 1, got " << o.views);
+  INFERMOD_CHECK(o.targets.empty() || o.targets.size() == o.viewpoints.size(),
+                 "scan: " << o.targets.size() << " targets for " << o.viewpoints.size() << " viewpoints");
+  INFERMOD_CHECK(o.distance > 1 && std::isfinite(o.distance), "scan: distance must be > 1 bounding radius, got " << o.distance);
+  INFERMOD_CHECK(o.resolution >= 1 && o.resolution <= 16384, "scan: resolution must be in [1, 16384], got " << o.resolution);
+  INFERMOD_CHECK(o.field_of_view_degrees >= 0 && o.field_of_view_degrees < 179,
+                 "scan: field of view must be in [0, 179) degrees, got " << o.field_of_view_degrees);
+  INFERMOD_CHECK(o.noise >= 0 && std::isfinite(o.noise), "scan: noise must be >= 0, got " << o.noise);
+  INFERMOD_CHECK(o.keep > 0 && o.keep <= 1, "scan: keep must be in (0, 1], got " << o.keep);
+  INFERMOD_CHECK(o.normal_k >= 3, "scan: normal_k must be >= 3, got " << o.normal_k);
+  INFERMOD_CHECK(o.ground_margin >= 0 && std::isfinite(o.ground_margin) && std::isfinite(o.ground_z),
+                 "scan: ground_margin must be >= 0 and ground_z finite");
+}
+
+// Standard normal deviates by Box-Muller from the fixed-algorithm generator.
+struct Gaussian {
+  detail::Rng rng;
+  bool has_spare = false;
+  double spare = 0;
+  explicit Gaussian(std::uint64_t seed) : rng(seed) {}
+  double operator()() {
+    if (has_spare) return has_spare = false, spare;
+    double u1;
+    do u1 = rng.uniform(); while (u1 <= 0.0);
+    const double u2 = rng.uniform(), r = std::sqrt(-2.0 * std::log(u1));
+    spare = r * std::sin(2 * kPi * u2), has_spare = true;
+    return r * std::cos(2 * kPi * u2);
+  }
+};
+
+}  // namespace
+
+ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o, Progress& progress) {
+  check_options(o, objects.size());
+
+  // One mesh for the caster: every object, then the ground quad; first_face[i] is where object i starts.
+  std::vector<Eigen::Index> first_face;
+  Eigen::Index nv = 0, nf = 0;
+  Eigen::Vector3f mn = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), mx = -mn;
+  ScanResult result;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    validate_mesh(objects[i], ("scan object " + std::to_string(i)).c_str());
+    INFERMOD_CHECK(objects[i].faces.rows() > 0, "scan: object " << i << " has no faces");
+    const Eigen::Vector3f a = objects[i].vertices.colwise().minCoeff(), b = objects[i].vertices.colwise().maxCoeff();
+    mn = mn.cwiseMin(a), mx = mx.cwiseMax(b);
+    result.object_size = std::max(result.object_size, static_cast<double>((b - a).maxCoeff()));
+    first_face.push_back(nf);
+    nv += objects[i].vertices.rows(), nf += objects[i].faces.rows();
+  }
+  first_face.push_back(nf);
+  Points vertices(nv + (o.ground ? 4 : 0), 3);
+  Faces faces(nf + (o.ground ? 2 : 0), 3);
+  for (std::size_t i = 0, v0 = 0; i < objects.size(); ++i) {
+    vertices.middleRows(v0, objects[i].vertices.rows()) = objects[i].vertices;
+    faces.middleRows(first_face[i], objects[i].faces.rows()) = objects[i].faces.array() + static_cast<std::int32_t>(v0);
+    v0 += objects[i].vertices.rows();
+  }
+  if (o.ground) {
+    const float margin = static_cast<float>(o.ground_margin) * (mx - mn).head<2>().norm();
+    const float z = static_cast<float>(o.ground_z);
+    const float x0 = mn.x() - margin, x1 = mx.x() + margin, y0 = mn.y() - margin, y1 = mx.y() + margin;
+    vertices.bottomRows(4) << x0, y0, z, x1, y0, z, x1, y1, z, x0, y1, z;
+    const auto b = static_cast<std::int32_t>(nv);
+    faces.bottomRows(2) << b, b + 1, b + 2, b, b + 2, b + 3;
+  }
+  const RayCaster caster(vertices, faces);
+
+  const Eigen::Vector3f centre = 0.5f * (mn + mx);
+  const float radius = std::max(0.5f * (mx - mn).norm(), 1e-12f);
+  std::vector<Eigen::Vector3f> targets;
+  if (o.viewpoints.empty()) {
+    const double el = o.elevation_degrees * kPi / 180;
+    for (int i = 0; i < o.views; ++i) {
+      const double az = (o.azimuth_degrees + 360.0 * i / o.views) * kPi / 180;
+      const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      result.viewpoints.push_back(centre + (o.distance * radius * d).cast<float>());
+      targets.push_back(centre);
+    }
+  } else {
+    result.viewpoints = o.viewpoints;
+    targets = o.targets.empty() ? std::vector<Eigen::Vector3f>(o.viewpoints.size(), centre) : o.targets;
+  }
+
+  // Cast every view; hits keep view-major, pixel order so the result is deterministic.
+  const int r = o.resolution;
+  std::vector<Eigen::Vector3f> pos, nrm;
+  for (std::size_t v = 0; v < result.viewpoints.size(); ++v) {
+    progress.step(0.8 * v / result.viewpoints.size(), "scan: casting rays");
+    const Eigen::Vector3f eye = result.viewpoints[v];
+    INFERMOD_CHECK(eye.allFinite() && targets[v].allFinite(), "scan: viewpoint " << v << " is not finite");
+    const Eigen::Vector3f forward = (targets[v] - eye).normalized();
+    INFERMOD_CHECK((targets[v] - eye).norm() > 0, "scan: viewpoint " << v << " coincides with its target");
+    Eigen::Vector3f up = std::abs(forward.z()) > 0.99f ? Eigen::Vector3f::UnitY() : Eigen::Vector3f::UnitZ();
+    const Eigen::Vector3f right = forward.cross(up).normalized();
+    up = right.cross(forward);
+    double half = o.field_of_view_degrees * kPi / 360;
+    if (half == 0) {
+      const double dist = (centre - eye).norm();
+      half = dist > radius ? 1.05 * std::asin(radius / dist) : 1.2;
+    }
+    const float extent = static_cast<float>(std::tan(half));
+    Points origins(static_cast<Eigen::Index>(r) * r, 3), directions(static_cast<Eigen::Index>(r) * r, 3);
+    for (int iy = 0; iy < r; ++iy)
+      for (int ix = 0; ix < r; ++ix) {
+        const float u = ((ix + 0.5f) / r * 2 - 1) * extent, w = (1 - (iy + 0.5f) / r * 2) * extent;
+        const Eigen::Index k = static_cast<Eigen::Index>(iy) * r + ix;
+        origins.row(k) = eye.transpose();
+        directions.row(k) = (forward + u * right + w * up).normalized().transpose();
+      }
+    const RayHits hits = caster.cast_all(origins, directions);
+    result.rays += static_cast<std::size_t>(r) * r;
+    for (Eigen::Index k = 0; k < hits.face.rows(); ++k) {
+      if (hits.face(k) < 0) continue;
+      const Eigen::Vector3f d = directions.row(k).transpose();
+      pos.push_back(eye + hits.distance(k) * d);
+      Eigen::Vector3f n = hits.normal.row(k).transpose();
+      if (n.dot(d) > 0) n = -n;
+      nrm.push_back(n);
+      const auto it = std::upper_bound(first_face.begin(), first_face.end(), static_cast<Eigen::Index>(hits.face(k)));
+      const auto obj = static_cast<std::int32_t>(it - first_face.begin()) - 1;
+      result.instance.push_back(obj < static_cast<std::int32_t>(objects.size()) ? obj : -1);
+      result.view.push_back(static_cast<std::int32_t>(v));
+    }
+  }
+  result.hits = pos.size();
+  INFERMOD_CHECK(!pos.empty(), "scan: no ray hit anything (" << result.rays << " rays); check the viewpoints and targets");
+
+  // Noise, then thinning, each from its own seeded stream.
+  result.noise_sigma = o.noise * result.object_size;
+  if (result.noise_sigma > 0) {
+    Gaussian g(detail::derive_seed(o.seed, 1));
+    for (auto& p : pos)
+      for (int c = 0; c < 3; ++c) p[c] += static_cast<float>(result.noise_sigma * g());
+  }
+  std::vector<std::size_t> kept(pos.size());
+  for (std::size_t i = 0; i < kept.size(); ++i) kept[i] = i;
+  if (o.keep < 1) {
+    const auto n = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(o.keep * pos.size())));
+    detail::Rng rng(detail::derive_seed(o.seed, 2));
+    for (std::size_t i = 0; i < n; ++i) std::swap(kept[i], kept[i + rng.next() % (kept.size() - i)]);
+    kept.resize(n);
+    std::sort(kept.begin(), kept.end());
+  }
+  const auto m = static_cast<Eigen::Index>(kept.size());
+  result.cloud.positions.resize(m, 3);
+  result.cloud.normals.resize(m, 3);
+  std::vector<std::int32_t> instance(m), view(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    result.cloud.positions.row(i) = pos[kept[i]].transpose();
+    result.cloud.normals.row(i) = nrm[kept[i]].transpose();
+    instance[i] = result.instance[kept[i]];
+    view[i] = result.view[kept[i]];
+  }
+  result.instance = std::move(instance);
+  result.view = std::move(view);
+
+  if (o.normals == ScanNormals::Estimated) {
+    progress.step(0.85, "scan: estimating normals");
+    INFERMOD_CHECK(m >= 3, "scan: " << m << " points are too few to estimate normals");
+    NormalEstimationOptions ne;
+    ne.k = o.normal_k;
+    const Points est = estimate_normals(result.cloud.positions, ne, progress);
+    // Orient each view's points towards its own scanner.
+    for (std::size_t v = 0; v < result.viewpoints.size(); ++v) {
+      std::vector<Eigen::Index> rows;
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (result.view[i] == static_cast<std::int32_t>(v)) rows.push_back(i);
+      if (rows.empty()) continue;
+      Points p(rows.size(), 3), n(rows.size(), 3);
+      for (std::size_t k = 0; k < rows.size(); ++k) p.row(k) = result.cloud.positions.row(rows[k]), n.row(k) = est.row(rows[k]);
+      const Points oriented = orient_normals_towards(p, n, result.viewpoints[v]);
+      for (std::size_t k = 0; k < rows.size(); ++k) result.cloud.normals.row(rows[k]) = oriented.row(k);
+    }
+  }
+  result.cloud.viewpoint = result.viewpoints.size() == 1 ? std::optional<Eigen::Vector3f>(result.viewpoints[0]) : std::nullopt;
+  progress.report(1.0, "scan: done");
+  return result;
+}
+
+}  // namespace infermod
