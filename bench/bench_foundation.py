@@ -12,9 +12,16 @@ import sys
 
 import numpy as np
 
-from common import OUT, best_of, git_revision, machine, open3d_or_none
+from common import OUT, best_of_with_cpu, git_revision, machine, open3d_or_none
 
 from infermod import core  # noqa: E402  (path set up by common)
+
+
+def timed(row, key, fn, repeats=3):
+    """Runs fn (best of repeats); stores its wall seconds under row[key] and its process CPU
+    seconds under row[key + "_cpu"]; returns fn's result."""
+    row[key], row[key + "_cpu"], result = best_of_with_cpu(fn, repeats)
+    return result
 
 
 def surface_points(n, seed=0):
@@ -43,75 +50,77 @@ def bench_reading(o3d, p, rows, tmp):
         path = os.path.join(tmp, name)
         core.write_point_cloud(path, p, n, c)
         size = os.path.getsize(path)
-        t_ours, cloud = best_of(lambda: core.read_point_cloud(path))
+        row = {}
+        cloud = timed(row, "ours_s", lambda: core.read_point_cloud(path))
         assert len(cloud) == len(p)
-        row = {"task": "read %s (%s, %d points, %.0f MB)" % (cloud.format, "xyz+normal+rgb", len(p), size / 1e6),
-               "ours_s": t_ours, "ours_rate": "%.0f MB/s" % (size / 1e6 / t_ours)}
+        row.update(task="read %s (xyz+normal+rgb, %d points, %.0f MB, file in page cache)" % (cloud.format, len(p), size / 1e6),
+                   ours_note="%.0f MB/s" % (size / 1e6 / row["ours_s"]))
         if o3d:
-            t_peer, pc = best_of(lambda: o3d.io.read_point_cloud(path))
+            pc = timed(row, "peer_s", lambda: o3d.io.read_point_cloud(path))
             assert len(pc.points) == len(p)
-            row.update(peer_s=t_peer, peer_rate="%.0f MB/s" % (size / 1e6 / t_peer))
+            row["peer_note"] = "%.0f MB/s" % (size / 1e6 / row["peer_s"])
         rows.append(row)
 
 
 def bench_normals(o3d, p, rows, k=16):
-    t_ours, n = best_of(lambda: core.estimate_normals(p, k=k, orient="none"))
-    row = {"task": "PCA normals, k=%d, %d points" % (k, len(p)), "ours_s": t_ours}
+    row = {"task": "PCA normals, k=%d, %d points (kd-tree build included)" % (k, len(p))}
+    n = timed(row, "ours_s", lambda: core.estimate_normals(p, k=k, orient="none"))
     if o3d:
         def peer():
             pc = o3d_cloud(o3d, p)
             pc.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(k))
             return pc
-        row["peer_s"], _ = best_of(peer)
+        timed(row, "peer_s", peer)
     rows.append(row)
 
     # Consistent orientation without a viewpoint: ours (MST propagation) vs Open3D's
     # orient_normals_consistent_tangent_plane (the same Hoppe method), and outward fraction.
     m = min(len(p), 200000)
     q, nq = p[:m], n[:m]
-    t_ours, oriented = best_of(lambda: core.orient_normals_by_propagation(q, nq, k=k), repeats=1)
-    outward = float(np.mean(np.einsum("ij,ij->i", oriented, q) > 0))
-    row = {"task": "orient by propagation, k=%d, %d points" % (k, m), "ours_s": t_ours,
-           "ours_quality": "%.2f%% outward" % (100 * outward)}
+    row = {"task": "orient by propagation, k=%d, %d points" % (k, m)}
+    oriented = timed(row, "ours_s", lambda: core.orient_normals_by_propagation(q, nq, k=k), repeats=1)
+    row["ours_note"] = "%.2f%% outward" % (100 * np.mean(np.einsum("ij,ij->i", oriented, q) > 0))
     if o3d:
         def peer():
             pc = o3d_cloud(o3d, q)
             pc.normals = o3d.utility.Vector3dVector(nq.astype(np.float64))
             pc.orient_normals_consistent_tangent_plane(k)
             return pc
-        row["peer_s"], pc = best_of(peer, repeats=1)
-        pn = np.asarray(pc.normals)
-        row["peer_quality"] = "%.2f%% outward" % (100 * np.mean(np.einsum("ij,ij->i", pn, q) > 0))
+        pc = timed(row, "peer_s", peer, repeats=1)
+        row["peer_note"] = "%.2f%% outward" % (100 * np.mean(np.einsum("ij,ij->i", np.asarray(pc.normals), q) > 0))
     rows.append(row)
 
 
 def bench_cleanup(o3d, p, rows):
     voxel = 0.01
-    t_ours, (q, _, _) = best_of(lambda: core.voxel_downsample(p, voxel))
-    row = {"task": "voxel down-sample %g, %d points" % (voxel, len(p)), "ours_s": t_ours, "ours_quality": "%d points" % len(q)}
+    row = {"task": "voxel down-sample %g, %d points" % (voxel, len(p))}
+    q, _, _ = timed(row, "ours_s", lambda: core.voxel_downsample(p, voxel))
+    row["ours_note"] = "%d points" % len(q)
     if o3d:
         pc = o3d_cloud(o3d, p)
-        row["peer_s"], d = best_of(lambda: pc.voxel_down_sample(voxel))
-        row["peer_quality"] = "%d points" % len(d.points)
+        d = timed(row, "peer_s", lambda: pc.voxel_down_sample(voxel))
+        row["peer_note"] = "%d points" % len(d.points)
     rows.append(row)
 
-    t_ours, keep = best_of(lambda: core.statistical_inliers(p, k=16, std_ratio=2.0))
-    row = {"task": "statistical outliers k=16, 2 sd, %d points" % len(p), "ours_s": t_ours, "ours_quality": "%d kept" % len(keep)}
+    row = {"task": "statistical outliers k=16, 2 sd, %d points" % len(p)}
+    keep = timed(row, "ours_s", lambda: core.statistical_inliers(p, k=16, std_ratio=2.0))
+    row["ours_note"] = "%d kept" % len(keep)
     if o3d:
         pc = o3d_cloud(o3d, p)
-        row["peer_s"], (d, idx) = best_of(lambda: pc.remove_statistical_outlier(16, 2.0))
-        row["peer_quality"] = "%d kept" % len(idx)
+        _, idx = timed(row, "peer_s", lambda: pc.remove_statistical_outlier(16, 2.0))
+        row["peer_note"] = "%d kept" % len(idx)
     rows.append(row)
 
 
-def markdown(rows, args, o3d):
+def markdown(rows, o3d):
     peer = "Open3D %s" % o3d.__version__ if o3d else "no peer installed"
-    lines = ["| task | infermod (s) | %s (s) | peer / infermod | infermod | peer |" % peer, "|---|---|---|---|---|---|"]
+    lines = ["| task | infermod wall s (CPU s) | %s wall s (CPU s) | peer / infermod (wall) | infermod | peer |" % peer,
+             "|---|---|---|---|---|---|"]
     for r in rows:
+        ours = "%.3f (%.2f)" % (r["ours_s"], r["ours_s_cpu"])
+        peer_t = "%.3f (%.2f)" % (r["peer_s"], r["peer_s_cpu"]) if "peer_s" in r else "-"
         ratio = "%.1fx" % (r["peer_s"] / r["ours_s"]) if "peer_s" in r else "-"
-        lines.append("| %s | %.3f | %s | %s | %s | %s |" % (
-            r["task"], r["ours_s"], "%.3f" % r["peer_s"] if "peer_s" in r else "-", ratio,
-            r.get("ours_rate", r.get("ours_quality", "")), r.get("peer_rate", r.get("peer_quality", ""))))
+        lines.append("| %s | %s | %s | %s | %s | %s |" % (r["task"], ours, peer_t, ratio, r.get("ours_note", ""), r.get("peer_note", "")))
     return "\n".join(lines)
 
 
@@ -127,9 +136,9 @@ def main():
     bench_reading(o3d, p, rows, OUT)
     bench_normals(o3d, p, rows)
     bench_cleanup(o3d, p, rows)
-    table = markdown(rows, args, o3d)
-    header = "Machine: %s. Revision %s. Command: `.venv/bin/python bench/bench_foundation.py --points %d`. Times are the best of 3 runs (orientation: 1 run), wall clock, both libraries using both cores.\n\n" % (
-        machine(), git_revision(), args.points)
+    table = markdown(rows, o3d)
+    header = "Machine: %s. Revision %s. Command: `.venv/bin/python bench/bench_foundation.py --points %d`. Times are the best of 3 runs (orientation: 1 run); wall clock, with the process CPU seconds (all threads) of that run in brackets; both libraries free to use both cores. Load average at the start: %.1f.\n\n" % (
+        machine(), git_revision(), args.points, os.getloadavg()[0])
     with open(args.markdown, "w") as f:
         f.write(header + table + "\n")
     with open(os.path.join(OUT, "foundation.json"), "w") as f:

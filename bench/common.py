@@ -15,12 +15,22 @@ sys.path.insert(0, os.path.join(REPO, "build", "addon_stage"))
 def best_of(fn, repeats=3):
     """Smallest wall time of repeats calls (this machine is noisy; the minimum is the most
     repeatable statistic) and the last result."""
-    best, result = float("inf"), None
+    best, _, result = best_of_with_cpu(fn, repeats)
+    return best, result
+
+
+def best_of_with_cpu(fn, repeats=3):
+    """Like best_of, also returning the process CPU seconds (all threads) of the fastest call:
+    on a loaded machine CPU time shows the work done when wall time mostly shows the load."""
+    best, best_cpu, result = float("inf"), float("nan"), None
     for _ in range(repeats):
+        c = time.process_time()
         t = time.perf_counter()
         result = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, result
+        wall = time.perf_counter() - t
+        if wall < best:
+            best, best_cpu = wall, time.process_time() - c
+    return best, best_cpu, result
 
 
 def machine() -> str:
