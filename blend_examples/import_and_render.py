@@ -6,6 +6,7 @@ Run (scripts/example.sh does this with a sandboxed user folder):
         dist/infermod-0.1.0.zip blend_examples/data/milk.pcd out.png out.blend
 """
 import math
+import os
 import sys
 import time
 
@@ -103,7 +104,7 @@ def render(scene, png):
 
 
 def main():
-    zip_path, cloud_path, png, blend = args()
+    zip_path, cloud_path, png, blend = (os.path.abspath(a) for a in args())
     install_addon(zip_path)
     scene = empty_scene()
     t = time.perf_counter()
