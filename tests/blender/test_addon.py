@@ -1,8 +1,7 @@
 """The installed add-on inside Blender: registration, imports of real and made-up clouds,
-failure without side effects, and import speed. See conftest.py for how it is installed."""
+failure without side effects, and a 1M-point import (its speed is in bench/). See conftest.py for how it is installed."""
 import os
 import re
-import time
 import types
 
 import addon_utils
@@ -284,15 +283,12 @@ def write_binary_ply(path, P, N):
         np.hstack([P, N]).astype("<f4").tofile(f)
 
 
-def test_one_million_points_import_in_seconds(addon, clean_scene, tmp_path):
+def test_one_million_points_import_keeps_every_point_and_normal(addon, clean_scene, tmp_path):
+    # Speed is measured by bench/bench_blender_import.py, not asserted here.
     n = 1_000_000
     P, N = sphere(n, 1.0, (0.5, 0.5, 0.5), seed=9)
     path = tmp_path / "million.ply"
     write_binary_ply(path, P, N)
-    t0 = time.perf_counter()
     ob = import_cloud(path)
-    seconds = time.perf_counter() - t0
-    print("\n1M-point binary PLY (with normals) imported in %.2f s" % seconds)
     assert len(ob.data.vertices) == n
     np.testing.assert_allclose(vector_attribute(ob, "infer_normal")[::9973], N[::9973], atol=1e-6)
-    assert seconds < 10.0

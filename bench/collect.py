@@ -1,0 +1,59 @@
+"""Writes BENCHMARKS.md from the tables the benchmark scripts left in bench/out/.
+
+Each script writes bench/out/<name>.md with its machine, command and table; this only puts
+them together in a fixed order under a heading each, so BENCHMARKS.md never holds a number
+that no script printed. Run after the benchmarks:
+
+    .venv/bin/python bench/bench_foundation.py
+    .venv/bin/python bench/bench_priors.py
+    .venv/bin/python bench/bench_surface.py --sizes 100000 1000000
+    BLENDER_USER_SCRIPTS=$(mktemp -d) blender -b --factory-startup --python bench/bench_blender_import.py
+    .venv/bin/python bench/bench_blender_import.py
+    .venv/bin/python bench/collect.py
+"""
+import glob
+import os
+
+from common import OUT, REPO
+
+SECTIONS = [
+    ("foundation", "Foundation: reading files, normals, clean-up (issue 2)",
+     "Goals: binary reading >= 100 MB/s; 1M-point normals well under 2 s on 2 cores."),
+    ("blender_import_*", "Importing clouds in Blender (issue 2)",
+     "Goal: 1M points import in a few seconds."),
+    ("priors", "Template analysis (issue 3)",
+     "Goal: the Stanford bunny, 500 samples, delta = 5% of the diagonal, analysed in under 1 s on 2 cores "
+     "(the dissertation's setup stage: 16-68 s per data set)."),
+    ("surface", "Solid surfaces: MLS + OpenVDB (issue 4)",
+     "Goal: 100k samples to a closed mesh in under 1 s on 2 cores (the dissertation's solid stage: 9-54 s per object)."),
+    ("harness", "Benchmark harness: scenes, scans, peers (issue 5)", ""),
+    ("pile", "Pile (issue 8)", ""),
+]
+
+
+def main():
+    parts = ["# Benchmarks\n",
+             "Every table below was written by a script in `bench/` (the command is in each section), on this "
+             "project's machine kind (2 cores, no GPU), with the peer run on the same data in the same process "
+             "or the same run. The machine is shared and noisy: each section gives the load average at its "
+             "start where the script records it, and CPU seconds beside wall time where it measures them. "
+             "Regenerate with the commands in `bench/collect.py`.\n"]
+    for name, title, goal in SECTIONS:
+        paths = sorted(glob.glob(os.path.join(OUT, name + ".md")))
+        if not paths:
+            continue
+        parts.append("## %s\n" % title)
+        if goal:
+            parts.append(goal + "\n")
+        for path in paths:
+            parts.append(open(path).read().strip() + "\n")
+        extra = os.path.join(OUT, name + ".notes.md")
+        if os.path.exists(extra):
+            parts.append(open(extra).read().strip() + "\n")
+    with open(os.path.join(REPO, "BENCHMARKS.md"), "w") as f:
+        f.write("\n".join(parts))
+    print("wrote BENCHMARKS.md")
+
+
+if __name__ == "__main__":
+    main()
