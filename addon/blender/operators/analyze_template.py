@@ -17,6 +17,7 @@ from bpy.props import BoolProperty, FloatProperty, IntProperty
 
 from ... import core
 from ..cloud_object import create_cloud_object
+from ..errors import user_error_types
 
 #: Custom property on an overlay object: "<template name>/<feature|occlusion>".
 OVERLAY_TAG = "infermod_prior_overlay"
@@ -45,15 +46,6 @@ def mesh_arrays(ob):
     t = np.empty(len(me.loop_triangles) * 3, dtype=np.int32)
     me.loop_triangles.foreach_get("vertices", t)
     return v.reshape(-1, 3), t.reshape(-1, 3)
-
-
-def user_error_types():
-    types = [core.NativeModuleError, ValueError]
-    try:
-        types.append(core.InfermodError)
-    except core.NativeModuleError:
-        pass
-    return tuple(types)
 
 
 class INFERMOD_OT_analyze_template(bpy.types.Operator):

@@ -11,24 +11,11 @@ import bpy
 from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ImportHelper
 
-from ... import core
 from ..cloud_object import create_cloud_object
 from ..cloud_pipeline import ImportOptions, auto_point_radius, prepare_cloud
+from ..errors import user_error_types
 
 FILE_FILTER = "*.ply;*.pcd;*.xyz;*.pts;*.txt;*.csv;*.asc"
-
-
-def user_error_types():
-    """The exceptions that mean "this input cannot be imported", shown to the user as-is.
-
-    core.InfermodError is the native module's class, so it only exists once that module has
-    loaded; when it has not, NativeModuleError is the error to report."""
-    types = [core.NativeModuleError, ValueError]
-    try:
-        types.append(core.InfermodError)
-    except core.NativeModuleError:
-        pass
-    return tuple(types)
 
 
 class INFERMOD_OT_import_cloud(bpy.types.Operator, ImportHelper):
