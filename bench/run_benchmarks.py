@@ -1,0 +1,481 @@
+"""Benchmark harness: builds the scene suite modelled on the dissertation's Table 1 and Table 2,
+scans it with `infermod scan`, runs the peers (Open3D) on exactly the same clouds in the same
+run, evaluates everything with `infermod eval`, and writes bench/out/harness.md and PNG plots.
+
+    .venv/bin/python bench/run_benchmarks.py --quick      # a few minutes on 2 cores
+    .venv/bin/python bench/run_benchmarks.py              # the full suite (adds ~650k and ~5M points)
+
+infermod's own recognition and reconstruction columns read "not yet available": the recognition
+pipeline does not exist yet, and this script never invents numbers for it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from common import OUT, REPO, git_revision, machine, open3d_or_none
+
+SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
+YCB = ["CrackerBox", "MustardBottle", "PowerDrill", "TomatoSoupCan", "PottedMeatCan", "Banana", "MasterChefCan",
+       "GelatinBox"]
+NYA = "not yet available"
+
+
+# --- terminal progress ---------------------------------------------------------------------------
+
+class Bar:
+    """One-line progress bar on stderr: tasks done of total and the current task."""
+
+    def __init__(self, total):
+        self.total, self.done, self.start = total, 0, time.perf_counter()
+
+    def show(self, task):
+        width = 30
+        filled = int(width * self.done / max(1, self.total))
+        sys.stderr.write("\r[%s%s] %d/%d %5.0f s  %-60s" % ("#" * filled, "." * (width - filled), self.done, self.total,
+                                                           time.perf_counter() - self.start, task[:60]))
+        sys.stderr.flush()
+
+    def step(self, task):
+        self.done += 1
+        self.show(task)
+
+    def close(self):
+        sys.stderr.write("\n")
+
+
+# --- templates -----------------------------------------------------------------------------------
+
+def write_obj(path, vertices, faces):
+    with open(path, "w") as f:
+        for v in vertices:
+            f.write("v %.9g %.9g %.9g\n" % tuple(v))
+        for t in faces:
+            f.write("f %d %d %d\n" % (t[0] + 1, t[1] + 1, t[2] + 1))
+
+
+def prism(profile, depth):
+    """Closed, outward-wound mesh of a simple polygon profile (x, z), counter-clockwise, extruded along y from
+    -depth/2 to depth/2; the caps are fanned from vertex 0, which must see every other vertex."""
+    n = len(profile)
+    v = [(x, -depth / 2, z) for x, z in profile] + [(x, depth / 2, z) for x, z in profile]
+    f = []
+    for i in range(n):
+        j = (i + 1) % n
+        f += [(i, j, n + j), (i, n + j, n + i)]
+    for i in range(1, n - 1):
+        f.append((0, i + 1, i))            # y = -depth/2 cap, facing -y
+        f.append((n, n + i, n + i + 1))    # y = +depth/2 cap, facing +y
+    # a counter-clockwise (x, z) profile extruded along +y winds the faces inward: flip them
+    return np.array(v), np.array(f)[:, ::-1]
+
+
+def make_templates(folder):
+    """The similar-but-different pair of Example 2: a box and the same box with a notch cut out
+    of one top edge (both 0.20 x 0.12 x 0.08 m)."""
+    os.makedirs(folder, exist_ok=True)
+    a, h, d = 0.20, 0.08, 0.12
+    box = [(-a / 2, 0), (a / 2, 0), (a / 2, h), (-a / 2, h)]
+    # the notch (0.06 wide, 0.04 deep) at the +x top edge; vertex 0 is its concave corner, which
+    # sees every other vertex, so the caps can be fanned from it
+    notched = [(a / 2 - 0.06, h - 0.04), (a / 2 - 0.06, h), (-a / 2, h), (-a / 2, 0), (a / 2, 0), (a / 2, h - 0.04)]
+    paths = {}
+    for name, prof in [("Box", box), ("NotchedBox", notched)]:
+        v, f = prism(prof, d)
+        paths[name] = os.path.join(folder, name + ".obj")
+        write_obj(paths[name], v, f)
+    # the low-resolution watertight bunny scaled to YCB size (about 0.15 m)
+    src = os.path.join(SHARED, "bunny", "bunny_lowres.obj")
+    vs, fs = [], []
+    for line in open(src):
+        p = line.split()
+        if p and p[0] == "v":
+            vs.append([float(x) * 0.015 for x in p[1:4]])
+        elif p and p[0] == "f":
+            fs.append([int(x.split("/")[0]) - 1 for x in p[1:4]])
+    paths["Bunny"] = os.path.join(folder, "Bunny.obj")
+    write_obj(paths["Bunny"], vs, fs)
+    for n in YCB:
+        paths[n] = os.path.join(SHARED, "ycb", "Ycb%s.obj" % n)
+    return paths
+
+
+# --- infermod CLI --------------------------------------------------------------------------------
+
+class Cli:
+    def __init__(self, exe):
+        self.exe = exe
+
+    def run(self, *args):
+        r = subprocess.run([self.exe] + [str(a) for a in args], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise RuntimeError("infermod %s failed:\n%s" % (" ".join(map(str, args)), r.stderr))
+        return r.stdout
+
+    def pile(self, out, templates, count, mix=None, seed=1):
+        args = ["pile", "--count", count, "--seed", seed, "--out", out]
+        for n, p in templates.items():
+            args += ["--template", "%s=%s" % (n, p)]
+        if mix:
+            args += ["--mix", ",".join("%s:%s" % kv for kv in mix.items())]
+        self.run(*args)
+
+    def scan(self, scene, out, views=5, resolution=200, noise=0.0, keep=1.0, seed=1, viewpoints=None):
+        args = ["scan", scene, "--out", out, "--resolution", resolution, "--noise", noise, "--keep", keep,
+                "--normals", "estimated", "--seed", seed, "--json", out + ".json"]
+        args += ["--viewpoints", viewpoints] if viewpoints else ["--views", views]
+        t = time.perf_counter()
+        self.run(*args)
+        info = json.load(open(out + ".json"))
+        info["wall_seconds"] = time.perf_counter() - t
+        labels = np.loadtxt(out[:-4] + ".labels.txt", dtype=np.int32, comments="#", ndmin=2)
+        info["object_points"] = int(np.sum(labels[:, 0] >= 0))
+        return info
+
+    def eval(self, truth, result, out_json):
+        self.run("eval", "--truth", truth, "--result", result, "--json", out_json)
+        return json.load(open(out_json))
+
+
+# --- peers (Open3D) ------------------------------------------------------------------------------
+
+def o3d_remove_ground(o3d, pc, scale):
+    """Drop the dominant plane (the ground) the way an Open3D user would: RANSAC plane fit."""
+    model, inliers = pc.segment_plane(distance_threshold=0.004 * scale, ransac_n=3, num_iterations=1000)
+    if len(inliers) > 0.15 * len(pc.points) and abs(model[2]) > 0.9:
+        return pc.select_by_index(inliers, invert=True)
+    return pc
+
+
+def o3d_features(o3d, pc, voxel):
+    down = pc.voxel_down_sample(voxel)
+    down.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2 * voxel, max_nn=30))
+    fpfh = o3d.pipelines.registration.compute_fpfh_feature(down, o3d.geometry.KDTreeSearchParamHybrid(radius=5 * voxel, max_nn=100))
+    return down, fpfh
+
+
+def peer_recognition(o3d, cloud_path, templates, voxel, max_failures=2, min_fitness=0.3, max_per_template=8,
+                     ransac_iterations=50000):
+    """Open3D FPFH + RANSAC global registration + point-to-plane ICP, iterated per template with
+    removal of the matched scene points. Returns (objects, seconds)."""
+    reg = o3d.pipelines.registration
+    o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
+    o3d.utility.random.seed(1)
+    t0 = time.perf_counter()
+    scene = o3d.io.read_point_cloud(cloud_path)
+    ext = np.linalg.norm(scene.get_axis_aligned_bounding_box().get_extent())
+    scene = o3d_remove_ground(o3d, scene, ext)
+    models = {}
+    for name, path in templates.items():
+        mesh = o3d.io.read_triangle_mesh(path)
+        pts = mesh.sample_points_uniformly(20000, use_triangle_normal=True)
+        models[name] = (pts,) + o3d_features(o3d, pts, voxel)
+    found = []
+    remaining = scene
+    for name, (dense, down, fpfh) in models.items():
+        failures, hits = 0, 0
+        while failures < max_failures and hits < max_per_template and len(remaining.points) > 50:
+            sdown, sfpfh = o3d_features(o3d, remaining, voxel)
+            if len(sdown.points) < 20:
+                break
+            ransac = reg.registration_ransac_based_on_feature_matching(
+                down, sdown, fpfh, sfpfh, True, 1.5 * voxel, reg.TransformationEstimationPointToPoint(False), 3,
+                [reg.CorrespondenceCheckerBasedOnEdgeLength(0.9), reg.CorrespondenceCheckerBasedOnDistance(1.5 * voxel)],
+                reg.RANSACConvergenceCriteria(ransac_iterations, 0.999))
+            icp = reg.registration_icp(down, sdown, voxel, ransac.transformation, reg.TransformationEstimationPointToPlane())
+            if icp.fitness < min_fitness:
+                failures += 1
+                continue
+            pose = np.asarray(icp.transformation)
+            found.append({"template": name, "pose": pose.reshape(-1).tolist(), "score": float(icp.fitness)})
+            hits += 1
+            posed = o3d.geometry.PointCloud(dense)
+            posed.transform(pose)
+            d = np.asarray(remaining.compute_point_cloud_distance(posed))
+            remaining = remaining.select_by_index(np.nonzero(d > 1.5 * voxel)[0])
+    return found, time.perf_counter() - t0
+
+
+def peer_surfaces(o3d, cloud_path, folder, depth):
+    """Open3D screened Poisson (depth) and ball pivoting on the ground-removed cloud; returns
+    {method: (mesh path, seconds)}."""
+    out = {}
+    pc = o3d.io.read_point_cloud(cloud_path)
+    ext = np.linalg.norm(pc.get_axis_aligned_bounding_box().get_extent())
+    t = time.perf_counter()
+    pc = o3d_remove_ground(o3d, pc, ext)
+    t_ground = time.perf_counter() - t
+    t = time.perf_counter()
+    mesh, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pc, depth=depth)
+    path = os.path.join(folder, "poisson%d.ply" % depth)
+    o3d.io.write_triangle_mesh(path, mesh)
+    out["Open3D Poisson depth %d" % depth] = (path, time.perf_counter() - t + t_ground)
+    t = time.perf_counter()
+    spacing = float(np.mean(pc.compute_nearest_neighbor_distance()))
+    radii = o3d.utility.DoubleVector([1.5 * spacing, 3 * spacing, 6 * spacing])
+    mesh = o3d.geometry.TriangleMesh.create_from_point_cloud_ball_pivoting(pc, radii)
+    path = os.path.join(folder, "bpa.ply")
+    o3d.io.write_triangle_mesh(path, mesh)
+    out["Open3D ball pivoting"] = (path, time.perf_counter() - t + t_ground)
+    return out
+
+
+def write_result(path, method, objects, seconds, scene_mesh=None):
+    r = {"format": "infermod-result", "version": 1, "method": method, "seconds": seconds, "objects": objects}
+    if scene_mesh:
+        r["scene_mesh"] = os.path.relpath(scene_mesh, os.path.dirname(path))
+    json.dump(r, open(path, "w"), indent=1)
+
+
+# --- the suite -----------------------------------------------------------------------------------
+
+def suite(quick):
+    """(name, templates, count, mix, scan kwargs, reuse-scene-of) per Table 1 row."""
+    ycb = {n: None for n in YCB}
+    n1 = 12 if quick else 24
+    res = 150 if quick else 260
+    rows = [
+        ("1 mixed clutter", ycb, n1, None, dict(views=5, resolution=res), None),
+        ("2 similar but different", {"Box": None, "NotchedBox": None}, 8 if quick else 16, None, dict(views=5, resolution=res), None),
+        ("3 noise 5%", None, None, None, dict(views=5, resolution=res, noise=0.05), "1 mixed clutter"),
+        ("4 single view", None, None, None, dict(views=1, resolution=int(res * 1.6)), "1 mixed clutter"),
+        ("5 bunny in a heap", dict(ycb, Bunny=None), 12 if quick else 21, dict({n: 1 if quick else 2.5 for n in YCB}, Bunny=1),
+         dict(views=5, resolution=res), None),
+    ]
+    if not quick:
+        rows.append(("6 large (~650k)", ycb, 60, None, dict(views=6, resolution=700), None))
+        rows.append(("7 very large (~5M)", ycb, 120, None, dict(views=8, resolution=1900), None))
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="small scenes, a few minutes on 2 cores")
+    ap.add_argument("--infermod", default=None, help="the infermod CLI (default build/native/infermod)")
+    ap.add_argument("--out", default=OUT)
+    ap.add_argument("--blender-pile", action="store_true", help="settle scene 1 with Blender rigid bodies instead of `infermod pile`")
+    ap.add_argument("--no-peers", action="store_true")
+    args = ap.parse_args()
+
+    exe = args.infermod or os.environ.get("INFERMOD_CLI") or os.path.join(REPO, "build", "native", "infermod")
+    if not os.path.exists(exe):
+        sys.exit("the infermod CLI is missing at %s: run `python3 build_addon.py` or pass --infermod" % exe)
+    if not os.path.isdir(SHARED):
+        sys.exit("../shared/data is absent: the suite needs the YCB meshes and the bunny")
+    cli = Cli(exe)
+    o3d = None if args.no_peers else open3d_or_none()
+    work = os.path.join(args.out, "harness")
+    os.makedirs(work, exist_ok=True)
+    templates = make_templates(os.path.join(work, "templates"))
+    rows = suite(args.quick)
+    densities = [1.0, 0.5, 0.25, 0.125, 0.0625, 0.03125]
+    depth = 8 if args.quick else 9
+    surface_rows = {"1 mixed clutter", "2 similar but different", "5 bunny in a heap"} | ({"6 large (~650k)"} if not args.quick else set())
+    bar = Bar(len(rows) * 3 + len(densities) * 2 + len(surface_rows) * 2 + 2)
+    bar.show("starting")
+
+    scenes, results = {}, []
+    for name, tset, count, mix, scan_kw, reuse in rows:
+        key = name.split()[0]
+        folder = os.path.join(work, "scene" + key)
+        os.makedirs(folder, exist_ok=True)
+        scene_path = os.path.join(folder, "scene.json")
+        if reuse:
+            shutil.copy(scenes[reuse]["scene"], scene_path)
+            tpaths = scenes[reuse]["templates"]
+        else:
+            tpaths = {n: templates[n] for n in tset}
+            if args.blender_pile and key == "1":
+                subprocess.run(["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+                                os.path.join(REPO, "bench", "blender_pile_scene.py"), "--", "--count", str(count),
+                                "--out", scene_path] + sum([["--template", "%s=%s" % kv] for kv in tpaths.items()], []),
+                               check=True, capture_output=True)
+            else:
+                cli.pile(scene_path, tpaths, count, mix)
+        bar.step("%s: scene" % name)
+        cloud = os.path.join(folder, "cloud.ply")
+        info = cli.scan(scene_path, cloud, **scan_kw)
+        scenes[name] = {"scene": scene_path, "templates": tpaths, "cloud": cloud, "info": info, "count": len(json.load(open(scene_path))["objects"])}
+        bar.step("%s: scanned %d points" % (name, info["points"]))
+        row = {"scene": name, "objects": scenes[name]["count"], "templates": len(tpaths), "points": info["points"],
+               "object_points": info["object_points"], "views": len(info["viewpoints"]), "noise": scan_kw.get("noise", 0.0),
+               "scan_s": info["wall_seconds"]}
+        if o3d:
+            found, secs = peer_recognition(o3d, cloud, tpaths, 0.006)
+            rp = os.path.join(folder, "result_open3d.json")
+            write_result(rp, "Open3D FPFH+RANSAC+ICP", found, secs)
+            row["peer"] = cli.eval(scene_path, rp, os.path.join(folder, "eval_open3d.json"))
+            row["peer_s"] = secs
+        bar.step("%s: peer recognition" % name)
+        results.append(row)
+
+    # Table 2: density series on scene 1's scan.
+    dens = []
+    s1 = scenes["1 mixed clutter"]
+    for keep in densities:
+        folder = os.path.join(work, "density")
+        os.makedirs(folder, exist_ok=True)
+        cloud = os.path.join(folder, "cloud_%g.ply" % keep)
+        info = cli.scan(s1["scene"], cloud, views=5, resolution=rows[0][4]["resolution"], keep=keep)
+        bar.step("density %g: scanned" % keep)
+        row = {"keep": keep, "points": info["points"]}
+        if o3d:
+            found, secs = peer_recognition(o3d, cloud, s1["templates"], 0.006)
+            rp = os.path.join(folder, "result_open3d_%g.json" % keep)
+            write_result(rp, "Open3D FPFH+RANSAC+ICP", found, secs)
+            row["peer"] = cli.eval(s1["scene"], rp, os.path.join(folder, "eval_open3d_%g.json" % keep))
+            row["peer_s"] = secs
+        bar.step("density %g: peer" % keep)
+        dens.append(row)
+
+    # Surfaces: Poisson and ball pivoting on the same clouds.
+    surf = []
+    for name in [r[0] for r in rows if r[0] in surface_rows]:
+        sc = scenes[name]
+        folder = os.path.dirname(sc["cloud"])
+        if o3d:
+            for method, (mesh, secs) in peer_surfaces(o3d, sc["cloud"], folder, depth).items():
+                rp = os.path.join(folder, "result_%s.json" % method.split()[1].lower())
+                write_result(rp, method, [], secs, scene_mesh=mesh)
+                ev = cli.eval(sc["scene"], rp, rp[:-5] + "_eval.json")
+                surf.append({"scene": name, "method": method, "points": sc["info"]["points"], "seconds": secs,
+                             "surface": ev["scene_surface"]})
+                bar.step("%s: %s" % (name, method))
+        else:
+            bar.step(name)
+            bar.step(name)
+
+    # A real scan with a known object: the raw bunny scan bun000 lies in the frame of bun_zipper.
+    real = None
+    folder = os.path.join(work, "real_bunny")
+    os.makedirs(folder, exist_ok=True)
+    truth = os.path.join(folder, "scene.json")
+    json.dump({"templates": [{"name": "bunny", "path": os.path.join(SHARED, "bunny", "bun_zipper.ply")}],
+               "objects": [{"template": "bunny", "pose": np.eye(4).reshape(-1).tolist()}], "ground": None}, open(truth, "w"))
+    if o3d:
+        cloud = os.path.join(SHARED, "bunny", "bun000_scan.ply")
+        pc = o3d.io.read_point_cloud(cloud)
+        found, secs = peer_recognition(o3d, cloud, {"bunny": os.path.join(SHARED, "bunny", "bun_zipper.ply")}, 0.004,
+                                       max_per_template=1)
+        rp = os.path.join(folder, "result_open3d.json")
+        write_result(rp, "Open3D FPFH+RANSAC+ICP", found, secs)
+        real = {"points": len(pc.points), "peer_s": secs, "peer": cli.eval(truth, rp, os.path.join(folder, "eval.json"))}
+    bar.step("real bunny scan")
+
+    write_report(args, exe, results, dens, surf, real, o3d is not None)
+    bar.step("report")
+    bar.close()
+    print(open(os.path.join(args.out, "harness.md")).read())
+
+
+# --- report --------------------------------------------------------------------------------------
+
+def fmt_rec(ev):
+    e = ev["errors"]
+    return "%d/%d | %d | %.2f | %.2f | %.2f | %d | %d | %d" % (
+        ev["correct"], ev["true_objects"], ev["found_objects"], ev["precision"], ev["recall"], ev["f1"],
+        e["wrong_template"], e["wrong_orientation"], e["missed"])
+
+
+def write_report(args, exe, results, dens, surf, real, peers):
+    out = args.out
+    cmd = "python bench/run_benchmarks.py" + (" --quick" if args.quick else "")
+    L = ["# Benchmark harness results", "",
+         "Machine: %s  " % machine(), "Revision: %s; command: `%s`; infermod CLI: `%s`." % (git_revision(), cmd, os.path.relpath(exe, REPO)), "",
+         "Scenes are generated by `infermod pile` (height-map heap, not physically settled) and scanned by "
+         "`infermod scan` (Embree first-hit rays, PCA normals oriented to the scanner, ground plane included). "
+         "Every method below ran on exactly these clouds in this run, and was scored by `infermod eval` "
+         "(correct = ADD-S below 10% of the object's diameter).", "",
+         "infermod's recognition/reconstruction pipeline does not exist yet: its columns read *%s*." % NYA, "",
+         "## Scenes (Table 1 model)", "",
+         "| scene | objects | templates | points | on objects | views | noise sigma | scan s |",
+         "|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        L.append("| %s | %d | %d | %d | %d | %d | %.0f%% | %.2f |" % (r["scene"], r["objects"], r["templates"], r["points"],
+                                                                   r["object_points"], r["views"], 100 * r["noise"], r["scan_s"]))
+    L += ["", "## Recognition", "",
+          "| scene | method | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        if "peer" in r:
+            L.append("| %s | Open3D FPFH+RANSAC+ICP | %.1f | %s |" % (r["scene"], r["peer_s"], fmt_rec(r["peer"])))
+        L.append("| %s | infermod | %s |" % (r["scene"], " | ".join([NYA] * 9)))
+    L += ["", "## Density series (Table 2 model; scene 1 thinned at random)", "",
+          "| kept | points | method | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for d in dens:
+        if "peer" in d:
+            L.append("| %.5g%% | %d | Open3D | %.1f | %s |" % (100 * d["keep"], d["points"], d["peer_s"], fmt_rec(d["peer"])))
+        L.append("| %.5g%% | %d | infermod | %s |" % (100 * d["keep"], d["points"], " | ".join([NYA] * 9)))
+    L += ["", "## Surfaces (whole-scene meshes from the ground-removed cloud)", "",
+          "Chamfer, accuracy (surface to truth) and completeness (truth to surface) are % of the mean object "
+          "diameter; coverage is the fraction of the true surfaces within 5% of a diameter of the mesh; "
+          "an object is separated when one mesh component holds most of its surface and little else.", "",
+          "| scene | method | points | seconds | watertight | components | separated | Chamfer % | accuracy % | completeness % | coverage |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for s in surf:
+        m = s["surface"]
+        L.append("| %s | %s | %d | %.1f | %s | %d | %d/%d | %.2f | %.2f | %.2f | %.2f |" % (
+            s["scene"], s["method"], s["points"], s["seconds"], "yes" if m["topology"]["watertight"] else "no",
+            m["topology"]["components"], m["objects_separated"], m["objects"], m["chamfer_percent"], m["accuracy_percent"],
+            m["completeness_percent"], m["coverage"]))
+    for name in sorted({s["scene"] for s in surf}):
+        L.append("| %s | infermod | | %s | %s |" % (name, NYA, " | ".join([NYA] * 7)))
+    if real:
+        L += ["", "## Real scan with a known object", "",
+              "`bunny/bun000_scan.ply` (%d points, raw range scan) against the `bun_zipper.ply` template; the scan "
+              "lies in the mesh's frame, so the true pose is the identity." % real["points"], "",
+              "| method | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed |",
+              "|---|---|---|---|---|---|---|---|---|---|",
+              "| Open3D FPFH+RANSAC+ICP | %.1f | %s |" % (real["peer_s"], fmt_rec(real["peer"])),
+              "| infermod | %s |" % " | ".join([NYA] * 9)]
+    if not peers:
+        L += ["", "Open3D is not installed in this interpreter: the peer columns are absent."]
+    L += ["", "Plots: `time_vs_points.png`, `f1_vs_density.png`.", ""]
+    open(os.path.join(out, "harness.md"), "w").write("\n".join(L))
+    plots(out, results, dens, surf)
+
+
+def plots(out, results, dens, surf):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    pts = [(r["points"], r["peer_s"]) for r in results if "peer_s" in r]
+    if pts:
+        ax.loglog(*zip(*sorted(pts)), "o-", label="Open3D FPFH+RANSAC+ICP (recognition)")
+    for method in sorted({s["method"] for s in surf}):
+        p = sorted((s["points"], s["seconds"]) for s in surf if s["method"] == method)
+        ax.loglog(*zip(*p), "s--", label=method)
+    ax.set_xlabel("points in the cloud")
+    ax.set_ylabel("seconds")
+    ax.set_title("Time vs points (infermod: %s)" % NYA)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "time_vs_points.png"), dpi=120)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    d = [(100 * x["keep"], x["peer"]["f1"]) for x in dens if "peer" in x]
+    if d:
+        ax.semilogx(*zip(*d), "o-", label="Open3D FPFH+RANSAC+ICP")
+    ax.set_xlabel("points kept (%)")
+    ax.set_ylabel("F1 (ADD-S < 10% diameter)")
+    ax.set_ylim(0, 1.05)
+    ax.set_title("F1 vs density, scene 1 (infermod: %s)" % NYA)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "f1_vs_density.png"), dpi=120)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()
