@@ -24,6 +24,7 @@ find_package(nanoflann REQUIRED)
 find_package(TBB REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(liblzf REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 # Debian installs FindOpenVDB.cmake outside CMake's default module path.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)

@@ -5,13 +5,13 @@ add_library(infermod_core STATIC ${INFERMOD_CORE_SOURCES})
 target_include_directories(infermod_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(infermod_core PUBLIC Eigen3::Eigen
-                                    PRIVATE nanoflann::nanoflann TBB::tbb embree liblzf::liblzf OpenVDB::openvdb)
+                                    PRIVATE nanoflann::nanoflann TBB::tbb embree liblzf::liblzf OpenVDB::openvdb
+                                            nlohmann_json::nlohmann_json)
 target_compile_options(infermod_core PRIVATE -Wall -Wextra)
 target_compile_definitions(infermod_core PUBLIC INFERMOD_VERSION="${PROJECT_VERSION}")
 
 if(INFERMOD_BUILD_CLI)
   find_package(CLI11 REQUIRED)
-  find_package(nlohmann_json 3 REQUIRED)
   file(GLOB INFERMOD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
   add_executable(infermod_cli ${INFERMOD_CLI_SOURCES})
   set_target_properties(infermod_cli PROPERTIES OUTPUT_NAME infermod)
