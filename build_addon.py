@@ -131,6 +131,49 @@ def stage(build_dir: Path, module: Path) -> Path:
     return stage_root
 
 
+# --- wheels (Blender 4.2+ extension: listed in blender_manifest.toml's ``wheels``) ---------
+
+def manifest_wheels() -> list:
+    """The ``./wheels/<file>.whl`` entries of addon/blender_manifest.toml."""
+    text = (ADDON_SRC / "blender_manifest.toml").read_text()
+    m = re.search(r"^wheels\s*=\s*\[(.*?)\]", text, re.M | re.S)
+    return re.findall(r'"\./wheels/([^"]+\.whl)"', m.group(1)) if m else []
+
+
+def fetch_wheels(build_dir: Path, dest: Path) -> list:
+    """Downloads each manifest wheel (pinned by its file name) from PyPI into <build>/wheels/
+    (kept between builds) and copies it into the staged add-on's wheels/. A wheel that cannot
+    be fetched is dropped from the staged manifest with a warning; the add-on then falls back
+    (CoACD: convex hulls instead of decomposition, with a warning in Blender)."""
+    cache = build_dir / "wheels"
+    cache.mkdir(parents=True, exist_ok=True)
+    shipped, missing = [], []
+    for name in manifest_wheels():
+        wheel = cache / name
+        if not wheel.is_file():
+            project, version = name.split("-")[:2]
+            cmd = [sys.executable, "-m", "pip", "download", "--no-deps", "--only-binary=:all:",
+                   "--python-version", "3.11", "--platform", "manylinux2014_x86_64",
+                   "-d", str(cache), "%s==%s" % (project, version)]
+            print("+", " ".join(cmd), flush=True)
+            r = subprocess.run(cmd, capture_output=True, text=True)
+            if r.returncode != 0 or not wheel.is_file():
+                print("WARNING: could not download %s from PyPI (%s); the zip ships without it"
+                      % (name, (r.stderr.strip().splitlines() or ["pip gave no reason"])[-1]))
+                missing.append(name)
+                continue
+        (dest / "wheels").mkdir(exist_ok=True)
+        shutil.copy2(wheel, dest / "wheels" / name)
+        shipped.append(name)
+    if missing:  # the extension installer refuses a manifest naming files that are absent
+        manifest = dest / "blender_manifest.toml"
+        text = manifest.read_text()
+        for name in missing:
+            text = re.sub(r'\s*"\./wheels/%s",?' % re.escape(name), "", text)
+        manifest.write_text(text)
+    return shipped
+
+
 def ldd(path: Path):
     """[(soname, resolved path or None)] for every library ``path`` loads, transitively."""
     out = subprocess.run(["ldd", str(path)], capture_output=True, text=True, check=True,
@@ -248,6 +291,7 @@ def main(argv=None) -> int:
                 raise
             print("WARNING (--no-import-check):", e)
         zip_path = ROOT / "dist" / ("%s-%s.zip" % (PACKAGE, version))
+        wheels = fetch_wheels(build_dir, stage_root / PACKAGE)
         write_zip(stage_root, zip_path)
     except BuildError as e:
         print("build_addon.py: error:", e, file=sys.stderr)
@@ -257,6 +301,8 @@ def main(argv=None) -> int:
         print("  %-28s %8.1f KB  (from %s)" % (soname, target.stat().st_size / 1024, source))
     if not bundled:
         print("  (nothing: the module needs only base-system libraries)")
+    for name in wheels:
+        print("wheel: %s/wheels/%s" % (PACKAGE, name))
     print("wrote %s (%.1f KB)" % (zip_path.relative_to(ROOT), zip_path.stat().st_size / 1024))
     return 0
 

@@ -3,11 +3,17 @@ import bpy
 
 from .operators.analyze_template import INFERMOD_OT_analyze_template
 from .operators.import_cloud import INFERMOD_OT_import_cloud, menu_func_import
+from .operators.pile import (INFERMOD_OT_export_physics, INFERMOD_OT_pile, INFERMOD_OT_push,
+                             INFERMOD_OT_settle)
 from .ui.panel import INFERMOD_PT_main
 
 classes = (
     INFERMOD_OT_import_cloud,
     INFERMOD_OT_analyze_template,
+    INFERMOD_OT_pile,
+    INFERMOD_OT_settle,
+    INFERMOD_OT_push,
+    INFERMOD_OT_export_physics,
     INFERMOD_PT_main,
 )
 

@@ -35,6 +35,11 @@ class INFERMOD_PT_main(bpy.types.Panel):
         layout = self.layout
         layout.operator(INFERMOD_OT_import_cloud.bl_idname, text="Import Point Cloud", icon='IMPORT')
         layout.operator(INFERMOD_OT_analyze_template.bl_idname, text="Analyze Template", icon='MESH_DATA')
+        row = layout.row(align=True)  # rigid-body heap (operators/pile.py)
+        row.operator("infermod.pile", text="Pile", icon='PHYSICS')
+        row.operator("infermod.settle", text="Settle")
+        row.operator("infermod.push", text="Push")
+        layout.operator("infermod.export_physics", text="Export with Collision", icon='EXPORT')
         failure = native_failure()
         if failure is not None:
             box = layout.box()
