@@ -26,9 +26,22 @@ SECTIONS = [
      "(the dissertation's setup stage: 16-68 s per data set)."),
     ("surface", "Solid surfaces: MLS + OpenVDB (issue 4)",
      "Goal: 100k samples to a closed mesh in under 1 s on 2 cores (the dissertation's solid stage: 9-54 s per object)."),
-    ("harness", "Benchmark harness: scenes, scans, peers (issue 5)", ""),
+    ("harness", "Benchmark harness: scenes, scans, peers (issue 5)",
+     "Plots of this run: ![time vs points](docs/images/harness_time_vs_points.png) "
+     "![F1 vs density](docs/images/harness_f1_vs_density.png) (copied from bench/out by hand after "
+     "`bench/run_benchmarks.py --quick`)."),
     ("pile", "Pile (issue 8)", ""),
 ]
+
+
+def demote_headings(text):
+    """A script's own title is dropped and its sections become subsections of ours."""
+    out = []
+    for line in text.splitlines():
+        if line.startswith("# "):
+            continue
+        out.append("#" + line if line.startswith("##") else line)
+    return "\n".join(out)
 
 
 def main():
@@ -46,7 +59,7 @@ def main():
         if goal:
             parts.append(goal + "\n")
         for path in paths:
-            parts.append(open(path).read().strip() + "\n")
+            parts.append(demote_headings(open(path).read()).strip() + "\n")
         extra = os.path.join(OUT, name + ".notes.md")
         if os.path.exists(extra):
             parts.append(open(extra).read().strip() + "\n")
