@@ -1,0 +1,154 @@
+"""Pile benchmark (issue 8): the 30-object heap of tests/blender/test_pile.py (28 boxes, a torus,
+a solid bent pipe) piled by infermod's insertion (batches above the heap top, run to rest) against
+Blender's plain CONVEX_HULL baseline (every object an active convex hull, all dropped at once from
+a jittered column, a fixed number of frames), in the same Blender run.
+
+    blender -b --factory-startup --python-exit-code 1 --python bench/bench_pile.py -- \
+        [--zip dist/infermod-0.1.0.zip] [--frames 250] [--markdown bench/out/pile.md]
+
+The add-on's pile modules are imported from the zip (unpacked into a temporary folder), so
+CoACD comes from the wheel the zip ships. Columns: wall time (CoACD time included where
+decomposition is used), simulated frames, whether the heap came to rest (every object slower
+than 0.05 m/s for 10 frames), objects still moving at the end, the lowest vertex (ground z = 0),
+and the heap's height.
+"""
+import argparse
+import importlib
+import math
+import os
+import sys
+import tempfile
+import time
+import zipfile
+
+import bpy
+import numpy as np
+from mathutils import Vector
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(REPO, "tests", "blender"))
+from common import git_revision, machine  # noqa: E402
+
+
+def args():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    ap = argparse.ArgumentParser(prog="bench_pile.py")
+    ap.add_argument("--zip", default=os.path.join(REPO, "dist", "infermod-0.1.0.zip"))
+    ap.add_argument("--frames", type=int, default=250, help="baseline frames (also the per-batch limit)")
+    ap.add_argument("--markdown", default="")
+    return ap.parse_args(argv)
+
+
+def load_pile(zip_path):
+    root = tempfile.mkdtemp(prefix="infermod-bench-pile-")
+    with zipfile.ZipFile(zip_path) as zf:
+        zf.extractall(root)
+    sys.path.insert(0, root)
+    return (importlib.import_module("infermod.blender.pile.sim"),
+            importlib.import_module("infermod.blender.pile.logic"),
+            importlib.import_module("infermod.blender.pile.decompose"))
+
+
+def fresh_heap():
+    import test_pile  # the test's own mesh builders: the same 30 objects
+    for ob in list(bpy.data.objects):
+        bpy.data.objects.remove(ob)
+    for me in list(bpy.data.meshes):
+        bpy.data.meshes.remove(me)
+    if bpy.context.scene.rigidbody_world is not None:
+        bpy.ops.rigidbody.world_remove()
+    return test_pile.heap_objects()
+
+
+def lowest(objs):
+    return min(min((o.matrix_world @ v.co).z for v in o.data.vertices) for o in objs)
+
+
+def highest(objs):
+    return max(max((o.matrix_world @ v.co).z for v in o.data.vertices) for o in objs)
+
+
+def baseline(sim, logic, frames):
+    """Blender's plain set-up: CONVEX_HULL for all, one drop of everything, `frames` frames."""
+    objs, _, _ = fresh_heap()
+    sc = bpy.context.scene
+    rng = np.random.default_rng(1)
+    eul = logic.random_rotations(len(objs), 1)
+    for i, (o, e) in enumerate(zip(objs, eul)):  # a jittered 3 x 3 column above the ground
+        o.rotation_euler = e
+        o.location = Vector((0.8 * (i % 3 - 1) + rng.uniform(-0.1, 0.1),
+                             0.8 * ((i // 3) % 3 - 1) + rng.uniform(-0.1, 0.1), 1.0 + 0.8 * (i // 9)))
+    ground = sim.add_ground(sc, 0.0, 10.0)
+    bpy.context.view_layer.update()
+    t0 = time.perf_counter()
+    st = sim.Settings(frame_limit=frames)
+    sim.setup_world(sc, st)
+    sim.add_rigid_bodies(sc, objs, 'ACTIVE')
+    sim.add_rigid_bodies(sc, [ground], 'PASSIVE')
+    ground.rigid_body.collision_shape = 'BOX'
+    for o in objs:
+        o.rigid_body.collision_shape = 'CONVEX_HULL'
+    radii = np.array([0.5 * max(o.dimensions) for o in objs])
+    fps = sc.render.fps / sc.render.fps_base
+    sc.frame_set(1)
+    prev = np.array([np.array(o.matrix_world) for o in objs])
+    tracker = logic.RestTracker(0.05, 10)
+    rest_at = None
+    for f in range(2, frames + 1):
+        sc.frame_set(f)
+        cur = np.array([np.array(o.matrix_world) for o in objs])
+        sp = logic.speeds(prev, cur, radii, 1.0 / fps)
+        prev = cur
+        if tracker.update(sp) and rest_at is None:
+            rest_at = f
+    poses = {o: o.matrix_world.copy() for o in objs}
+    sim.remove_world(sc)
+    for o in objs:
+        o.matrix_world = poses[o]
+    secs = time.perf_counter() - t0
+    moving = int(np.sum(sp >= 0.05))
+    return dict(method="Blender CONVEX_HULL, all at once, %d frames" % frames, seconds=secs,
+                frames=frames - 1, at_rest=rest_at is not None, moving=moving,
+                low=lowest(objs), high=highest(objs))
+
+
+def infermod(sim, logic, decompose, frames, concave_shape, batch):
+    objs, torus, pipe = fresh_heap()
+    torus["infermod_shape"] = concave_shape
+    pipe["infermod_shape"] = concave_shape
+    t0 = time.perf_counter()
+    job = sim.Job(bpy.context, objs, sim.Settings(frame_limit=frames, seed=1), mode='PILE', batch_size=batch)
+    res = job.run()
+    secs = time.perf_counter() - t0
+    label = "infermod.pile, batches of %d, boxes hull, torus+pipe %s" % (batch, concave_shape.lower())
+    if concave_shape == 'DECOMPOSE' and res.fell_back:
+        label += " (CoACD missing: hull)"
+    return dict(method=label, seconds=secs, frames=res.frames, at_rest=res.at_rest,
+                moving=0 if res.at_rest else -1, low=lowest(objs), high=highest(objs))
+
+
+def main():
+    a = args()
+    sim, logic, decompose = load_pile(a.zip)
+    rows = [baseline(sim, logic, a.frames),
+            infermod(sim, logic, decompose, a.frames, 'CONVEX_HULL', 6),
+            infermod(sim, logic, decompose, a.frames, 'DECOMPOSE', 6),
+            infermod(sim, logic, decompose, a.frames, 'DECOMPOSE', 1)]
+    lines = ["Pile, 30 objects (28 boxes, torus, bent pipe); Blender %s; %s; rev %s"
+             % (bpy.app.version_string, machine(), git_revision()), "",
+             "| method | time (s) | frames | at rest | moving at end | lowest z | heap height |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        moving = "n/a" if r["moving"] < 0 else str(r["moving"])
+        lines.append("| %s | %.2f | %d | %s | %s | %.3f | %.2f |" % (
+            r["method"], r["seconds"], r["frames"], "yes" if r["at_rest"] else "no", moving, r["low"], r["high"]))
+    text = "\n".join(lines)
+    print(text)
+    if a.markdown:
+        with open(a.markdown, "w") as f:
+            f.write(text + "\n")
+
+
+main()
