@@ -336,3 +336,33 @@ def test_settle_separates_overlapping_boxes_a_little(addon, clean_scene, pile_mo
     assert gap > 0.38, gap  # pushed apart to (nearly) touching
     assert gap < 0.45, gap  # and no further
     assert abs(a.matrix_world.translation.z - 1) < 0.1  # no gravity in a settle
+
+
+def test_decomposition_falls_back_to_hull_without_coacd(addon, clean_scene, pile_modules, monkeypatch):
+    sim, decompose, ops = pile_modules
+    monkeypatch.setattr(decompose, "_coacd", None)
+    monkeypatch.setattr(decompose, "_reason", "CoACD hidden by the test")
+    torus = make_torus("FallbackTorus")
+    assert run_op(bpy.ops.infermod.pile, [torus], shape='DECOMPOSE', frame_limit=60) == {'FINISHED'}
+    assert ops.last_result.fell_back == ["FallbackTorus"]
+    assert sim.pieces_of(torus) == []
+    assert torus["infermod_collision"] == 'CONVEX_HULL'
+
+
+def test_export_formats_of_this_build(addon, clean_scene, pile_modules, tmp_path):
+    from importlib import import_module
+    export = import_module(addon[0] + ".blender.pile.export")
+    box = make_box("FmtBox", 0.3, (0, 0, 0.15))
+    fmts = export.formats()
+    assert "GLB" in fmts
+    assert ("DAE" in fmts) == bool(bpy.app.build_options.collada)
+    assert ("USD" in fmts) == bool(bpy.app.build_options.usd)
+    for fmt, ext in (("GLB", ".glb"), ("DAE", ".dae"), ("USD", ".usdc")):
+        path = str(tmp_path / ("f" + ext))
+        if fmt in fmts:
+            assert bpy.ops.infermod.export_physics(filepath=path) == {'FINISHED'}
+            assert os.path.getsize(path) > 0
+        else:
+            with pytest.raises(RuntimeError, match="no .* exporter"):
+                bpy.ops.infermod.export_physics(filepath=path)
+    assert "UCX_FmtBox_00" not in bpy.data.objects  # the export's hull is gone again
