@@ -5,6 +5,8 @@ Thin by design: collect the objects, build a ``pile.sim.Job`` and run it. execut
 job from a modal timer so the UI stays live and Esc cancels, restoring the scene. Any failure
 restores the scene too (the job's snapshot), then reports once here.
 """
+import time
+
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 from mathutils import Vector
@@ -134,7 +136,8 @@ class _JobOperator:
         if event.type != 'TIMER':
             return {'PASS_THROUGH'}
         try:
-            for _ in range(5):  # a few frames per tick
+            t_end = time.perf_counter() + 0.05  # simulate ~50 ms per tick, then let the UI draw
+            while time.perf_counter() < t_end:
                 p = next(self._steps)
                 context.window_manager.progress_update(int(100 * p))
         except StopIteration:
