@@ -173,7 +173,10 @@ def test_heap_of_30_at_rest_above_ground_little_interpenetration(addon, clean_sc
     assert all(o.rigid_body is None for o in objs)
     assert "infermod_ground" not in bpy.data.objects
     for o in objs:
-        assert world_min_z(o) > -0.03, "%s below the ground: %.3f" % (o.name, world_min_z(o))
+        # CoACD's pieces approximate the torus and pipe (and Bullet keeps a small margin): their
+        # render meshes may dip a few cm (the bench saw 2.8 cm on a 1.5 m torus) into the ground
+        limit = -0.045 if o in (torus, pipe) else -0.01
+        assert world_min_z(o) > limit, "%s below the ground: %.3f" % (o.name, world_min_z(o))
         assert o["infermod_mass"] > 0
     if shape == 'DECOMPOSE':
         assert set(res.decomposed) >= {"PileTorus", "PilePipe"}
@@ -275,6 +278,7 @@ def test_cancel_mid_run_leaves_scene_unchanged(addon, clean_scene, pile_modules)
     sim, decompose, ops = pile_modules
     objs = [make_box("CancelBox%d" % i, 0.3, (i, 0, 2)) for i in range(4)] + [make_torus("CancelTorus")]
     objs[-1]["infermod_shape"] = 'DECOMPOSE'
+    objs[0].rotation_mode = 'QUATERNION'
     bpy.context.scene.frame_set(7)
     before = snapshot_state()
     job = sim.Job(bpy.context, objs, sim.Settings(frame_limit=100), mode='PILE', batch_size=2)
@@ -286,6 +290,7 @@ def test_cancel_mid_run_leaves_scene_unchanged(addon, clean_scene, pile_modules)
     job.cancel()
     assert_same_state(before, snapshot_state())
     assert "infermod_mass" not in objs[0]
+    assert objs[0].rotation_mode == 'QUATERNION'
 
 
 def test_failure_leaves_scene_unchanged(addon, clean_scene, pile_modules):

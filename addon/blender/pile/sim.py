@@ -92,6 +92,7 @@ class Snapshot:
         self.objects = set(bpy.data.objects)
         self.meshes = set(bpy.data.meshes)
         self.matrices = {ob.name: ob.matrix_world.copy() for ob in scene.objects}
+        self.rotation_modes = {ob.name: ob.rotation_mode for ob in scene.objects}
         self.props = {ob.name: {k: ob.get(k) for k in (PROP_SHAPE, PROP_MASS, PROP_FRICTION,
                                                         PROP_RESTITUTION, PROP_DENSITY)}
                       for ob in scene.objects}
@@ -107,6 +108,7 @@ class Snapshot:
         for name, m in sorted(self.matrices.items(), key=lambda kv: depth(sc.objects.get(kv[0]))):
             ob = sc.objects.get(name)
             if ob is not None:
+                ob.rotation_mode = self.rotation_modes[name]
                 ob.matrix_world = m
         for name, props in self.props.items():
             ob = sc.objects.get(name)
