@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "infermod/core/error.h"
@@ -23,6 +24,8 @@ namespace {
 constexpr std::size_t kChunk = 32768;
 constexpr std::size_t kGroup = 32;
 constexpr int kMaxBrentEvaluations = 40;
+constexpr std::size_t kLanes = 8;  // neighbours per SIMD block in the sums of Eqs. B.7-B.10
+using Lanes = Eigen::Array<float, static_cast<int>(kLanes), 1>;
 const char* const kStage = "MLS projection";
 
 // The samples nearest to a point, stored relative to a centre c so that the sums below work on
@@ -38,6 +41,7 @@ struct Candidates {
   Eigen::Vector3f centre = Eigen::Vector3f::Zero();
   float reach = 0.0f;  // every sample within reach of centre is listed
   std::vector<Eigen::Vector3f> p, a;
+  std::vector<float> ahead;  // running maximum of |p_j - centre| (the list is nearest first)
 };
 
 class Projector {
@@ -52,9 +56,13 @@ class Projector {
     c.reach = reach;
     c.p.resize(found.size());
     c.a.resize(found.size());
+    c.ahead.resize(found.size());
+    float ahead = 0.0f;
     for (std::size_t j = 0; j < found.size(); ++j) {
       c.p[j] = samples_.row(found[j]).transpose();
       c.a[j] = normals_.row(found[j]).transpose();
+      ahead = std::max(ahead, (c.p[j] - centre).norm());
+      c.ahead[j] = ahead;
     }
   }
 
@@ -103,7 +111,12 @@ class Projector {
     hood_.centre = c;
     hood_.u.clear();
     hood_.a.clear();
-    for (std::size_t j = 0; j < from->p.size(); ++j) {
+    // Samples within support of c lie within |c - centre| + support of the list's centre, so
+    // only that prefix of the distance-sorted list is scanned (the slack covers rounding; the
+    // neighbours found are the same as from a scan of the whole list).
+    const float limit = ((c - from->centre).norm() + support_) * (1.0f + 1e-4f);
+    const auto stop = static_cast<std::size_t>(std::upper_bound(from->ahead.begin(), from->ahead.end(), limit) - from->ahead.begin());
+    for (std::size_t j = 0; j < stop; ++j) {
       const Eigen::Vector3f u = c - from->p[j];
       if (u.squaredNorm() <= r2) {
         hood_.u.push_back(u);
@@ -142,27 +155,48 @@ class Projector {
     hood_.a.resize(cap);
   }
 
-  // Copies the gathered neighbourhood into structure-of-arrays form for the Eigen array
-  // expressions below, which vectorise (including exp) on every SIMD width Eigen supports.
+  // Copies the gathered neighbourhood into structure-of-arrays form, padded to a multiple of
+  // kLanes with samples so far away that their weight is exactly 0, so that the loops below run
+  // over whole blocks of kLanes floats (fixed-size Eigen arrays, i.e. SIMD registers).
   void to_arrays() {
-    const auto k = static_cast<Eigen::Index>(hood_.u.size());
-    for (auto* arr : {&ux_, &uy_, &uz_, &ax_, &ay_, &az_}) arr->resize(k);
-    for (Eigen::Index j = 0; j < k; ++j) {
-      ux_[j] = hood_.u[j].x(); uy_[j] = hood_.u[j].y(); uz_[j] = hood_.u[j].z();
-      ax_[j] = hood_.a[j].x(); ay_[j] = hood_.a[j].y(); az_[j] = hood_.a[j].z();
+    const std::size_t k = hood_.u.size();
+    const std::size_t padded = (k + kLanes - 1) / kLanes * kLanes;
+    float far = 0.0f;
+    for (const auto& u : hood_.u) far = std::max(far, u.cwiseAbs().maxCoeff());
+    far = std::min(1e3f * (far + support_ + o_.bracket * h_), 1e18f);  // 3 far^2 stays finite
+    for (auto* arr : {&ux_, &uy_, &uz_, &ax_, &ay_, &az_, &dd_, &dn_, &da_, &na_, &d2_}) arr->resize(padded);
+    for (std::size_t j = 0; j < padded; ++j) {
+      const bool real = j < k;
+      ux_[j] = real ? hood_.u[j].x() : far; uy_[j] = real ? hood_.u[j].y() : far; uz_[j] = real ? hood_.u[j].z() : far;
+      ax_[j] = real ? hood_.a[j].x() : 0.0f; ay_[j] = real ? hood_.a[j].y() : 0.0f; az_[j] = real ? hood_.a[j].z() : 0.0f;
     }
   }
+
+  static Lanes load(const std::vector<float>& v, std::size_t j) { return Eigen::Map<const Lanes>(v.data() + j); }
+  static void store(std::vector<float>& v, std::size_t j, const Lanes& x) { Eigen::Map<Lanes>(v.data() + j) = x; }
+  std::size_t blocks() const { return ux_.size(); }
 
   // Eq. B.7 with the normalised Gaussian weights of Eq. B.8: n(x) = sum_i a_i theta_N(x, p_i),
   // scaled to unit length (only its direction defines the line). False when the normals cancel.
   bool direction(const Eigen::Vector3f& x, Eigen::Vector3f& n) {
     const Eigen::Vector3f s = x - hood_.centre;  // x - p_i = u_i + s
-    d2_ = (ux_ + s.x()).square() + (uy_ + s.y()).square() + (uz_ + s.z()).square();
+    Lanes lo = Lanes::Constant(std::numeric_limits<float>::max());
+    for (std::size_t j = 0; j < blocks(); j += kLanes) {
+      const Lanes d2 = (load(ux_, j) + s.x()).square() + (load(uy_, j) + s.y()).square() + (load(uz_, j) + s.z()).square();
+      store(d2_, j, d2);
+      lo = lo.min(d2);
+    }
     // The common factor exp(-nearest / h^2) cancels in the normalisation of Eq. B.8; removing
     // it keeps the weights representable far from the samples.
-    const float nearest = d2_.minCoeff();
-    w_ = ((nearest - d2_) * inv_h2_).exp();
-    const Eigen::Vector3f sum((w_ * ax_).sum(), (w_ * ay_).sum(), (w_ * az_).sum());
+    const float nearest = lo.minCoeff();
+    Lanes sx = Lanes::Zero(), sy = Lanes::Zero(), sz = Lanes::Zero();
+    for (std::size_t j = 0; j < blocks(); j += kLanes) {
+      const Lanes w = ((nearest - load(d2_, j)) * inv_h2_).exp();
+      sx += w * load(ax_, j);
+      sy += w * load(ay_, j);
+      sz += w * load(az_, j);
+    }
+    const Eigen::Vector3f sum(sx.sum(), sy.sum(), sz.sum());
     const float len = sum.norm();
     if (!(len > 1e-12f)) return false;
     n = sum / len;
@@ -173,31 +207,45 @@ class Projector {
   //   |y - p_i|^2 = dd_i + 2 t dn_i + t^2,   <y - p_i, a_i> = da_i + t na_i.
   void line_terms(const Eigen::Vector3f& x, const Eigen::Vector3f& n) {
     const Eigen::Vector3f s = x - hood_.centre;
-    dx_ = ux_ + s.x();
-    dy_ = uy_ + s.y();
-    dz_ = uz_ + s.z();
-    dd_ = dx_.square() + dy_.square() + dz_.square();
-    dn_ = dx_ * n.x() + dy_ * n.y() + dz_ * n.z();
-    da_ = dx_ * ax_ + dy_ * ay_ + dz_ * az_;
-    na_ = n.x() * ax_ + n.y() * ay_ + n.z() * az_;
+    Lanes lo = Lanes::Constant(std::numeric_limits<float>::max());
+    for (std::size_t j = 0; j < blocks(); j += kLanes) {
+      const Lanes dx = load(ux_, j) + s.x(), dy = load(uy_, j) + s.y(), dz = load(uz_, j) + s.z();
+      const Lanes ax = load(ax_, j), ay = load(ay_, j), az = load(az_, j);
+      const Lanes dd = dx.square() + dy.square() + dz.square();
+      store(dd_, j, dd);
+      store(dn_, j, dx * n.x() + dy * n.y() + dz * n.z());
+      store(da_, j, dx * ax + dy * ay + dz * az);
+      store(na_, j, n.x() * ax + n.y() * ay + n.z() * az);
+      lo = lo.min(dd);
+    }
     // Weights are taken relative to exp(-offset / h^2), a factor that cancels in Eq. B.8. The
     // nearest squared distance at t = 0 serves for every t unless the point is so far from the
     // samples that moving along the line could overflow the relative weights.
-    offset_ = dd_.minCoeff();
+    offset_ = lo.minCoeff();
     exact_offset_ = offset_ * inv_h2_ > 40.0f;
   }
 
   // Eq. B.10 at y = x + t n: e = sum_i d_M(p_i, a_i, y) theta_N(y, p_i), with the
   // Mahalanobis-like distance of Eq. B.9, d_M = <y - p_i, a_i>^2 + c |tangential part|^2,
-  // where |tangential part|^2 = |y - p_i|^2 - <y - p_i, a_i>^2.
+  // where |tangential part|^2 = |y - p_i|^2 - <y - p_i, a_i>^2. One pass over the neighbours.
   double energy(float t) {
     ++evaluations_;
-    d2_ = dd_ + t * (2.0f * dn_ + t);
-    const float offset = exact_offset_ ? d2_.minCoeff() : offset_;
-    q2_ = (da_ + t * na_).square();
-    w_ = ((offset - d2_) * inv_h2_).exp();
-    const float weighted = (w_ * (q2_ + o_.c * (d2_ - q2_).max(0.0f))).sum();
-    return static_cast<double>(weighted) / static_cast<double>(w_.sum());
+    float offset = offset_;
+    if (exact_offset_) {
+      Lanes lo = Lanes::Constant(std::numeric_limits<float>::max());
+      for (std::size_t j = 0; j < blocks(); j += kLanes) lo = lo.min(load(dd_, j) + t * (2.0f * load(dn_, j) + t));
+      offset = lo.minCoeff();
+    }
+    const float c = o_.c;
+    Lanes weighted = Lanes::Zero(), total = Lanes::Zero();
+    for (std::size_t j = 0; j < blocks(); j += kLanes) {
+      const Lanes d2 = load(dd_, j) + t * (2.0f * load(dn_, j) + t);
+      const Lanes q2 = (load(da_, j) + t * load(na_, j)).square();
+      const Lanes w = ((offset - d2) * inv_h2_).exp();
+      weighted += w * (q2 + c * (d2 - q2).max(0.0f));
+      total += w;
+    }
+    return static_cast<double>(weighted.sum()) / static_cast<double>(total.sum());
   }
 
  public:
@@ -215,7 +263,7 @@ class Projector {
   Neighbourhood hood_;
   Indices idx_;
   std::vector<float> sq_;
-  Eigen::ArrayXf ux_, uy_, uz_, ax_, ay_, az_, dx_, dy_, dz_, dd_, dn_, da_, na_, d2_, q2_, w_;
+  std::vector<float> ux_, uy_, uz_, ax_, ay_, az_, dd_, dn_, da_, na_, d2_;
   float offset_ = 0.0f;
   bool exact_offset_ = false;
 };
