@@ -14,7 +14,7 @@ import sys
 
 import numpy as np
 
-from common import OUT, best_of, git_revision, machine, open3d_or_none
+from common import OUT, best_of_with_cpu, git_revision, machine, open3d_or_none
 
 
 def bumpy_samples(n, noise=0.001, seed=0):
@@ -62,13 +62,13 @@ def closed_manifold(faces):
 def bench_size(core, o3d, n, rows):
     p, nrm = bumpy_samples(n)
     repeats = 3 if n <= 200_000 else 1
-    t_proj, _ = best_of(lambda: core.mls_project(p, nrm), repeats)
-    rows.append({"task": "MLS projection, %d samples" % n, "ours_s": t_proj,
+    t_proj, c_proj, _ = best_of_with_cpu(lambda: core.mls_project(p, nrm), repeats)
+    rows.append({"task": "MLS projection, %d samples" % n, "ours_s": t_proj, "ours_s_cpu": c_proj,
                  "ours_quality": "%.2f M points/s" % (n / t_proj / 1e6)})
 
-    t_mesh, m = best_of(lambda: core.mesh_from_samples(p, nrm), repeats)
+    t_mesh, c_mesh, m = best_of_with_cpu(lambda: core.mesh_from_samples(p, nrm), repeats)
     stages = ", ".join("%s %.3f" % (k, m.seconds[k]) for k in ("projection", "grid", "meshing", "cleanup"))
-    row = {"task": "samples -> closed mesh, %d samples" % n, "ours_s": t_mesh,
+    row = {"task": "samples -> closed mesh, %d samples" % n, "ours_s": t_mesh, "ours_s_cpu": c_mesh,
            "ours_quality": "%d faces, %s, mean error %.5f; stages (s): %s" % (
                len(m.faces), "closed+manifold" if closed_manifold(m.faces) else "NOT closed", surface_error(m.vertices), stages)}
     if o3d:
@@ -81,7 +81,7 @@ def bench_size(core, o3d, n, rows):
             mesh, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(pc, depth=depth)
             return mesh
 
-        row["peer_s"], mesh = best_of(poisson, repeats)
+        row["peer_s"], row["peer_s_cpu"], mesh = best_of_with_cpu(poisson, repeats)
         pf = np.asarray(mesh.triangles)
         row["peer_quality"] = "Poisson depth %d: %d faces, %s, mean error %.5f" % (
             depth, len(pf), "closed+manifold" if closed_manifold(pf) else "NOT closed", surface_error(np.asarray(mesh.vertices)))
@@ -90,11 +90,12 @@ def bench_size(core, o3d, n, rows):
 
 def markdown(rows, o3d):
     peer = "Open3D %s Poisson" % o3d.__version__ if o3d else "no peer installed"
-    lines = ["| task | infermod (s) | %s (s) | peer / infermod | infermod | peer |" % peer, "|---|---|---|---|---|---|"]
+    lines = ["| task | infermod wall s (CPU s) | %s wall s (CPU s) | peer / infermod (wall) | infermod | peer |" % peer,
+             "|---|---|---|---|---|---|"]
     for r in rows:
         ratio = "%.1fx" % (r["peer_s"] / r["ours_s"]) if "peer_s" in r else "-"
-        lines.append("| %s | %.3f | %s | %s | %s | %s |" % (
-            r["task"], r["ours_s"], "%.3f" % r["peer_s"] if "peer_s" in r else "-", ratio,
+        lines.append("| %s | %.3f (%.2f) | %s | %s | %s | %s |" % (
+            r["task"], r["ours_s"], r["ours_s_cpu"], "%.3f (%.2f)" % (r["peer_s"], r["peer_s_cpu"]) if "peer_s" in r else "-", ratio,
             r.get("ours_quality", ""), r.get("peer_quality", "")))
     return "\n".join(lines)
 
@@ -111,15 +112,17 @@ def main():
 
     os.makedirs(OUT, exist_ok=True)
     o3d = open3d_or_none()
+    load = os.getloadavg()[0]
     rows = []
     for n in args.sizes:
         bench_size(core, o3d, n, rows)
     table = markdown(rows, o3d)
     header = ("Machine: %s. Revision %s. Command: `.venv/bin/python bench/bench_surface.py --sizes %s`. Samples: a closed "
               "bumpy sphere (radius 0.85-1.15) with exact normals and 0.1%% position noise. Times are the best of 3 runs "
-              "(1M: 1 run), wall clock, both libraries using both cores; mean error is the mean radial distance of the "
+              "(1M: 1 run), wall clock with the process CPU seconds (all threads) of that run in brackets, both libraries "
+              "using both cores (load average at the start: %.1f); mean error is the mean radial distance of the "
               "output vertices to the exact surface. PCL's MLS is not installed here (no Debian or PyPI package in use), "
-              "so it is not compared.\n\n" % (machine(), git_revision(), " ".join(map(str, args.sizes))))
+              "so it is not compared.\n\n" % (machine(), git_revision(), " ".join(map(str, args.sizes)), load))
     with open(args.markdown, "w") as f:
         f.write(header + table + "\n")
     with open(os.path.join(OUT, "surface.json"), "w") as f:
