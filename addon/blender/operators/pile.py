@@ -39,6 +39,8 @@ def _shared_properties(cls):
                                           description="Linear velocity lost per second")
     ann["angular_damping"] = FloatProperty(name="Spin Damping", default=0.6, min=0.0, max=1.0,
                                            description="Angular velocity lost per second (stops rocking)")
+    ann["substeps"] = IntProperty(name="Substeps", default=20, min=1, max=100,
+                                  description="Simulation steps per frame (fewer: faster, objects sink under load)")
     ann["seed"] = IntProperty(name="Seed", default=0, min=0)
     ann["collection"] = StringProperty(name="Collection", default="",
                                        description="Use this collection's meshes instead of the selection")
@@ -50,7 +52,8 @@ def _settings(op):
                         restitution=op.restitution, decompose_threshold=op.decompose_threshold,
                         max_pieces=op.max_pieces, rest_speed=op.rest_speed,
                         rest_frames=op.rest_frames, frame_limit=op.frame_limit, seed=op.seed,
-                        linear_damping=op.linear_damping, angular_damping=op.angular_damping)
+                        linear_damping=op.linear_damping, angular_damping=op.angular_damping,
+                        substeps=op.substeps)
 
 
 def _targets(op, context):

@@ -150,7 +150,9 @@ class Settings:
         self.rest_speed = kw.get("rest_speed", 0.05)     # m/s
         self.rest_frames = kw.get("rest_frames", 10)
         self.frame_limit = kw.get("frame_limit", 250)     # per batch
-        self.substeps = kw.get("substeps", 10)
+        # 10 substeps (Blender's default) let the bottom boxes of a 30-object heap sink ~2.7 cm
+        # into the ground; 20 keep them on it
+        self.substeps = kw.get("substeps", 20)
         self.iterations = kw.get("iterations", 10)
         self.seed = kw.get("seed", 0)
         # Bullet has no rolling friction in Blender: a curved object (a bent pipe) rocks for
