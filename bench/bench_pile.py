@@ -71,7 +71,8 @@ def highest(objs):
 
 
 def baseline(sim, logic, frames):
-    """Blender's plain set-up: CONVEX_HULL for all, one drop of everything, `frames` frames."""
+    """Blender's plain set-up: CONVEX_HULL for all, Blender's default 10 substeps and 10 solver
+    iterations, one drop of everything, `frames` frames."""
     objs, _, _ = fresh_heap()
     sc = bpy.context.scene
     rng = np.random.default_rng(1)
@@ -83,7 +84,7 @@ def baseline(sim, logic, frames):
     ground = sim.add_ground(sc, 0.0, 10.0)
     bpy.context.view_layer.update()
     t0 = time.perf_counter()
-    st = sim.Settings(frame_limit=frames)
+    st = sim.Settings(frame_limit=frames, substeps=10, iterations=10)  # Blender's defaults
     sim.setup_world(sc, st)
     sim.add_rigid_bodies(sc, objs, 'ACTIVE')
     sim.add_rigid_bodies(sc, [ground], 'PASSIVE')
