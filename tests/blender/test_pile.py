@@ -388,3 +388,11 @@ def test_export_formats_of_this_build(addon, clean_scene, pile_modules, tmp_path
             with pytest.raises(RuntimeError, match="no .* exporter"):
                 bpy.ops.infermod.export_physics(filepath=path)
     assert "UCX_FmtBox_00" not in bpy.data.objects  # the export's hull is gone again
+
+
+def test_mesh_shape_objects_pile_and_stay_above_ground(addon, clean_scene, pile_modules):
+    objs = [make_box("MeshBox%d" % i, 0.3) for i in range(3)] + [make_torus("MeshTorus")]
+    assert run_op(bpy.ops.infermod.pile, objs, shape='MESH', batch_size=0, frame_limit=150) == {'FINISHED'}
+    for o in objs:
+        assert o["infermod_collision"] == 'MESH'
+        assert world_min_z(o) > -0.05, (o.name, world_min_z(o))
