@@ -120,12 +120,16 @@ class Cli:
         return r.stdout
 
     def pile(self, out, templates, count, mix=None, seed=1):
+        """Writes SCENE.json; returns the wall seconds of `infermod pile`."""
         args = ["pile", "--count", count, "--seed", seed, "--out", out]
         for n, p in templates.items():
             args += ["--template", "%s=%s" % (n, p)]
         if mix:
             args += ["--mix", ",".join("%s:%s" % kv for kv in mix.items())]
+        t = time.perf_counter()
         self.run(*args)
+        return time.perf_counter() - t
+
 
     def scan(self, scene, out, views=5, resolution=200, noise=0.0, keep=1.0, seed=1, viewpoints=None):
         args = ["scan", scene, "--out", out, "--resolution", resolution, "--noise", noise, "--keep", keep,
@@ -142,6 +146,21 @@ class Cli:
     def eval(self, truth, result, out_json):
         self.run("eval", "--truth", truth, "--result", result, "--json", out_json)
         return json.load(open(out_json))
+
+
+def blender_pile(out, templates, count, seed=1):
+    """Settles the pile with Blender rigid bodies (bench/blender_pile_scene.py); returns
+    (wall seconds, the script's summary dict)."""
+    cmd = ["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+           os.path.join(REPO, "bench", "blender_pile_scene.py"), "--", "--count", str(count), "--seed", str(seed),
+           "--out", out] + sum([["--template", "%s=%s" % kv] for kv in templates.items()], [])
+    t = time.perf_counter()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    secs = time.perf_counter() - t
+    if r.returncode != 0 or not os.path.exists(out):
+        raise RuntimeError("blender pile failed (%d):\n%s\n%s" % (r.returncode, r.stdout[-3000:], r.stderr[-3000:]))
+    summary = json.load(open(out)).get("settle", {})
+    return secs, summary
 
 
 # --- peers (Open3D) ------------------------------------------------------------------------------
@@ -250,8 +269,10 @@ def suite(quick):
          dict(views=5, resolution=res), None),
     ]
     if not quick:
-        rows.append(("6 large (~650k)", ycb, 60, None, dict(views=6, resolution=700), None))
-        rows.append(("7 very large (~5M)", ycb, 120, None, dict(views=8, resolution=1900), None))
+        # resolutions chosen for the labelled sizes: 700 gave 1.55M points for scene 6 (and 1900 would give about
+        # 15M for scene 7, by the same hit rate)
+        rows.append(("6 large (~650k)", ycb, 60, None, dict(views=6, resolution=450), None))
+        rows.append(("7 very large (~5M)", ycb, 120, None, dict(views=8, resolution=1100), None))
     return rows
 
 
@@ -262,6 +283,11 @@ def main():
     ap.add_argument("--out", default=OUT)
     ap.add_argument("--blender-pile", action="store_true", help="settle scene 1 with Blender rigid bodies instead of `infermod pile`")
     ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--report-only", action="store_true", help="rewrite harness.md and the plots from the last run's "
+                    "measurements (OUT/harness/measured.json)")
+    ap.add_argument("--max-peer-points", type=int, default=1000000,
+                    help="skip the Open3D peers on clouds with more points than this (0: no limit); every skip is "
+                         "listed in the tables with its reason (default 1000000)")
     args = ap.parse_args()
 
     exe = args.infermod or os.environ.get("INFERMOD_CLI") or os.path.join(REPO, "build", "native", "infermod")
@@ -270,6 +296,11 @@ def main():
     if not os.path.isdir(SHARED):
         sys.exit("../shared/data is absent: the suite needs the YCB meshes and the bunny")
     cli = Cli(exe)
+    if args.report_only:
+        m = json.load(open(os.path.join(args.out, "harness", "measured.json")))
+        write_report(args, exe, m["results"], m["dens"], m["surf"], m["real"], m["peers"])
+        print(open(os.path.join(args.out, "harness.md")).read())
+        return
     o3d = None if args.no_peers else open3d_or_none()
     work = os.path.join(args.out, "harness")
     os.makedirs(work, exist_ok=True)
@@ -281,24 +312,39 @@ def main():
     bar = Bar(len(rows) * 3 + len(densities) * 2 + len(surface_rows) * 2 + 2)
     bar.show("starting")
 
+    def peer_skip(points):
+        """None when the peers run on a cloud of this size, else the reason they do not."""
+        if not o3d or not args.max_peer_points or points <= args.max_peer_points:
+            return None
+        return skip_reason(points, None, args.max_peer_points, results)
+
     scenes, results = {}, []
     for name, tset, count, mix, scan_kw, reuse in rows:
         key = name.split()[0]
         folder = os.path.join(work, "scene" + key)
         os.makedirs(folder, exist_ok=True)
         scene_path = os.path.join(folder, "scene.json")
+        pile_s, pile_by, settle = None, "infermod pile", None
         if reuse:
             shutil.copy(scenes[reuse]["scene"], scene_path)
             tpaths = scenes[reuse]["templates"]
+            pile_by = "scene %s's" % reuse.split()[0]
         else:
             tpaths = {n: templates[n] for n in tset}
             if args.blender_pile and key == "1":
-                subprocess.run(["blender", "-b", "--factory-startup", "--python-exit-code", "1", "--python",
-                                os.path.join(REPO, "bench", "blender_pile_scene.py"), "--", "--count", str(count),
-                                "--out", scene_path] + sum([["--template", "%s=%s" % kv] for kv in tpaths.items()], []),
-                               check=True, capture_output=True)
+                bar.show("%s: settling in Blender" % name)
+                pile_s, settle = blender_pile(scene_path, tpaths, count)
+                pile_by = "Blender rigid bodies"
+                # the truth must evaluate as perfect against itself
+                ident = os.path.join(folder, "result_truth.json")
+                truth = json.load(open(scene_path))
+                write_result(ident, "truth", [{"template": o["template"], "pose": o["pose"]} for o in truth["objects"]], 0.0)
+                ev = cli.eval(scene_path, ident, os.path.join(folder, "eval_truth.json"))
+                settle["identity_f1"] = ev["f1"]
+                if ev["f1"] != 1.0:
+                    raise RuntimeError("the Blender SCENE.json does not evaluate against itself as F1 = 1: %s" % ev["f1"])
             else:
-                cli.pile(scene_path, tpaths, count, mix)
+                pile_s = cli.pile(scene_path, tpaths, count, mix)
         bar.step("%s: scene" % name)
         cloud = os.path.join(folder, "cloud.ply")
         info = cli.scan(scene_path, cloud, **scan_kw)
@@ -306,8 +352,9 @@ def main():
         bar.step("%s: scanned %d points" % (name, info["points"]))
         row = {"scene": name, "objects": scenes[name]["count"], "templates": len(tpaths), "points": info["points"],
                "object_points": info["object_points"], "views": len(info["viewpoints"]), "noise": scan_kw.get("noise", 0.0),
-               "scan_s": info["wall_seconds"]}
-        if o3d:
+               "scan_s": info["wall_seconds"], "pile_s": pile_s, "pile_by": pile_by, "settle": settle}
+        row["peer_skipped"] = peer_skip(info["points"])
+        if o3d and not row["peer_skipped"]:
             found, secs = peer_recognition(o3d, cloud, tpaths, 0.006)
             rp = os.path.join(folder, "result_open3d.json")
             write_result(rp, "Open3D FPFH+RANSAC+ICP", found, secs)
@@ -340,7 +387,12 @@ def main():
     for name in [r[0] for r in rows if r[0] in surface_rows]:
         sc = scenes[name]
         folder = os.path.dirname(sc["cloud"])
-        if o3d:
+        skip = peer_skip(sc["info"]["points"])
+        if skip:
+            for method in ("Open3D Poisson depth %d" % depth, "Open3D ball pivoting"):
+                surf.append({"scene": name, "method": method, "points": sc["info"]["points"], "skipped": skip})
+                bar.step("%s: %s skipped" % (name, method))
+        elif o3d:
             for method, (mesh, secs) in peer_surfaces(o3d, sc["cloud"], folder, depth).items():
                 rp = os.path.join(folder, "result_%s.json" % method.split()[1].lower())
                 write_result(rp, method, [], secs, scene_mesh=mesh)
@@ -369,10 +421,29 @@ def main():
         real = {"points": len(pc.points), "peer_s": secs, "peer": cli.eval(truth, rp, os.path.join(folder, "eval.json"))}
     bar.step("real bunny scan")
 
+    # everything measured, so that the report can be rewritten without re-running (--report-only)
+    json.dump({"results": results, "dens": dens, "surf": surf, "real": real, "peers": o3d is not None},
+              open(os.path.join(work, "measured.json"), "w"), indent=1)
     write_report(args, exe, results, dens, surf, real, o3d is not None)
     bar.step("report")
     bar.close()
     print(open(os.path.join(args.out, "harness.md")).read())
+
+
+def skip_reason(points, objects, limit, results):
+    """Why the peers did not run on a cloud, with the time they would take estimated from the
+    largest cloud they did run on (linear in points, and linear in objects: Open3D's FPFH/RANSAC
+    cost follows the voxel-downsampled cloud, i.e. the scene's surface area, more than the points)."""
+    why = "skipped: %d points > --max-peer-points %d" % (points, limit)
+    done = [r for r in results if "peer_s" in r]
+    if done:
+        big = max(done, key=lambda r: r["points"])
+        why += " (Open3D took %.0f s on %s, %d points" % (big["peer_s"], big["scene"], big["points"])
+        why += "; estimate %.0f s linear in points" % (big["peer_s"] * points / big["points"])
+        if objects:
+            why += ", %.0f s linear in objects" % (big["peer_s"] * objects / big["objects"])
+        why += ")"
+    return why
 
 
 # --- report --------------------------------------------------------------------------------------
@@ -386,26 +457,50 @@ def fmt_rec(ev):
 
 def write_report(args, exe, results, dens, surf, real, peers):
     out = args.out
-    cmd = "python bench/run_benchmarks.py" + (" --quick" if args.quick else "")
+    cmd = "python bench/run_benchmarks.py" + (" --quick" if args.quick else "") + (" --blender-pile" if args.blender_pile else "")
+    cmd += " --max-peer-points %d" % args.max_peer_points
+    cmd += (" --out %s" % args.out) if os.path.abspath(args.out) != os.path.abspath(OUT) else ""
     L = ["# Benchmark harness results", "",
          "Machine: %s  " % machine(), "Revision: %s; command: `%s`; infermod CLI: `%s`." % (git_revision(), cmd, os.path.relpath(exe, REPO)), "",
-         "Scenes are generated by `infermod pile` (height-map heap, not physically settled) and scanned by "
+         "%scenes are generated by `infermod pile` (height-map heap, not physically settled) and scanned by " % (
+             "With `--blender-pile`, scene 1 (and scenes 3 and 4 and the density series, which reuse it) is instead "
+             "a physically settled pile (`bench/blender_pile_scene.py`: Blender rigid bodies dropped into a bin, "
+             "the bin walls lifted away, simulated until every object is at rest or the frame limit). The other s"
+             if args.blender_pile else "S"),
          "`infermod scan` (Embree first-hit rays, PCA normals oriented to the scanner, ground plane included). "
          "Every method below ran on exactly these clouds in this run, and was scored by `infermod eval` "
          "(correct = ADD-S below 10% of the object's diameter).", "",
          "infermod's recognition/reconstruction pipeline does not exist yet: its columns read *%s*." % NYA, "",
          "## Scenes (Table 1 model)", "",
-         "| scene | objects | templates | points | on objects | views | noise sigma | scan s |",
-         "|---|---|---|---|---|---|---|---|"]
+         "`pile s` and `scan s` are the wall seconds of `infermod pile` (or of the whole Blender run) and of "
+         "`infermod scan` (ray casting, normals, writing the cloud and labels), on a shared machine.", "",
+         "| scene | objects | templates | pile by | pile s | points | on objects | views | noise sigma | scan s |",
+         "|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
-        L.append("| %s | %d | %d | %d | %d | %d | %.0f%% | %.2f |" % (r["scene"], r["objects"], r["templates"], r["points"],
-                                                                   r["object_points"], r["views"], 100 * r["noise"], r["scan_s"]))
+        L.append("| %s | %d | %d | %s | %s | %d | %d | %d | %.0f%% | %.2f |" % (
+            r["scene"], r["objects"], r["templates"], r["pile_by"], "%.2f" % r["pile_s"] if r["pile_s"] is not None else "-",
+            r["points"], r["object_points"], r["views"], 100 * r["noise"], r["scan_s"]))
+    for r in results:
+        st = r.get("settle")
+        if st:
+            L += ["", "Blender pile (%s): %d objects, %d at rest and %d still moving (speed above %.3g m/s or %.3g rad/s) "
+                  "after %d frames at %d fps (limit %d); bin of %.3g m x %.3g m lifted away by frame %d; heap footprint "
+                  "%.3g m x %.3g m, height %.3g m, %d objects resting on others rather than the ground, the most "
+                  "isolated object's nearest neighbour (centres) %.2f mean diameters away; the SCENE.json evaluated "
+                  "against itself gives F1 = %.2f." % (
+                      r["scene"], st["objects"], st["objects"] - st["moving"], st["moving"], st["rest_speed"],
+                      st["rest_angular"], st["frames"], st["fps"], st["max_frames"], st["bin"][0], st["bin"][1],
+                      st["bin_removed_frame"], st["footprint"][0], st["footprint"][1], st["height"], st["stacked"],
+                      st["most_isolated_nn_diameters"], st["identity_f1"])]
     L += ["", "## Recognition", "",
           "| scene | method | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         if "peer" in r:
             L.append("| %s | Open3D FPFH+RANSAC+ICP | %.1f | %s |" % (r["scene"], r["peer_s"], fmt_rec(r["peer"])))
+        elif r.get("peer_skipped"):
+            why = skip_reason(r["points"], r["objects"], args.max_peer_points, results)
+            L.append("| %s | Open3D FPFH+RANSAC+ICP | %s |" % (r["scene"], " | ".join([why] + ["-"] * 8)))
         L.append("| %s | infermod | %s |" % (r["scene"], " | ".join([NYA] * 9)))
     L += ["", "## Density series (Table 2 model; scene 1 thinned at random)", "",
           "| kept | points | method | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed |",
@@ -421,6 +516,9 @@ def write_report(args, exe, results, dens, surf, real, peers):
           "| scene | method | points | seconds | watertight | components | separated | Chamfer % | accuracy % | completeness % | coverage |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for s in surf:
+        if "skipped" in s:
+            L.append("| %s | %s | %d | %s |" % (s["scene"], s["method"], s["points"], " | ".join([s["skipped"]] + ["-"] * 7)))
+            continue
         m = s["surface"]
         L.append("| %s | %s | %d | %.1f | %s | %d | %d/%d | %.2f | %.2f | %.2f | %.2f |" % (
             s["scene"], s["method"], s["points"], s["seconds"], "yes" if m["topology"]["watertight"] else "no",
@@ -451,9 +549,15 @@ def plots(out, results, dens, surf):
     pts = [(r["points"], r["peer_s"]) for r in results if "peer_s" in r]
     if pts:
         ax.loglog(*zip(*sorted(pts)), "o-", label="Open3D FPFH+RANSAC+ICP (recognition)")
-    for method in sorted({s["method"] for s in surf}):
-        p = sorted((s["points"], s["seconds"]) for s in surf if s["method"] == method)
+    for method in sorted({s["method"] for s in surf if "seconds" in s}):
+        p = sorted((s["points"], s["seconds"]) for s in surf if s["method"] == method and "seconds" in s)
         ax.loglog(*zip(*p), "s--", label=method)
+    p = sorted((r["points"], r["scan_s"]) for r in results)
+    ax.loglog(*zip(*p), "^:", label="infermod scan (synthetic scanner)")
+    skipped = [r for r in results if r.get("peer_skipped")]
+    if skipped:
+        ax.annotate("Open3D recognition skipped on: %s (see the table)" % ", ".join(r["scene"] for r in skipped),
+                    xy=(0.02, 0.02), xycoords="axes fraction", fontsize=7)
     ax.set_xlabel("points in the cloud")
     ax.set_ylabel("seconds")
     ax.set_title("Time vs points (infermod: %s)" % NYA)
