@@ -29,7 +29,7 @@ SECTIONS = [
     ("harness", "Benchmark harness: scenes, scans, peers (issue 5)",
      "Plots of this run: ![time vs points](docs/images/harness_time_vs_points.png) "
      "![F1 vs density](docs/images/harness_f1_vs_density.png) (copied from bench/out by hand after "
-     "`bench/run_benchmarks.py --quick`)."),
+     "the full `bench/run_benchmarks.py` run below)."),
     ("pile*", "Pile (issue 8)",
      "Command: `blender -b --factory-startup --python-exit-code 1 --python bench/bench_pile.py -- "
      "--zip dist/infermod-0.1.0.zip --markdown bench/out/pile_blender3.4.md`. Lowest z is the lowest "
