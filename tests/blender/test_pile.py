@@ -188,10 +188,10 @@ def test_heap_of_30_at_rest_above_ground_little_interpenetration(addon, clean_sc
     assert all(o.rigid_body is None for o in objs)
     assert "infermod_ground" not in bpy.data.objects
     for o in objs:
-        # CoACD's pieces approximate the torus and pipe (and Bullet keeps a small margin): their
-        # render meshes may dip a few cm (the bench saw 2.8 cm on a 1.5 m torus) into the ground
-        # (boxes: 3 cm, seen 2.4 cm at the bottom of the heap in Blender 3.4 with 20 substeps)
-        limit = -0.045 if o in (torus, pipe) else -0.03
+        # Nothing below the ground (z = 0) beyond solver tolerance: 3 mm for boxes; CoACD's pieces
+        # only approximate the torus and pipe, so their render meshes get 1 cm. (With Blender's
+        # default 4 cm collision margin boxes showed 2.4 cm below the ground: see sim.set_collision_margin.)
+        limit = -0.01 if o in (torus, pipe) else -0.003
         assert world_min_z(o) > limit, "%s below the ground: %.3f" % (o.name, world_min_z(o))
         assert o["infermod_mass"] > 0
     if shape == 'DECOMPOSE':
@@ -345,7 +345,7 @@ def test_push_moves_heap_up_and_it_settles(addon, clean_scene, pile_modules):
     moved = max((o.matrix_world.translation - before[o.name]).length for o in objs)
     assert moved > 0.05, moved
     assert ops.last_result.frames > 16 and ops.last_result.at_rest
-    assert all(world_min_z(o) > -0.03 for o in objs)
+    assert all(world_min_z(o) > -0.003 for o in objs)
     assert "infermod_push" not in bpy.data.objects and bpy.context.scene.rigidbody_world is None
 
 

@@ -162,6 +162,17 @@ class Settings:
         self.angular_damping = kw.get("angular_damping", 0.6)
 
 
+def set_collision_margin(ob):
+    """A collision margin of 1% of the object's size (1 mm to 4 cm) instead of Blender's 4 cm.
+
+    Bullet rounds every convex shape by its margin (Blender embeds it by shrinking the hull), so
+    with 4 cm a 20 cm box resting on an edge or corner shows its mesh 1.7 or 2.9 cm below the
+    ground it touches. A margin proportional to the size keeps that below a millimetre or two."""
+    rb = ob.rigid_body
+    rb.use_margin = True
+    rb.collision_margin = min(max(0.01 * max(ob.dimensions), 0.001), 0.04)
+
+
 def add_rigid_bodies(scene, objects, kind):
     """rigidbody.objects_add on ``objects`` without touching the user's selection."""
     if not objects:
@@ -243,6 +254,7 @@ def make_bodies(scene, actives, passives, st: Settings, result: logic.PileResult
         rb = ob.rigid_body
         mass = max(world_volume(ob) * st.density, 1e-3)
         rb.collision_shape = 'COMPOUND' if pieces else shape
+        set_collision_margin(ob)
         rb.mass = mass
         rb.friction = st.friction
         rb.restitution = st.restitution
@@ -253,6 +265,7 @@ def make_bodies(scene, actives, passives, st: Settings, result: logic.PileResult
         rb.deactivate_angular_velocity = max(st.rest_speed, 1e-3) / max(0.5 * max(ob.dimensions), 1e-3)
         for p in pieces or ():
             p.rigid_body.collision_shape = 'CONVEX_HULL'
+            set_collision_margin(p)
             p.rigid_body.friction = st.friction
             p.rigid_body.restitution = st.restitution
             p.rigid_body.mass = mass / len(pieces)
