@@ -5,8 +5,7 @@
 #include <cstdio>
 #include <string>
 
-#include "infermod/cloud/estimate_normals.h"
-#include "infermod/cloud/orient_normals.h"
+#include "infermod/cloud/estimate_oriented_normals.h"
 #include "infermod/core/error.h"
 #include "infermod/io/obj.h"
 #include "infermod/io/ply.h"
@@ -45,15 +44,8 @@ int run_mesh(const MeshArgs& a) {
   std::printf("read        %9zu points  %7.3f s  (%s)\n", cloud.size(), t.seconds(), file.info.format.c_str());
   if (a.estimate) {
     t = Stopwatch();
-    NormalEstimationOptions opt;
-    opt.k = a.k;
-    cloud.normals = estimate_normals(cloud.positions, opt, progress);
-    NormalPropagationOptions prop;
-    prop.k = a.k;
-    cloud.normals = cloud.viewpoint ? orient_normals_towards(cloud.positions, cloud.normals, *cloud.viewpoint)
-                                    : orient_normals_by_propagation(cloud.positions, cloud.normals, prop, progress);
-    std::printf("normals     %9zu points  %7.3f s  (k %d, oriented %s)\n", cloud.size(), t.seconds(), a.k,
-                cloud.viewpoint ? "towards the viewpoint" : "by propagation");
+    const NormalOrientation how = estimate_oriented_normals(cloud, a.k, progress);
+    std::printf("normals     %9zu points  %7.3f s  (k %d, oriented %s)\n", cloud.size(), t.seconds(), a.k, to_string(how));
   }
   INFERMOD_CHECK(cloud.has_normals(), a.in << " has no normals (nx, ny, nz); meshing needs oriented normals: add "
                                              "--estimate-normals to estimate and orient them");

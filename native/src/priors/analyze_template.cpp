@@ -126,11 +126,15 @@ TemplatePriors analyze_template(const Points& vertices, const Faces& faces, cons
   subopt.count = options.subsample_count;
   subopt.iterations = options.subsample_iterations;
   std::vector<PointsD> subs(static_cast<std::size_t>(n));
+  std::vector<PointsD> sub_normals(static_cast<std::size_t>(n));
   parallel_blocks(n, progress, 0.35, 0.7, "sub-sampling patches", [&](std::int32_t i) {
-    subs[static_cast<std::size_t>(i)] =
-        subsample_patch(mesh, patches[static_cast<std::size_t>(i)], out.samples.row(i).transpose(),
-                        samples.faces[static_cast<std::size_t>(i)], out.delta, subopt, detail::derive_seed(options.seed, static_cast<std::uint64_t>(i)))
-            .positions;
+    SurfaceSamples s = subsample_patch(mesh, patches[static_cast<std::size_t>(i)], out.samples.row(i).transpose(),
+                                       samples.faces[static_cast<std::size_t>(i)], out.delta, subopt,
+                                       detail::derive_seed(options.seed, static_cast<std::uint64_t>(i)));
+    PointsD& normals = sub_normals[static_cast<std::size_t>(i)];
+    normals.resize(s.size(), 3);
+    for (std::int32_t k = 0; k < s.size(); ++k) normals.row(k) = mesh.face_normals.row(s.faces[static_cast<std::size_t>(k)]);
+    subs[static_cast<std::size_t>(i)] = std::move(s.positions);
   });
   out.timings.subsampling = clock.lap();
 
@@ -146,8 +150,13 @@ TemplatePriors analyze_template(const Points& vertices, const Faces& faces, cons
   for (std::int32_t i = 0; i < n; ++i)
     out.subsample_offsets[static_cast<std::size_t>(i) + 1] = out.subsample_offsets[static_cast<std::size_t>(i)] + subs[static_cast<std::size_t>(i)].rows();
   out.subsamples.resize(out.subsample_offsets.back(), 3);
-  for (std::int32_t i = 0; i < n; ++i)
-    out.subsamples.middleRows(out.subsample_offsets[static_cast<std::size_t>(i)], subs[static_cast<std::size_t>(i)].rows()) = subs[static_cast<std::size_t>(i)];
+  out.subsample_normals.resize(out.subsample_offsets.back(), 3);
+  for (std::int32_t i = 0; i < n; ++i) {
+    const auto at = out.subsample_offsets[static_cast<std::size_t>(i)];
+    const auto rows = subs[static_cast<std::size_t>(i)].rows();
+    out.subsamples.middleRows(at, rows) = subs[static_cast<std::size_t>(i)];
+    out.subsample_normals.middleRows(at, rows) = sub_normals[static_cast<std::size_t>(i)];
+  }
   out.timings.signatures = clock.lap();
 
   // Line 9: FindFeatureDensityProperty (Eq. 3.5).

@@ -47,7 +47,7 @@ std::string encode(const TemplatePriors& p) {
   w.put(p.delta), w.put(p.diagonal), w.put(p.area), w.put<std::uint8_t>(p.delta_clamped);
   w.put_matrix(p.samples), w.put_matrix(p.sample_normals), w.put_vector(p.sample_faces);
   w.put_vector(p.patch_offsets), w.put_vector(p.patch_faces);
-  w.put_vector(p.subsample_offsets), w.put_matrix(p.subsamples);
+  w.put_vector(p.subsample_offsets), w.put_matrix(p.subsamples), w.put_matrix(p.subsample_normals);
   w.put<std::uint64_t>(p.frames.size());
   for (const auto& f : p.frames) put_fixed(w, f.centre), put_fixed(w, f.rotation), w.put(f.scale), put_fixed(w, f.variances);
   w.put_matrix(p.signatures), w.put_matrix(p.feature_lengths), w.put_matrix(p.feature_weights);
@@ -73,6 +73,7 @@ TemplatePriors decode(detail::Reader& r, const std::string& what) {
   p.patch_offsets = r.get_vector<std::int64_t>(), p.patch_faces = r.get_vector<std::int32_t>();
   p.subsample_offsets = r.get_vector<std::int64_t>();
   r.get_matrix(p.subsamples);
+  r.get_matrix(p.subsample_normals);
   const auto nf = r.get<std::uint64_t>();
   INFERMOD_CHECK(nf <= r.remaining() / (16 * sizeof(double)), what << ": truncated (frames)");
   p.frames.resize(static_cast<std::size_t>(nf));
@@ -105,7 +106,7 @@ TemplatePriors decode(detail::Reader& r, const std::string& what) {
                      g.ring_nodes.size() == g.ring_distance.size(),
                  what << ": inconsistent array sizes");
   INFERMOD_CHECK(p.patch_offsets.back() == static_cast<std::int64_t>(p.patch_faces.size()) &&
-                     p.subsample_offsets.back() == p.subsamples.rows() &&
+                     p.subsample_offsets.back() == p.subsamples.rows() && p.subsample_normals.rows() == p.subsamples.rows() &&
                      g.ring_offsets.back() == static_cast<std::int64_t>(g.ring_nodes.size()),
                  what << ": inconsistent offsets");
   for (const auto& e : g.edge_nodes)

@@ -81,9 +81,13 @@ struct KdTree::Impl {
 
   // Fills the first min(k, size) slots with caller indices; the buffers must hold k entries.
   // The result set's index type is independent of the tree's, so it writes int32 directly.
-  std::size_t query(const float* point, std::size_t k, std::int32_t* indices, float* squared) const {
+  std::size_t query(const float* point, std::size_t k, std::int32_t* indices, float* squared,
+                    float bound = std::numeric_limits<float>::max()) const {
     nanoflann::KNNResultSet<float, std::int32_t> result(k);
     result.init(indices, squared);
+    // The result set's worst distance starts at its last slot: a bound there prunes every
+    // branch farther away, which keeps queries in empty space cheap.
+    squared[k - 1] = bound;
     tree.findNeighbors(result, point, nanoflann::SearchParams());
     for (std::size_t j = 0; j < result.size(); ++j) indices[j] = original[static_cast<std::size_t>(indices[j])];
     return result.size();
@@ -112,6 +116,8 @@ Indices KdTree::knn(const Eigen::Vector3f& query, int k) const {
 
 void KdTree::knn(const Eigen::Vector3f& query, int k, Indices& indices, std::vector<float>& squared_distances) const {
   INFERMOD_CHECK(k >= 1, "KdTree::knn: k must be >= 1, got " << k);
+  // A NaN query would make nanoflann visit every leaf (all comparisons fail): refuse it.
+  INFERMOD_CHECK(query.allFinite(), "KdTree::knn: the query point is not finite");
   const std::size_t wanted = std::min<std::size_t>(static_cast<std::size_t>(k), size());
   // resize() keeps capacity, so callers reusing their buffers allocate nothing per query.
   indices.resize(wanted);
@@ -121,9 +127,24 @@ void KdTree::knn(const Eigen::Vector3f& query, int k, Indices& indices, std::vec
   squared_distances.resize(found);
 }
 
+void KdTree::knn_within(const Eigen::Vector3f& query, int k, float max_distance, Indices& indices,
+                        std::vector<float>& squared_distances) const {
+  INFERMOD_CHECK(k >= 1, "KdTree::knn_within: k must be >= 1, got " << k);
+  INFERMOD_CHECK(query.allFinite(), "KdTree::knn_within: the query point is not finite");
+  INFERMOD_CHECK(max_distance >= 0.0f, "KdTree::knn_within: max_distance must be >= 0");
+  const std::size_t wanted = std::min<std::size_t>(static_cast<std::size_t>(k), size());
+  indices.resize(wanted);
+  squared_distances.resize(wanted);
+  const float bound = std::nextafter(max_distance * max_distance, std::numeric_limits<float>::infinity());
+  const std::size_t found = impl_->query(query.data(), wanted, indices.data(), squared_distances.data(), bound);
+  indices.resize(found);
+  squared_distances.resize(found);
+}
+
 Indices KdTree::radius(const Eigen::Vector3f& query, float radius) const {
   INFERMOD_CHECK(std::isfinite(radius) && radius >= 0.0f,
                  "KdTree::radius: radius must be finite and >= 0, got " << radius);
+  INFERMOD_CHECK(query.allFinite(), "KdTree::radius: the query point is not finite");
   std::vector<std::pair<std::uint32_t, float>> found;
   InclusiveRadiusResult result(radius * radius, found);
   impl_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams());

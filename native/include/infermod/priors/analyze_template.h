@@ -64,6 +64,7 @@ struct TemplatePriors {
   /// Sub-samples (template coordinates), concatenated the same way.
   std::vector<std::int64_t> subsample_offsets;
   PointsD subsamples;
+  PointsD subsample_normals;           ///< unit normals of the faces the sub-samples lie on (rows as subsamples)
   std::vector<CanonicalFrame> frames;  ///< T_p->n per prior
   Eigen::MatrixXd signatures;          ///< #S by moment_count(omega), Eq. 3.3
   Eigen::VectorXd feature_lengths;     ///< summed feature-edge length in each patch

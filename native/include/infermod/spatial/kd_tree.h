@@ -26,6 +26,10 @@ class KdTree {
   Indices knn(const Eigen::Vector3f& query, int k) const;
   /// Same, also returning squared distances.
   void knn(const Eigen::Vector3f& query, int k, Indices& indices, std::vector<float>& squared_distances) const;
+  /// The up to k nearest points within max_distance (inclusive), nearest first. Much faster than
+  /// knn for queries far from every point, which need not look at the whole neighbourhood.
+  void knn_within(const Eigen::Vector3f& query, int k, float max_distance, Indices& indices,
+                  std::vector<float>& squared_distances) const;
 
   /// All points within radius of query (inclusive), nearest first.
   Indices radius(const Eigen::Vector3f& query, float radius) const;

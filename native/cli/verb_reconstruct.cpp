@@ -1,0 +1,182 @@
+// `infermod reconstruct CLOUD --template NAME=PATH ... --out DIR`: recognise the templates in a
+// scene cloud and write one closed mesh per object found, with RESULT.json (docs/formats.md).
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "infermod/cloud/estimate_oriented_normals.h"
+#include "infermod/core/error.h"
+#include "infermod/io/ply.h"
+#include "infermod/io/read_file.h"
+#include "infermod/recognize/reconstruct_scene.h"
+#include "terminal_progress.h"
+#include "verbs.h"
+
+namespace infermod::cli {
+namespace {
+
+struct ReconstructArgs {
+  std::string cloud, out, report, priors_cache, stats_json;
+  std::vector<std::string> templates;
+  TemplateModelOptions model;
+  ReconstructOptions options;
+  std::string removal = "surface", ground = "auto";
+  std::vector<double> scales;
+  bool no_solids = false;
+  int k = 16;
+};
+
+std::vector<double> pose_numbers(const Similarity& t) {
+  const Eigen::Matrix4d m = t.matrix();
+  std::vector<double> v;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) v.push_back(m(r, c));
+  return v;
+}
+
+int run_reconstruct(ReconstructArgs& a) {
+  TerminalProgress progress;
+  Stopwatch total, t;
+  CloudFile file = read_point_cloud(a.cloud);
+  PointCloud cloud = std::move(file.cloud);
+  INFERMOD_CHECK(!cloud.empty(), a.cloud << " holds no points");
+  std::printf("read        %9zu points  %7.3f s  (%s)\n", cloud.size(), t.seconds(), file.info.format.c_str());
+  double normals_s = 0.0;
+  if (!cloud.has_normals()) {
+    t = Stopwatch();
+    const NormalOrientation how = estimate_oriented_normals(cloud, a.k, progress);
+    normals_s = t.seconds();
+    std::printf("normals     %9zu points  %7.3f s  (estimated, oriented %s)\n", cloud.size(), normals_s, to_string(how));
+  }
+  INFERMOD_CHECK(!a.templates.empty(), "give at least one --template NAME=PATH");
+  a.options.removal.mode = a.removal == "box" ? RemovalMode::BoundingBox : RemovalMode::Surface;
+  a.options.ground = a.ground == "off" ? GroundRemoval::Off : a.ground == "on" ? GroundRemoval::On : GroundRemoval::Auto;
+  if (!a.scales.empty()) a.options.hypothesis.scales = a.scales;
+  a.options.build_solids = !a.no_solids;
+
+  PriorLibrary library;
+  if (!a.priors_cache.empty()) {
+    std::string problem;
+    library = PriorLibrary::load_or_empty(a.priors_cache, &problem);
+    if (!problem.empty()) std::printf("priors      cache %s not used: %s\n", a.priors_cache.c_str(), problem.c_str());
+  }
+  std::vector<TemplateModel> models;
+  std::map<std::string, std::string> paths;
+  t = Stopwatch();
+  for (const std::string& spec : a.templates) {
+    const auto eq = spec.find('=');
+    INFERMOD_CHECK(eq != std::string::npos && eq > 0 && eq + 1 < spec.size(), "--template " << spec << ": expected NAME=PATH");
+    const std::string name = spec.substr(0, eq), path = spec.substr(eq + 1);
+    INFERMOD_CHECK(!paths.count(name), "--template: the name " << name << " is given twice");
+    paths[name] = path;
+    models.push_back(prepare_template(name, read_mesh(path), a.model, &library, progress));
+    const TemplateModel& m = models.back();
+    std::printf("template    %-16s %5d priors %4zu roots  %7.3f s%s%s\n", name.c_str(), m.priors.size(), m.root_candidates.size(),
+                m.analysis_seconds, m.priors_reused ? "  (cached)" : "", m.winding_flipped ? "  (faces were wound inward: flipped)" : "");
+  }
+  const double analysis_s = t.seconds();
+  if (!a.priors_cache.empty()) library.save(a.priors_cache);
+
+  // Calibration needs the scene's density; measure it on the cloud.
+  t = Stopwatch();
+  {
+    KdTree tree(cloud.positions);
+    calibrate_tolerances(models, measure_cloud_density(cloud.positions, tree, a.options.seed), a.options, progress);
+  }
+  const double calibration_s = t.seconds();
+  for (const auto& m : models)
+    std::printf("tolerance   %-16s root %.4f ring %.4f  (%d correct of %d seeds on its own scan)\n", m.name.c_str(), m.tol_root,
+                m.tol_ring, m.calibration_matches, m.calibration_seeds);
+  std::printf("calibration                   %7.3f s\n", calibration_s);
+
+  const ReconstructResult r = reconstruct_scene(cloud, models, a.options, progress);
+  std::printf("ground      %9zu points\n", r.stats.ground_points);
+  std::printf("search      %9zu seeds   %7.3f s  (%zu hypotheses, %zu failed structure, %zu failed verification, %d tolerance steps: %s)\n",
+              r.stats.seeds, r.timings.search, r.stats.hypotheses, r.stats.structure_failures, r.stats.verification_failures,
+              r.stats.tolerance_steps, r.stats.stop_reason.c_str());
+  std::printf("structure                     %7.3f s\n", r.timings.structure);
+  std::printf("solids      %9zu objects %7.3f s\n", r.objects.size(), r.timings.solids);
+
+  std::filesystem::create_directories(a.out);
+  nlohmann::json j;
+  j["method"] = "infermod reconstruct";
+  j["cloud"] = a.cloud;
+  j["templates"] = nlohmann::json::array();
+  for (const auto& m : models)
+    j["templates"].push_back({{"name", m.name}, {"path", std::filesystem::absolute(paths[m.name]).string()},
+                              {"tol_root", m.tol_root}, {"tol_ring", m.tol_ring}, {"priors", m.priors.size()}});
+  j["objects"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.objects.size(); ++i) {
+    const ReconstructedObject& o = r.objects[i];
+    nlohmann::json jo = {{"template", o.template_name}, {"pose", pose_numbers(o.pose)}, {"score", o.score},
+                         {"root_score", o.root_score}, {"ring_score", o.ring_score},
+                         {"patches_fitted", o.patches_fitted}, {"patches_inferred", o.patches_inferred},
+                         {"patches_contradicted", o.patches_contradicted}, {"points", o.removed_points.size()},
+                         {"coverage", o.verification.coverage}, {"mesh", nullptr}};
+    if (o.solid) {
+      std::ostringstream name;
+      name << i << "_" << o.template_name << ".ply";
+      PointCloud v;
+      v.positions = o.solid->mesh.vertices;
+      write_ply((std::filesystem::path(a.out) / name.str()).string(), v, o.solid->mesh.faces, PlyEncoding::BinaryLittleEndian);
+      jo["mesh"] = name.str();
+    }
+    j["objects"].push_back(jo);
+    std::printf("object %3zu  %-16s score %.3f  patches %d fitted, %d inferred, %d contradicted\n", i, o.template_name.c_str(),
+                o.score, o.patches_fitted, o.patches_inferred, o.patches_contradicted);
+  }
+  j["leftover_points"] = r.leftover.size();
+  j["ground_points"] = r.ground.size();
+  j["cloud_density"] = r.cloud_density;
+  j["stats"] = {{"seeds", r.stats.seeds}, {"hypotheses", r.stats.hypotheses}, {"structure_failures", r.stats.structure_failures},
+                {"verification_failures", r.stats.verification_failures}, {"duplicates", r.stats.duplicates},
+                {"tolerance_steps", r.stats.tolerance_steps}, {"stop_reason", r.stats.stop_reason}};
+  const double secs = total.seconds();
+  j["timings_s"] = {{"normals", normals_s}, {"analysis", analysis_s}, {"calibration", calibration_s},
+                    {"prepare", r.timings.prepare}, {"ground", r.timings.ground}, {"search", r.timings.search},
+                    {"structure", r.timings.structure}, {"solids", r.timings.solids}, {"total", secs}};
+  j["seconds"] = secs;
+  const std::string report = a.report.empty() ? (std::filesystem::path(a.out) / "RESULT.json").string() : a.report;
+  std::ofstream(report) << j.dump(1) << "\n";
+  std::printf("total       %9zu objects %7.3f s  -> %s\n", r.objects.size(), secs, report.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Verb add_reconstruct_verb(CLI::App& app) {
+  auto a = std::make_shared<ReconstructArgs>();
+  auto* sub = app.add_subcommand("reconstruct", "Recognise templates in a scene cloud; one closed mesh per object found");
+  sub->add_option("cloud", a->cloud, "Scene point cloud (.ply .pcd .xyz ...); normals are estimated when absent")->required()->check(CLI::ExistingFile);
+  sub->add_option("--template", a->templates, "NAME=PATH of a template mesh (.obj .ply); repeat for several")->required();
+  sub->add_option("--out", a->out, "Output folder for the meshes and RESULT.json")->required();
+  sub->add_option("--report", a->report, "RESULT.json path (default OUT/RESULT.json)");
+  sub->add_option("--priors-cache", a->priors_cache, "Prior library file: templates analysed before are not analysed again");
+  auto& an = a->model.analysis;
+  sub->add_option("--delta", an.delta, "Support radius delta (length; 0 = --delta-fraction x template diagonal)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--delta-fraction", an.delta_fraction, "delta as a fraction of each template's diagonal")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--alpha", an.alpha_degrees, "Support angle alpha (degrees, Eq. 3.1)")->capture_default_str()->check(CLI::Range(1.0, 180.0));
+  sub->add_option("--omega", an.omega, "Moment order omega (Eq. 3.3)")->capture_default_str()->check(CLI::Range(1, 8));
+  sub->add_option("--priors", an.sample_count, "Priors per template (0 = from the spacing)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--ring", a->options.hypothesis.ring, "Ring size r_max of Eq. 3.9")->capture_default_str()->check(CLI::Range(0, 2));
+  sub->add_option("--tol-root", a->options.tol_root, "Starting tol_root (0 = calibrated per template)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--tol-ring", a->options.tol_ring, "Starting tol_ring (0 = calibrated per template)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--kappa", a->options.kappa, "Similarity scale: s = exp(-d / kappa)")->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_flag("--no-flips", [a](std::int64_t) { a->options.sign_flips = false; }, "Compare signatures in the canonical frame only (the dissertation)");
+  sub->add_option("--scales", a->scales, "Instance scales to search (concentric spheres, Example 13), e.g. --scales 0.8 1 1.25")->delimiter(',');
+  sub->add_flag("--estimate-scale", a->options.estimate_scale, "Refine each object's scale");
+  sub->add_option("--removal", a->removal, "Point removal: surface (accurate) or box (the dissertation's fast mode)")->capture_default_str()->check(CLI::IsMember({"surface", "box"}));
+  sub->add_option("--ground", a->ground, "Remove the dominant plane first: auto, on, off")->capture_default_str()->check(CLI::IsMember({"auto", "on", "off"}));
+  sub->add_option("--max-objects", a->options.max_objects, "Stop after this many objects (0 = no limit)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--seed", a->options.seed, "Random seed")->capture_default_str();
+  sub->add_option("--k", a->k, "Neighbours for normal estimation when the cloud has none")->capture_default_str()->check(CLI::Range(3, 1000));
+  sub->add_flag("--no-solids", a->no_solids, "Skip the MLS solids (poses only)");
+  return {sub, [a]() {
+            a->model.analysis.seed = a->options.seed;
+            return run_reconstruct(*a);
+          }};
+}
+
+}  // namespace infermod::cli

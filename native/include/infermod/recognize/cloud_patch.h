@@ -1,0 +1,40 @@
+#pragma once
+// ConstructCloudPatch, NormalizePatch and BuildSignature of Algorithm 2 on the scene cloud: the
+// points near a location whose normals agree with it, their canonical frame and moment
+// signature (the cloud points themselves stand in for sub-samples).
+#include <Eigen/Core>
+#include <vector>
+
+#include "infermod/geometry/point_cloud.h"
+#include "infermod/priors/canonical_frame.h"
+#include "infermod/spatial/kd_tree.h"
+
+namespace infermod {
+
+/// The scene cloud as recognition reads it: positions, unit normals, a kd-tree over all points
+/// and which points are still active (not taken by an object).
+struct CloudView {
+  const Points& positions;
+  const Points& normals;
+  const KdTree& tree;
+  const std::vector<std::uint8_t>& active;  ///< 1 = active
+};
+
+struct CloudPatch {
+  Indices points;                ///< active points within the radius whose normals pass the angle test
+  CanonicalFrame frame;          ///< T_{c->n}
+  Eigen::VectorXd signature;     ///< sig(c) followed by the normal moments (patch_descriptor.h); empty when the patch has too few points
+  bool has_signature() const { return signature.size() > 0; }
+};
+
+/// The active points within radius of centre whose normals differ from normal by at most
+/// alpha_degrees (Eq. 3.1 applied to the cloud), with their canonical frame and omega-order
+/// moment signature when there are at least min_points of them.
+CloudPatch construct_cloud_patch(const CloudView& cloud, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+                                 double radius, double alpha_degrees, int omega, int min_points);
+
+/// The active points within radius of centre whose normals pass the angle test (no signature).
+Indices cloud_patch_points(const CloudView& cloud, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+                           double radius, double alpha_degrees);
+
+}  // namespace infermod

@@ -1,0 +1,67 @@
+#pragma once
+// Algorithm 2 for one seed point: the cloud patch at the seed (once per support radius, and per
+// concentric sphere when searching scales, Example 13), root matching of every allowed prior
+// of every template (Eq. 3.7), and ring matching (Eqs. 3.8-3.9) of the best roots.
+#include <optional>
+#include <vector>
+
+#include "infermod/recognize/pose_support.h"
+#include "infermod/recognize/ring_score.h"
+
+namespace infermod {
+
+struct HypothesisOptions {
+  double alpha_degrees = 95.0;  ///< normal filter of cloud patches (Eq. 3.1's alpha)
+  int ring = 2;                 ///< r_max of Eq. 3.9 (0..2; 0 = the root alone decides)
+  int min_points = 8;           ///< a seed patch needs at least this many points
+  double min_point_fraction = 0.3;  ///< ... and this fraction of a fully seen patch's expected count
+  int roots_per_seed = 2;       ///< best root matches per seed that get a ring test
+  /// Alignment search (beyond the dissertation; pose_support.h): each root match is tried
+  /// under the four axis-sign choices and, when the cloud patch spreads about equally in its
+  /// two main directions (second/first variance above spin_ratio), spun about its third axis in
+  /// spin_steps steps; the alignment whose posed template the cloud supports best is kept.
+  /// false = the single alignment of Eq. 3.10.
+  bool search_alignments = true;
+  double spin_ratio = 0.6;
+  int spin_steps = 8;
+  double support_distance_fraction = 0.3;  ///< pose support distance, fraction of delta
+  int coarse_support_samples = 40;  ///< template samples scoring each alignment while choosing (the chosen one is re-scored with 120)
+  double min_support = 0.1;     ///< a hypothesis needs at least this pose support fraction
+  /// Relative support radii tried at each seed (Example 13's concentric spheres, delta_step):
+  /// an instance at scale s of its template has the template's patches at radius s * delta.
+  std::vector<double> scales{1.0};
+};
+
+struct Hypothesis {
+  std::int32_t seed = -1;        ///< cloud point the match started from
+  std::int32_t model = -1;       ///< template index
+  std::int32_t root = -1;        ///< root prior
+  double scale = 1.0;            ///< instance scale (the concentric sphere that matched)
+  Similarity root_to_cloud;      ///< Eq. 3.10's T_{n->c} T_{p->n}, with the scale set to `scale`
+  double root_score = 0.0;       ///< Eq. 3.7
+  double ring_score = 0.0;       ///< Eq. 3.9
+  double support = 0.0;          ///< pose_support fraction of the chosen alignment
+};
+
+/// Per template, the tolerances in force (already multiplied by the scene loop's factor).
+struct Tolerances {
+  double root = 0.0;
+  double ring = 0.0;
+};
+
+/// The first hypothesis at seed, trying models in order and, within the seed, roots by
+/// decreasing root score; none when no root passes its tolerance or no ring test passes.
+/// expected_points(model, scale) is what a fully seen patch of that template would hold.
+/// Thread-safe (the cloud and models are only read).
+std::optional<Hypothesis> search_hypothesis(const CloudView& cloud, const std::vector<TemplateModel>& models,
+                                            const std::vector<Tolerances>& tolerances, std::int32_t seed,
+                                            const std::vector<double>& expected_points_at_unit_scale,
+                                            const SignatureComparator& comparator, const HypothesisOptions& options);
+
+/// Eq. 3.10's alignment of prior frame onto cloud frame: rotation from the frames (the cloud
+/// frame's axes flipped by flip), translation taking the prior patch's centre of mass onto the
+/// cloud patch's, and the given scale (the frames' own scale ratio is the noisiest part of
+/// the estimate, and the scale is known from the sphere that matched).
+Similarity align_frames(const CanonicalFrame& prior, const CanonicalFrame& cloud, const Eigen::Matrix3d& flip, double scale);
+
+}  // namespace infermod

@@ -1,0 +1,35 @@
+#pragma once
+// Algorithm 4, lines 1-3: the placed patches' sub-samples merged into one oriented point set and
+// turned into a closed mesh by the surface module (MLS projection, App. B, then OpenVDB
+// contouring in place of Marching Cubes).
+#include "infermod/recognize/structure_recognition.h"
+#include "infermod/surface/mesh_from_samples.h"
+
+namespace infermod {
+
+struct ObjectSolidOptions {
+  MeshFromSamplesOptions surface;   ///< MLS and contouring; voxel size 0 = voxel_fraction x delta x scale
+  double voxel_fraction = 0.2;      ///< voxel edge as a fraction of the object's support radius; > 0
+  /// The merged sub-samples are thinned to one per cell of this size (fraction of the object's
+  /// support radius) before MLS: overlapping patches hold each spot several times over and the
+  /// MLS cost grows with the count. 0 keeps every sub-sample.
+  double thin_fraction = 0.1;
+  /// A fitted patch keeps its own ICP transform when its centre lies within this fraction of
+  /// the support radius of where the object's pose puts it; otherwise (a patch that slid) and
+  /// for inferred patches, the object's pose places it. >= 0.
+  double max_patch_offset_fraction = 0.25;
+};
+
+struct ObjectSolid {
+  Mesh mesh;                    ///< closed, outward, in cloud coordinates
+  std::size_t samples = 0;      ///< merged sub-samples after thinning
+  MeshFromSamplesResult surface;
+};
+
+/// Builds the solid of a recognised object. delta is the template's support radius (template
+/// units); pose is the object's template -> cloud similarity. Throws Error when the surface
+/// module does (e.g. too few samples); Cancelled via progress.
+ObjectSolid build_object_solid(const TemplateModel& model, const StructureResult& structure, const Similarity& pose,
+                               const ObjectSolidOptions& options, Progress& progress = no_progress());
+
+}  // namespace infermod

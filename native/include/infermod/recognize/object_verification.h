@@ -1,0 +1,35 @@
+#pragma once
+// Checks a posed template against the cloud before it is kept: how much of the cloud near it
+// the template explains, how much of the template the cloud supports, and how many cloud points
+// lie deep inside the posed solid, where nothing could have been seen. The last is the "third
+// test" the dissertation describes but did not perform (samples where they should not be).
+#include "infermod/recognize/cloud_patch.h"
+#include "infermod/recognize/similarity.h"
+#include "infermod/recognize/template_model.h"
+
+namespace infermod {
+
+struct VerificationOptions {
+  double fit_distance = 0.0;       ///< a cloud point is explained within this distance of the posed surface (length); > 0
+  double normal_angle_degrees = 60.0;  ///< ... and with normals agreeing this well
+  double inside_depth = 0.0;       ///< a point deeper than this inside the posed solid is a violation (length); > 0
+};
+
+struct Verification {
+  std::int32_t explained = 0;   ///< active cloud points on the posed surface
+  std::int32_t violations = 0;  ///< active cloud points deep inside the posed solid
+  double coverage = 0.0;        ///< fraction of the template's dense samples with an explained cloud point near them
+};
+
+/// Evaluates pose (template -> cloud) of model against the active cloud points within the
+/// posed bounding sphere. Inside/outside comes from the nearest dense template sample and its
+/// outward normal. Thread-safe.
+Verification verify_object(const CloudView& cloud, const TemplateModel& model, const Similarity& pose,
+                           const VerificationOptions& options);
+
+/// Active cloud points within `distance` of the posed template surface (nearest dense sample),
+/// optionally also requiring agreeing normals (cos_normal > -1).
+Indices points_near_posed_template(const CloudView& cloud, const TemplateModel& model, const Similarity& pose,
+                                   double distance, double cos_normal = -2.0);
+
+}  // namespace infermod

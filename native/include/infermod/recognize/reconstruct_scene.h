@@ -1,0 +1,159 @@
+#pragma once
+// The Reconstruct pipeline (dissertation Ch. III B.2-B.3, Algorithms 2-4): recognise instances
+// of analysed templates in a scene cloud one object at a time, remove the points each object
+// explains, relax the tolerances when the evidence runs out, and build one closed solid per
+// object. SceneReconstructor exposes the loop one object at a time (the semi-automatic mode:
+// a user accepts or rejects each candidate); reconstruct_scene runs it to the end.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "infermod/recognize/dominant_plane.h"
+#include "infermod/recognize/hypothesis_search.h"
+#include "infermod/recognize/object_pose.h"
+#include "infermod/recognize/object_solid.h"
+#include "infermod/recognize/object_verification.h"
+#include "infermod/recognize/point_removal.h"
+#include "infermod/recognize/structure_recognition.h"
+
+namespace infermod {
+
+enum class GroundRemoval {
+  Off,   ///< the dissertation: no plane is taken out
+  Auto,  ///< the dominant plane is removed when it holds at least ground_min_fraction of the points
+  On,    ///< the dominant plane is always removed
+};
+
+/// Every setting of the pipeline. Lengths given as 0 derive from each template's support radius
+/// delta (TemplatePriors::delta, 5% of its diagonal by default) times the instance's scale.
+struct ReconstructOptions {
+  HypothesisOptions hypothesis;      ///< alpha, r_max, seed patch minimum, scales (Example 13)
+  double kappa = 0.01;               ///< s(p, c) = exp(-d / kappa) (Eqs. 3.4, 3.7, 3.9); > 0
+  bool sign_flips = true;            ///< compare signatures under the 4 proper axis flips (false = the dissertation's single frame)
+  double normal_weight = 2.0;        ///< weight of the normal moments in the descriptor distance (patch_descriptor.h); 0 = the dissertation's signature
+  double tol_root = 0.0;             ///< starting tol_root for every template; 0 = each template's calibrated value
+  double tol_ring = 0.0;             ///< starting tol_ring; 0 = calibrated
+  double tolerance_step = 0.05;      ///< tolerances drop by this fraction per step (the dissertation: 5%)
+  double tried_fraction = 0.5;       ///< a step happens when this fraction of the active points was tried without a match
+  double tolerance_floor = 0.5;      ///< stop when the tolerances fall below this fraction of their start
+  /// Calibration of structure recognition's node test: the match threshold is this quantile of
+  /// the similarities of the template's own patches on its synthetic scan at the true pose (so
+  /// that fraction of true nodes would count as contradicting), the skew limit the (1 - q) quantile.
+  double node_quantile = 0.1;
+  std::int32_t min_active_points = 0;  ///< stop when fewer points remain; 0 = half a fully seen patch of the smallest template
+  std::int32_t max_objects = 0;      ///< stop after this many objects; 0 = no limit
+  std::int32_t seeds_per_batch = 64; ///< seeds searched in parallel before their hypotheses are tried in order
+  StructureOptions structure;        ///< Algorithm 3 (min sample fraction, skew, match, contradictions, patch ICP)
+  double icp_distance_fraction = 0.2;    ///< ICP ignores pairs farther than this fraction of delta (the dissertation: 20%)
+  double icp_initial_fraction = 0.6;     ///< ... except in the first iterations from a root alignment
+  bool estimate_scale = false;       ///< refine each object's scale (else it is the matched sphere's)
+  int object_icp_iterations = 15;    ///< whole-template ICP after the patch-centre fit; 0 = none
+  int coarse_icp_iterations = 12;    ///< whole-template ICP from the root alignment before the walk; 0 = none (the dissertation)
+  double min_object_support = 0.15;  ///< pose_support the coarse pose needs before the walk
+  int patch_icp_iterations = 3;      ///< ICP iterations per fitted patch during the walk
+  int min_fitted_patches = 3;        ///< an object needs at least this many fitted patches
+  double min_coverage = 0.08;        ///< ... this fraction of its template surface explained by cloud points
+  double max_violation_ratio = 0.15; ///< ... and at most this many points inside it per explained point
+  double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
+  double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
+  double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
+  RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
+  double removal_fraction = 0.3;
+  GroundRemoval ground = GroundRemoval::Auto;
+  double ground_min_fraction = 0.15;
+  double ground_distance_fraction = 0.3;  ///< plane inlier distance, fraction of the smallest delta
+  bool build_solids = true;          ///< run Algorithm 4's MLS + contouring per object
+  ObjectSolidOptions solid;
+  std::uint64_t seed = 1;            ///< seed rounds and RANSAC; the same inputs and seed give the same result on any thread count
+};
+
+/// Stage wall times (seconds) of a run.
+struct ReconstructTimings {
+  double prepare = 0, ground = 0, search = 0, structure = 0, solids = 0, total = 0;
+};
+
+/// One recognised object.
+struct ReconstructedObject {
+  std::int32_t model = -1;          ///< template index
+  std::string template_name;
+  Similarity pose;                  ///< template -> cloud
+  double score = 0.0;               ///< mean s(p, c) of the fitted patches times (1 - contradicted share); in [0, 1]
+  double root_score = 0.0, ring_score = 0.0;
+  std::int32_t patches_fitted = 0, patches_inferred = 0, patches_contradicted = 0;
+  Verification verification;
+  Indices removed_points;           ///< cloud indices this object explained (removed when kept)
+  StructureResult structure;
+  std::optional<ObjectSolid> solid; ///< when built
+};
+
+struct ReconstructStats {
+  std::size_t seeds = 0;               ///< seed patches searched
+  std::size_t hypotheses = 0;          ///< seeds whose root and ring tests passed
+  std::size_t structure_failures = 0;  ///< objects rejected by contradicting data (Algorithm 3)
+  std::size_t verification_failures = 0;
+  std::size_t duplicates = 0;
+  std::size_t rejected = 0;            ///< rejected by the caller (step mode)
+  int tolerance_steps = 0;
+  double final_tolerance_factor = 1.0;
+  std::size_t ground_points = 0;       ///< removed as the dominant plane
+  std::string stop_reason;
+};
+
+struct ReconstructResult {
+  std::vector<ReconstructedObject> objects;
+  Indices leftover;                 ///< active points no object explained (not the ground)
+  Indices ground;                   ///< the removed plane's points
+  std::vector<Tolerances> start_tolerances;  ///< per template
+  double cloud_density = 0.0;       ///< points per unit area measured on the cloud
+  ReconstructStats stats;
+  ReconstructTimings timings;
+};
+
+/// The loop of Algorithms 2-4 over one cloud, one object at a time. The cloud must have unit
+/// normals pointing out of the objects (towards the scanner). The models must outlive it.
+class SceneReconstructor {
+ public:
+  /// Throws Error for an empty cloud, a cloud without normals, NaN values, no templates, a
+  /// template larger than 100 times the cloud's extent, or bad options.
+  SceneReconstructor(const PointCloud& cloud, const std::vector<TemplateModel>& models, const ReconstructOptions& options,
+                     Progress& progress = no_progress());
+  ~SceneReconstructor();
+
+  /// The next object the search finds (not yet kept: its points are still in the cloud), or
+  /// none when the evidence has run out (stats().stop_reason says why). Cancelled via progress.
+  std::optional<ReconstructedObject> next(Progress& progress = no_progress());
+  /// Keeps the object: its points leave the cloud and it joins kept().
+  void accept(ReconstructedObject object);
+  /// Discards it: its points stay; the same template near the same place is not proposed again.
+  void reject(const ReconstructedObject& object);
+  /// Builds the closed mesh of an object (Algorithm 4, lines 1-3).
+  ObjectSolid build_solid(const ReconstructedObject& object, Progress& progress = no_progress()) const;
+
+  const std::vector<ReconstructedObject>& kept() const;
+  /// The result so far: kept objects, leftover points, stats, timings.
+  ReconstructResult result() const;
+  const ReconstructStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs the whole loop, keeping every object found, and (options.build_solids) builds the
+/// solids in parallel at the end. Progress: search fraction by points explained and tolerance.
+ReconstructResult reconstruct_scene(const PointCloud& cloud, const std::vector<TemplateModel>& models,
+                                    const ReconstructOptions& options = {}, Progress& progress = no_progress());
+
+/// Sets each model's starting tolerances from scores on a synthetic scan of the model alone
+/// (simulate_scan, five views, thinned to the given cloud density): tol_root is the median
+/// root score (Eq. 3.7) of seeds whose best root alignment is correct, tol_ring the median
+/// ring score (Eq. 3.9) of those. Models whose tol_root is already > 0 are left alone.
+void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_density, const ReconstructOptions& options,
+                          Progress& progress = no_progress());
+
+/// Points per unit area of a cloud: the median over up to 2000 points of k / (pi r_k^2), r_k
+/// the distance to the k-th neighbour (k = 8).
+double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed = 1);
+
+}  // namespace infermod

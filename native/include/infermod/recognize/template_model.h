@@ -1,0 +1,60 @@
+#pragma once
+// A template made ready for recognition: outward-wound mesh, its priors (Algorithm 1), the
+// priors that may start a match (Eq. 3.7 can only pass where w_feat * w_occl is high enough),
+// and dense oriented samples for whole-object ICP, verification and point removal.
+#include <memory>
+#include <string>
+
+#include "infermod/geometry/mesh.h"
+#include "infermod/priors/analyze_template.h"
+#include "infermod/priors/prior_library.h"
+#include "infermod/spatial/kd_tree.h"
+
+namespace infermod {
+
+struct TemplateModelOptions {
+  TemplateAnalysisOptions analysis;  ///< Algorithm 1 (delta, alpha, omega, sample counts)
+  std::int32_t dense_samples = 3000; ///< oriented surface samples for ICP and verification; >= 100
+  /// Priors whose w_feat * w_occl is below this fraction of the template's largest are never
+  /// tried as roots: Eq. 3.7 scales the similarity (at most 1) by that product, so they cannot
+  /// pass a tolerance above it. In [0, 1].
+  double min_root_weight = 0.05;
+};
+
+struct TemplateModel {
+  std::string name;
+  Mesh mesh;                    ///< counter-clockwise seen from outside (flipped when the file was wound inward)
+  bool winding_flipped = false; ///< true when the file's faces were wound inward (negative signed volume)
+  TemplatePriors priors;
+  bool priors_reused = false;   ///< priors came from the PriorLibrary cache
+  Indices root_candidates;      ///< priors allowed as roots, by decreasing w_feat * w_occl
+  Eigen::MatrixXd descriptors;  ///< per prior, its signature followed by its sub-samples' normal moments (patch_descriptor.h)
+  std::vector<Indices> adjacency;  ///< per prior, its graph neighbours in increasing order
+  PointsD dense;                ///< #D by 3 surface samples (template coordinates)
+  PointsD dense_normals;        ///< their outward unit normals
+  std::shared_ptr<const KdTree> dense_tree;  ///< over dense
+  double dense_spacing = 0.0;   ///< typical distance between neighbouring dense samples (sqrt(area / count))
+  Eigen::Vector3d box_min = Eigen::Vector3d::Zero(), box_max = Eigen::Vector3d::Zero();
+  double diameter = 0.0;        ///< bounding-box diagonal
+  double tol_root = 0.0;        ///< starting tolerances (calibrate_tolerances, or given)
+  double tol_ring = 0.0;
+  double tol_node = 0.0;        ///< structure recognition: a node with data matches when s(p, c) >= this (0 = StructureOptions')
+  double max_skew = 0.0;        ///< structure recognition: skew limit (0 = StructureOptions')
+  std::int32_t calibration_seeds = 0;    ///< seeds tried on the template's own synthetic scan
+  std::int32_t calibration_matches = 0;  ///< of those, correct hypotheses (their scores set the tolerances)
+  double analysis_seconds = 0.0;
+};
+
+/// Flips every face when the signed volume of the mesh is negative (faces wound inward, as in
+/// the Stanford bunny's bun_zipper.ply), so that face normals point out of the object. Returns
+/// whether it flipped. Recognition compares cloud normals (pointing at the scanner, i.e. out
+/// of objects) with template normals, so an inward template could never match.
+bool orient_mesh_outward(Mesh& mesh);
+
+/// Prepares a template: validates the mesh, orients it outward, analyses it (through library
+/// when given: an unchanged template is not analysed again) and samples it densely.
+/// Throws Error for an empty name, an invalid or empty mesh, or bad options.
+TemplateModel prepare_template(const std::string& name, Mesh mesh, const TemplateModelOptions& options,
+                               PriorLibrary* library = nullptr, Progress& progress = no_progress());
+
+}  // namespace infermod

@@ -1,0 +1,46 @@
+#include "infermod/recognize/cloud_patch.h"
+
+#include <cmath>
+
+#include "infermod/priors/moment_signature.h"
+#include "infermod/recognize/patch_descriptor.h"
+
+namespace infermod {
+namespace {
+constexpr std::size_t kMaxSignaturePoints = 160;
+}  // namespace
+
+Indices cloud_patch_points(const CloudView& cloud, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+                           double radius, double alpha_degrees) {
+  const double cos_alpha = std::cos(alpha_degrees * 3.14159265358979323846 / 180.0);
+  const Eigen::Vector3f n = normal.cast<float>();
+  Indices out;
+  for (const std::int32_t i : cloud.tree.radius(centre.cast<float>(), static_cast<float>(radius))) {
+    if (!cloud.active[static_cast<std::size_t>(i)]) continue;
+    if (cloud.normals.row(i).dot(n) < cos_alpha) continue;
+    out.push_back(i);
+  }
+  return out;
+}
+
+CloudPatch construct_cloud_patch(const CloudView& cloud, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+                                 double radius, double alpha_degrees, int omega, int min_points) {
+  CloudPatch patch;
+  patch.points = cloud_patch_points(cloud, centre, normal, radius, alpha_degrees);
+  if (static_cast<int>(patch.points.size()) < min_points || patch.points.size() < 3) return patch;
+  // A dense scan holds far more points per patch than the signature needs; every stride-th of
+  // the points (sorted by distance, so the subset spreads like the whole) stands in for them.
+  const std::size_t stride = (patch.points.size() + kMaxSignaturePoints - 1) / kMaxSignaturePoints;
+  const auto count = static_cast<Eigen::Index>((patch.points.size() + stride - 1) / stride);
+  PointsD p(count, 3), n(count, 3);
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const std::int32_t i = patch.points[static_cast<std::size_t>(k) * stride];
+    p.row(k) = cloud.positions.row(i).cast<double>();
+    n.row(k) = cloud.normals.row(i).cast<double>();
+  }
+  patch.frame = canonical_frame(p);
+  patch.signature = patch_descriptor(moment_signature(apply_frame(patch.frame, p), omega), patch.frame, n);
+  return patch;
+}
+
+}  // namespace infermod

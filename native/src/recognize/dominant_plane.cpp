@@ -1,0 +1,69 @@
+#include "infermod/recognize/dominant_plane.h"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "../sampling/detail/random.h"
+#include "infermod/core/error.h"
+
+namespace infermod {
+namespace {
+
+bool inlier(const PointCloud& c, std::int32_t i, const Eigen::Vector3d& n, double d, double dist, double cos_n) {
+  const Eigen::Vector3d x = c.positions.row(i).cast<double>().transpose();
+  if (std::abs(n.dot(x) + d) > dist) return false;
+  return !c.has_normals() || std::abs(c.normals.row(i).cast<double>().dot(n.transpose())) >= cos_n;
+}
+
+}  // namespace
+
+DominantPlane find_dominant_plane(const PointCloud& cloud, const DominantPlaneOptions& o) {
+  const auto n = static_cast<std::int32_t>(cloud.size());
+  INFERMOD_CHECK(n >= 3, "a plane needs at least 3 points, the cloud has " << n);
+  INFERMOD_CHECK(o.distance > 0.0 && o.iterations >= 1 && o.score_points >= 3, "dominant plane: distance must be > 0, iterations >= 1, score_points >= 3");
+  const double cos_n = std::cos(o.normal_angle_degrees * 3.14159265358979323846 / 180.0);
+  detail::Rng rng(o.seed);
+  std::vector<std::int32_t> subset;
+  const std::int32_t m = std::min(n, o.score_points);
+  for (std::int32_t k = 0; k < m; ++k) subset.push_back(static_cast<std::int32_t>(rng.uniform() * n));
+  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+  double best_d = 0.0;
+  int best = -1;
+  for (int it = 0; it < o.iterations; ++it) {
+    const auto a = cloud.positions.row(static_cast<std::int32_t>(rng.uniform() * n)).cast<double>();
+    const auto b = cloud.positions.row(static_cast<std::int32_t>(rng.uniform() * n)).cast<double>();
+    const auto c = cloud.positions.row(static_cast<std::int32_t>(rng.uniform() * n)).cast<double>();
+    Eigen::Vector3d nn = (b - a).cross(c - a).transpose();
+    if (nn.norm() < 1e-12) continue;
+    nn.normalize();
+    const double d = -nn.dot(a.transpose());
+    int count = 0;
+    for (const std::int32_t i : subset) count += inlier(cloud, i, nn, d, o.distance, cos_n);
+    if (count > best) best = count, best_n = nn, best_d = d;
+  }
+  DominantPlane out;
+  for (int refit = 0; refit < 2; ++refit) {
+    Indices in;
+    for (std::int32_t i = 0; i < n; ++i)
+      if (inlier(cloud, i, best_n, best_d, o.distance, cos_n)) in.push_back(i);
+    out.inliers = in;
+    if (in.size() < 3) break;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto i : in) mean += cloud.positions.row(i).cast<double>().transpose();
+    mean /= static_cast<double>(in.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto i : in) {
+      const Eigen::Vector3d x = cloud.positions.row(i).cast<double>().transpose() - mean;
+      cov += x * x.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    Eigen::Vector3d nn = eig.eigenvectors().col(0);
+    if (nn.dot(best_n) < 0) nn = -nn;
+    best_n = nn, best_d = -nn.dot(mean);
+  }
+  out.normal = best_n;
+  out.offset = best_d;
+  return out;
+}
+
+}  // namespace infermod

@@ -1,0 +1,40 @@
+#include "infermod/recognize/object_solid.h"
+
+#include "infermod/cloud/voxel_downsample.h"
+#include "infermod/core/error.h"
+
+namespace infermod {
+
+ObjectSolid build_object_solid(const TemplateModel& model, const StructureResult& s, const Similarity& pose,
+                               const ObjectSolidOptions& o, Progress& progress) {
+  INFERMOD_CHECK(o.voxel_fraction > 0.0 && o.thin_fraction >= 0.0 && o.max_patch_offset_fraction >= 0.0,
+                 "object solid: voxel_fraction must be > 0, thin_fraction and max_patch_offset_fraction >= 0");
+  const TemplatePriors& p = model.priors;
+  const double radius = p.delta * pose.scale;
+  PointCloud merged;
+  merged.positions.resize(p.subsamples.rows(), 3);
+  merged.normals.resize(p.subsamples.rows(), 3);
+  Eigen::Index row = 0;
+  for (std::int32_t i = 0; i < p.size(); ++i) {
+    const Similarity* t = &pose;
+    const Similarity& own = s.transforms[static_cast<std::size_t>(i)];
+    if (s.state[static_cast<std::size_t>(i)] == NodeState::Fitted) {
+      const Eigen::Vector3d mu = p.samples.row(i).transpose();
+      if ((own.apply(mu) - pose.apply(mu)).norm() <= o.max_patch_offset_fraction * radius) t = &own;
+    }
+    for (auto k = p.subsample_offsets[static_cast<std::size_t>(i)]; k < p.subsample_offsets[static_cast<std::size_t>(i) + 1]; ++k, ++row) {
+      merged.positions.row(row) = t->apply(p.subsamples.row(k).transpose()).cast<float>().transpose();
+      merged.normals.row(row) = t->apply_normal(p.subsample_normals.row(k).transpose()).cast<float>().transpose();
+    }
+  }
+  if (o.thin_fraction > 0.0) merged = voxel_downsample(merged, static_cast<float>(o.thin_fraction * radius));
+  ObjectSolid out;
+  out.samples = merged.size();
+  MeshFromSamplesOptions mo = o.surface;
+  if (mo.grid.voxel_size <= 0.0f) mo.grid.voxel_size = static_cast<float>(o.voxel_fraction * radius);
+  out.surface = mesh_from_samples(merged.positions, merged.normals, mo, progress);
+  out.mesh = out.surface.mesh;
+  return out;
+}
+
+}  // namespace infermod

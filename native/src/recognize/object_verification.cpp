@@ -1,0 +1,87 @@
+#include "infermod/recognize/object_verification.h"
+
+#include <cmath>
+
+#include "infermod/core/error.h"
+
+namespace infermod {
+namespace {
+
+/// Calls f(i, q) for the active points i inside the posed bounding box grown by margin, with q
+/// the point in template coordinates. Points outside it are neither on the surface nor inside.
+template <class F>
+void for_points_in_posed_box(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, double margin, F&& f) {
+  const Eigen::Vector3d centre = pose.apply(0.5 * (model.box_min + model.box_max));
+  const double radius = 0.5 * model.diameter * pose.scale + margin;
+  const Similarity inv = pose.inverse();
+  const Eigen::Array3d lo = model.box_min.array() - margin / pose.scale, hi = model.box_max.array() + margin / pose.scale;
+  for (const std::int32_t i : cloud.tree.radius(centre.cast<float>(), static_cast<float>(radius))) {
+    if (!cloud.active[static_cast<std::size_t>(i)]) continue;
+    const Eigen::Vector3d q = inv.apply(cloud.positions.row(i).cast<double>().transpose());
+    if ((q.array() < lo).any() || (q.array() > hi).any()) continue;
+    f(i, q);
+  }
+}
+
+/// Distance from q to the surface near dense sample s: to its tangent plane while q is within
+/// a sample spacing of it sideways (the samples are sparser than the tolerances), else to the
+/// sample itself. Template units.
+double surface_distance(const TemplateModel& model, const Eigen::Vector3d& diff, const Eigen::Vector3d& n) {
+  const double along = diff.dot(n);
+  const double side2 = diff.squaredNorm() - along * along;
+  const double s = model.dense_spacing;
+  return side2 <= s * s ? std::abs(along) : std::sqrt(side2 - s * s + along * along);
+}
+
+}  // namespace
+
+Verification verify_object(const CloudView& cloud, const TemplateModel& model, const Similarity& pose,
+                           const VerificationOptions& o) {
+  INFERMOD_CHECK(o.fit_distance > 0.0 && o.inside_depth > 0.0, "verification distances must be > 0");
+  const double cos_n = std::cos(o.normal_angle_degrees * 3.14159265358979323846 / 180.0);
+  const Similarity inv = pose.inverse();
+  Verification v;
+  std::vector<std::uint8_t> supported(static_cast<std::size_t>(model.dense.rows()), 0);
+  Indices nn;
+  std::vector<float> d2;
+  for_points_in_posed_box(cloud, model, pose, o.fit_distance, [&](std::int32_t i, const Eigen::Vector3d& q) {
+    model.dense_tree->knn(q.cast<float>(), 1, nn, d2);
+    const std::int32_t s = nn[0];
+    const Eigen::Vector3d diff = q - model.dense.row(s).transpose();
+    const Eigen::Vector3d n = model.dense_normals.row(s).transpose();
+    const double dist = surface_distance(model, diff, n) * pose.scale;
+    if (dist <= o.fit_distance) {
+      const Eigen::Vector3d cn = inv.apply_normal(cloud.normals.row(i).cast<double>().transpose());
+      if (cn.dot(n) >= cos_n) {
+        ++v.explained;
+        supported[static_cast<std::size_t>(s)] = 1;
+      }
+    } else if (diff.dot(n) * pose.scale < -o.inside_depth) {
+      ++v.violations;
+    }
+  });
+  std::size_t covered = 0;
+  for (const auto c : supported) covered += c;
+  v.coverage = model.dense.rows() ? static_cast<double>(covered) / static_cast<double>(model.dense.rows()) : 0.0;
+  return v;
+}
+
+Indices points_near_posed_template(const CloudView& cloud, const TemplateModel& model, const Similarity& pose,
+                                   double distance, double cos_normal) {
+  const Similarity inv = pose.inverse();
+  Indices out, nn;
+  std::vector<float> d2;
+  for_points_in_posed_box(cloud, model, pose, distance, [&](std::int32_t i, const Eigen::Vector3d& q) {
+    model.dense_tree->knn(q.cast<float>(), 1, nn, d2);
+    const Eigen::Vector3d diff = q - model.dense.row(nn[0]).transpose();
+    if (surface_distance(model, diff, model.dense_normals.row(nn[0]).transpose()) * pose.scale > distance) return;
+    if (cos_normal > -1.0) {
+      const Eigen::Vector3d cn = inv.apply_normal(cloud.normals.row(i).cast<double>().transpose());
+      if (cn.dot(model.dense_normals.row(nn[0]).transpose()) < cos_normal) return;
+    }
+    out.push_back(i);
+  });
+  return out;
+}
+
+}  // namespace infermod

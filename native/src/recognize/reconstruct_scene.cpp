@@ -1,0 +1,410 @@
+#include "infermod/recognize/reconstruct_scene.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <sstream>
+
+#include "../sampling/detail/random.h"
+#include "infermod/core/error.h"
+#include "infermod/recognize/seed_octree.h"
+
+namespace infermod {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+PointsD prior_rows(const PointsD& all, const TemplatePriors& p, std::int32_t i) {
+  const auto a = p.subsample_offsets[static_cast<std::size_t>(i)], b = p.subsample_offsets[static_cast<std::size_t>(i) + 1];
+  return all.middleRows(a, b - a);
+}
+
+void validate_options(const ReconstructOptions& o) {
+  INFERMOD_CHECK(o.kappa > 0.0, "kappa must be > 0, got " << o.kappa);
+  INFERMOD_CHECK(o.hypothesis.ring >= 0 && o.hypothesis.ring <= 8, "ring size must be in 0..8, got " << o.hypothesis.ring);
+  INFERMOD_CHECK(o.hypothesis.alpha_degrees > 0.0 && o.hypothesis.alpha_degrees <= 180.0, "alpha must be in (0, 180] degrees");
+  INFERMOD_CHECK(!o.hypothesis.scales.empty(), "at least one scale is needed");
+  for (const double s : o.hypothesis.scales) INFERMOD_CHECK(s > 0.0 && std::isfinite(s), "scales must be > 0, got " << s);
+  INFERMOD_CHECK(o.tol_root >= 0.0 && o.tol_ring >= 0.0, "tolerances must be >= 0 (0 = calibrated)");
+  INFERMOD_CHECK(o.tolerance_step > 0.0 && o.tolerance_step < 1.0, "tolerance_step must be in (0, 1), got " << o.tolerance_step);
+  INFERMOD_CHECK(o.tried_fraction > 0.0 && o.tried_fraction <= 1.0, "tried_fraction must be in (0, 1]");
+  INFERMOD_CHECK(o.tolerance_floor > 0.0 && o.tolerance_floor <= 1.0, "tolerance_floor must be in (0, 1]");
+  INFERMOD_CHECK(o.seeds_per_batch >= 1, "seeds_per_batch must be >= 1");
+  INFERMOD_CHECK(o.icp_distance_fraction > 0.0 && o.icp_initial_fraction > 0.0, "ICP distance fractions must be > 0");
+  INFERMOD_CHECK(o.structure.min_sample_fraction > 0.0 && o.structure.min_sample_fraction <= 1.0, "min_sample_fraction must be in (0, 1]");
+  INFERMOD_CHECK(o.min_coverage >= 0.0 && o.min_coverage <= 1.0, "min_coverage must be in [0, 1]");
+}
+
+}  // namespace
+
+double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed) {
+  const auto n = static_cast<std::int32_t>(positions.rows());
+  if (n < 9) return 0.0;
+  detail::Rng rng(seed);
+  const int k = 8;
+  std::vector<double> d;
+  Indices idx;
+  std::vector<float> d2;
+  for (int s = 0; s < std::min(n, 2000); ++s) {
+    const auto i = static_cast<std::int32_t>(rng.uniform() * n);
+    tree.knn(positions.row(i).transpose(), k + 1, idx, d2);
+    const double r2 = d2.back();
+    if (r2 > 0.0) d.push_back(k / (3.14159265358979323846 * r2));
+  }
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+struct SceneReconstructor::Impl {
+  const std::vector<TemplateModel>& models;
+  ReconstructOptions o;
+  PointCloud cloud;
+  std::unique_ptr<KdTree> tree;
+  std::unique_ptr<SeedOctree> octree;
+  SignatureComparator comparator;
+  std::vector<Tolerances> start;
+  double factor = 1.0;
+  std::vector<double> expected;  // per model, points in a fully seen patch at unit scale
+  double density = 0.0;
+  std::int32_t min_active = 0;
+  std::vector<ReconstructedObject> kept;
+  std::vector<std::pair<std::int32_t, Eigen::Vector3d>> rejected;
+  std::deque<Hypothesis> pending;
+  Indices round;
+  std::size_t round_pos = 0;
+  std::uint64_t round_counter = 0;
+  bool done = false;
+  Indices ground;
+  ReconstructStats stats;
+  ReconstructTimings timings;
+  std::size_t initial_active = 0;
+
+  Impl(const PointCloud& c, const std::vector<TemplateModel>& m, const ReconstructOptions& opt)
+      : models(m), o(opt), comparator(m.front().priors.options.omega, opt.kappa, opt.sign_flips, opt.normal_weight) {
+    (void)c;
+  }
+
+  CloudView view() const { return {cloud.positions, cloud.normals, *tree, octree->active_mask()}; }
+
+  std::vector<Tolerances> current() const {
+    std::vector<Tolerances> t = start;
+    for (auto& x : t) x.root *= factor, x.ring *= factor;
+    return t;
+  }
+
+  void step_tolerance() {
+    factor *= 1.0 - o.tolerance_step;
+    ++stats.tolerance_steps;
+    stats.final_tolerance_factor = factor;
+    octree->reset_tried();
+    round.clear();
+    round_pos = 0;
+    pending.clear();
+    if (factor < o.tolerance_floor) {
+      done = true;
+      stats.stop_reason = "tolerance floor reached";
+    }
+  }
+
+  bool near_known(std::int32_t model, const Eigen::Vector3d& centre, double diameter) const {
+    const double lim = o.duplicate_fraction * diameter;
+    for (const auto& k : kept)
+      if (k.model == model && (k.pose.apply(0.5 * (models[static_cast<std::size_t>(model)].box_min + models[static_cast<std::size_t>(model)].box_max)) - centre).norm() < lim)
+        return true;
+    for (const auto& r : rejected)
+      if (r.first == model && (r.second - centre).norm() < lim) return true;
+    return false;
+  }
+
+  enum class Outcome { Kept, StructureFailed, VerificationFailed, Duplicate };
+  struct Attempt {
+    Outcome outcome = Outcome::VerificationFailed;
+    std::optional<ReconstructedObject> object;
+  };
+
+  Attempt try_hypothesis(const Hypothesis& h) const {
+    Attempt at;
+    const TemplateModel& model = models[static_cast<std::size_t>(h.model)];
+    const TemplatePriors& p = model.priors;
+    const double delta = p.delta * h.scale;
+    const CloudView cv = view();
+    StructureOptions so = o.structure;
+    so.icp.max_distance = o.icp_distance_fraction * delta;
+    so.icp.initial_max_distance = o.icp_initial_fraction * delta;
+    // Algorithm 2, lines 20-21: fit the root (Eq. 3.10) and refine it.
+    const IcpResult root_fit = icp_refine(cv, prior_rows(p.subsamples, p, h.root), prior_rows(p.subsample_normals, p, h.root),
+                                          h.root_to_cloud, so.icp);
+    PatchQuery q;
+    q.radius = delta;
+    q.alpha_degrees = o.hypothesis.alpha_degrees;
+    q.min_points = o.hypothesis.min_points;
+    // Beyond the dissertation: the whole template is pulled onto the cloud from the root's
+    // alignment before the walk (a coarse subset of its dense samples, coarse-to-fine gates),
+    // so the walk starts from the object's pose rather than one patch's, and a pose the cloud
+    // does not support is dropped before the walk is paid for.
+    IcpOptions coarse = so.icp;
+    coarse.iterations = o.coarse_icp_iterations;
+    coarse.initial_iterations = o.coarse_icp_iterations / 2;
+    Similarity start = root_fit.transform;
+    if (o.coarse_icp_iterations > 0) {
+      const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / 600);
+      PointsD sub(model.dense.rows() / step, 3), subn(model.dense.rows() / step, 3);
+      for (Eigen::Index k = 0; k < sub.rows(); ++k) sub.row(k) = model.dense.row(k * step), subn.row(k) = model.dense_normals.row(k * step);
+      start = icp_refine(cv, sub, subn, start, coarse).transform;
+    }
+    const double support = pose_support(cv, model, start, o.hypothesis.support_distance_fraction * delta).fraction();
+    if (support < o.min_object_support) return at;
+    so.icp.iterations = o.patch_icp_iterations;
+    so.icp.initial_max_distance = 0.0;
+    StructureResult s = recognize_structure(cv, model, h.root, start, q,
+                                            expected[static_cast<std::size_t>(h.model)] * h.scale * h.scale, comparator, so);
+    if (s.failed) { at.outcome = Outcome::StructureFailed; return at; }
+    if (s.fitted < o.min_fitted_patches) return at;
+    ObjectPoseOptions po;
+    po.estimate_scale = o.estimate_scale;
+    po.icp = so.icp;
+    po.icp.iterations = o.object_icp_iterations;
+    po.icp.initial_max_distance = 0.0;
+    const ObjectPose pose = estimate_object_pose(cv, model, s, h.scale, po);
+    const Eigen::Vector3d centre = pose.pose.apply(0.5 * (model.box_min + model.box_max));
+    if (near_known(h.model, centre, model.diameter * pose.pose.scale)) { at.outcome = Outcome::Duplicate; return at; }
+    VerificationOptions vo;
+    vo.fit_distance = o.verify_distance_fraction * delta;
+    vo.inside_depth = o.inside_depth_fraction * delta;
+    const Verification v = verify_object(cv, model, pose.pose, vo);
+    if (v.coverage < o.min_coverage || v.violations > o.max_violation_ratio * v.explained) return at;
+    ReconstructedObject obj;
+    obj.model = h.model;
+    obj.template_name = model.name;
+    obj.pose = pose.pose;
+    const int evidence = s.fitted + s.contradicted;
+    obj.score = s.mean_similarity * (evidence > 0 ? static_cast<double>(s.fitted) / evidence : 0.0);
+    obj.root_score = h.root_score;
+    obj.ring_score = h.ring_score;
+    obj.patches_fitted = s.fitted;
+    obj.patches_inferred = s.inferred + static_cast<std::int32_t>(std::count(s.state.begin(), s.state.end(), NodeState::Unvisited));
+    obj.patches_contradicted = s.contradicted;
+    obj.verification = v;
+    RemovalOptions ro = o.removal;
+    if (ro.margin <= 0.0) ro.margin = o.removal_fraction * delta;
+    if (ro.distance <= 0.0) ro.distance = o.removal_fraction * delta;
+    obj.removed_points = points_to_remove(cv, model, pose.pose, ro);
+    obj.structure = std::move(s);
+    at.outcome = Outcome::Kept;
+    at.object = std::move(obj);
+    return at;
+  }
+
+  /// Tries the pending hypotheses in order, a batch at a time in parallel on the current cloud,
+  /// and returns the first that yields an object; the hypotheses after it go back to the front
+  /// of the queue (the cloud changes once the object is kept, so their results would be stale).
+  std::optional<ReconstructedObject> try_pending() {
+    while (!pending.empty()) {
+      std::vector<Hypothesis> batch;
+      while (!pending.empty() && static_cast<std::int32_t>(batch.size()) < o.seeds_per_batch) {
+        if (octree->is_active(pending.front().seed)) batch.push_back(pending.front());
+        pending.pop_front();
+      }
+      const auto t0 = Clock::now();
+      std::vector<Attempt> attempts(batch.size());
+      tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(batch[k]); });
+      timings.structure += since(t0);
+      for (std::size_t k = 0; k < batch.size(); ++k) {
+        switch (attempts[k].outcome) {
+          case Outcome::StructureFailed: ++stats.structure_failures; break;
+          case Outcome::VerificationFailed: ++stats.verification_failures; break;
+          case Outcome::Duplicate: ++stats.duplicates; break;
+          case Outcome::Kept:
+            for (std::size_t r = batch.size(); r-- > k + 1;) pending.push_front(batch[r]);
+            return std::move(attempts[k].object);
+        }
+      }
+    }
+    return std::nullopt;
+  }
+};
+
+SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vector<TemplateModel>& models,
+                                       const ReconstructOptions& options, Progress& progress) {
+  const auto t0 = Clock::now();
+  validate_options(options);
+  INFERMOD_CHECK(!models.empty(), "reconstruct: the template library is empty");
+  INFERMOD_CHECK(!input.empty(), "reconstruct: the point cloud is empty");
+  INFERMOD_CHECK(input.has_normals(), "reconstruct: the point cloud has no normals (estimate them first)");
+  validate_point_cloud(input, "point cloud");
+  for (const auto& m : models) {
+    INFERMOD_CHECK(m.priors.size() > 0, "template " << m.name << " has no priors");
+    INFERMOD_CHECK(m.priors.options.omega == models.front().priors.options.omega,
+                   "templates " << models.front().name << " and " << m.name << " were analysed with different omega");
+  }
+  impl_ = std::make_unique<Impl>(input, models, options);
+  Impl& s = *impl_;
+  s.cloud.positions = input.positions;
+  s.cloud.normals = input.normals;
+  for (Eigen::Index i = 0; i < s.cloud.normals.rows(); ++i) {
+    const float len = s.cloud.normals.row(i).norm();
+    INFERMOD_CHECK(len > 0.0f, "reconstruct: normal " << i << " is zero");
+    s.cloud.normals.row(i) /= len;
+  }
+  const Eigen::Vector3f lo = input.positions.colwise().minCoeff(), hi = input.positions.colwise().maxCoeff();
+  const double extent = (hi - lo).norm();
+  double min_delta = models[0].priors.delta;
+  for (const auto& m : models) {
+    INFERMOD_CHECK(m.diameter <= 100.0 * std::max(extent, 1e-12),
+                   "template " << m.name << " (diameter " << m.diameter << ") is more than 100 times larger than the cloud (extent "
+                               << extent << "): check the units");
+    min_delta = std::min(min_delta, m.priors.delta);
+  }
+  progress.step(0.0, "indexing the cloud");
+  s.tree = std::make_unique<KdTree>(s.cloud.positions);
+  s.timings.prepare = since(t0);
+
+  // Ground: the dominant plane (beyond the dissertation; see dominant_plane.h).
+  const auto tg = Clock::now();
+  std::vector<std::uint8_t> keep(input.size(), 1);
+  if (options.ground != GroundRemoval::Off && input.size() >= 100) {
+    DominantPlaneOptions dp;
+    dp.distance = options.ground_distance_fraction * min_delta;
+    dp.seed = options.seed;
+    const DominantPlane plane = find_dominant_plane(s.cloud, dp);
+    if (options.ground == GroundRemoval::On ||
+        static_cast<double>(plane.inliers.size()) >= options.ground_min_fraction * static_cast<double>(input.size()))
+      s.ground = plane.inliers;
+  }
+  s.stats.ground_points = s.ground.size();
+  s.timings.ground = since(tg);
+
+  SeedOctreeOptions oo;
+  oo.leaf_size = 2.0 * min_delta;
+  s.octree = std::make_unique<SeedOctree>(s.cloud.positions, oo);
+  s.octree->remove(s.ground);
+  s.initial_active = s.octree->active_count();
+  s.density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
+  double smallest = 1e300;
+  for (const auto& m : models) {
+    const double e = s.density * 3.14159265358979323846 * m.priors.delta * m.priors.delta;
+    s.expected.push_back(e);
+    smallest = std::min(smallest, std::min<double>(e, m.priors.options.subsample_count));
+    Tolerances t{m.tol_root, m.tol_ring};
+    if (options.tol_root > 0.0) t.root = options.tol_root;
+    if (options.tol_ring > 0.0) t.ring = options.tol_ring;
+    INFERMOD_CHECK(t.root > 0.0 && t.ring > 0.0, "template " << m.name << " has no tolerances: give tol_root and tol_ring or run calibrate_tolerances");
+    s.start.push_back(t);
+  }
+  s.min_active = options.min_active_points > 0 ? options.min_active_points : std::max<std::int32_t>(8, static_cast<std::int32_t>(0.5 * smallest));
+  s.timings.total = since(t0);
+}
+
+SceneReconstructor::~SceneReconstructor() = default;
+
+std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) {
+  Impl& s = *impl_;
+  const auto t0 = Clock::now();
+  struct Done {
+    Impl& s;
+    Clock::time_point t0;
+    ~Done() { s.timings.total += since(t0); }
+  } done_timer{s, t0};
+  while (!s.done) {
+    if (s.o.max_objects > 0 && static_cast<std::int32_t>(s.kept.size()) >= s.o.max_objects) {
+      s.done = true, s.stats.stop_reason = "max_objects reached";
+      break;
+    }
+    if (static_cast<std::int32_t>(s.octree->active_count()) < s.min_active) {
+      s.done = true, s.stats.stop_reason = "too few points left";
+      break;
+    }
+    if (auto obj = s.try_pending()) return obj;
+    if (static_cast<double>(s.octree->tried_active_count()) > s.o.tried_fraction * static_cast<double>(s.octree->active_count())) {
+      s.step_tolerance();
+      continue;
+    }
+    if (s.round_pos >= s.round.size()) {
+      s.round = s.octree->next_round(detail::derive_seed(s.o.seed, s.round_counter++));
+      s.round_pos = 0;
+      if (s.round.empty()) {
+        s.step_tolerance();
+        continue;
+      }
+    }
+    const auto ts = Clock::now();
+    const std::size_t end = std::min(s.round.size(), s.round_pos + static_cast<std::size_t>(s.o.seeds_per_batch));
+    Indices batch;
+    for (std::size_t k = s.round_pos; k < end; ++k)
+      if (s.octree->is_active(s.round[k])) batch.push_back(s.round[k]);
+    s.round_pos = end;
+    std::vector<std::optional<Hypothesis>> found(batch.size());
+    const CloudView cv = s.view();
+    const std::vector<Tolerances> tol = s.current();
+    tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t k) {
+      found[k] = search_hypothesis(cv, s.models, tol, batch[k], s.expected, s.comparator, s.o.hypothesis);
+    });
+    s.stats.seeds += batch.size();
+    for (auto& f : found)
+      if (f) s.pending.push_back(*f), ++s.stats.hypotheses;
+    s.timings.search += since(ts);
+    const double explained = 1.0 - static_cast<double>(s.octree->active_count()) / std::max<double>(1.0, s.initial_active);
+    std::ostringstream msg;
+    msg << "searching: " << s.kept.size() << " objects, " << s.octree->active_count() << " points left, tolerance x"
+        << s.factor;
+    progress.step(std::clamp(0.5 * explained + 0.5 * (1.0 - s.factor) / (1.0 - s.o.tolerance_floor + 1e-12), 0.0, 0.99), msg.str());
+  }
+  return std::nullopt;
+}
+
+void SceneReconstructor::accept(ReconstructedObject object) {
+  impl_->octree->remove(object.removed_points);
+  impl_->kept.push_back(std::move(object));
+}
+
+void SceneReconstructor::reject(const ReconstructedObject& object) {
+  const TemplateModel& m = impl_->models[static_cast<std::size_t>(object.model)];
+  impl_->rejected.emplace_back(object.model, object.pose.apply(0.5 * (m.box_min + m.box_max)));
+  ++impl_->stats.rejected;
+}
+
+ObjectSolid SceneReconstructor::build_solid(const ReconstructedObject& object, Progress& progress) const {
+  return build_object_solid(impl_->models[static_cast<std::size_t>(object.model)], object.structure, object.pose, impl_->o.solid, progress);
+}
+
+const std::vector<ReconstructedObject>& SceneReconstructor::kept() const { return impl_->kept; }
+const ReconstructStats& SceneReconstructor::stats() const { return impl_->stats; }
+
+ReconstructResult SceneReconstructor::result() const {
+  const Impl& s = *impl_;
+  ReconstructResult r;
+  r.objects = s.kept;
+  r.ground = s.ground;
+  const auto& mask = s.octree->active_mask();
+  for (std::size_t i = 0; i < mask.size(); ++i)
+    if (mask[i]) r.leftover.push_back(static_cast<std::int32_t>(i));
+  r.start_tolerances = s.start;
+  r.cloud_density = s.density;
+  r.stats = s.stats;
+  r.timings = s.timings;
+  return r;
+}
+
+ReconstructResult reconstruct_scene(const PointCloud& cloud, const std::vector<TemplateModel>& models,
+                                    const ReconstructOptions& options, Progress& progress) {
+  SceneReconstructor rec(cloud, models, options, progress);
+  while (auto obj = rec.next(progress)) rec.accept(std::move(*obj));
+  ReconstructResult r = rec.result();
+  if (options.build_solids) {
+    const auto t0 = Clock::now();
+    for (std::size_t k = 0; k < r.objects.size(); ++k) {
+      progress.step(0.99, "solid " + std::to_string(k + 1) + " of " + std::to_string(r.objects.size()));
+      r.objects[k].solid = rec.build_solid(r.objects[k]);
+    }
+    r.timings.solids = since(t0);
+    r.timings.total += r.timings.solids;
+  }
+  return r;
+}
+
+}  // namespace infermod
