@@ -114,7 +114,8 @@ int run_reconstruct(ReconstructArgs& a) {
                          {"root_score", o.root_score}, {"ring_score", o.ring_score},
                          {"patches_fitted", o.patches_fitted}, {"patches_inferred", o.patches_inferred},
                          {"patches_contradicted", o.patches_contradicted}, {"points", o.removed_points.size()},
-                         {"coverage", o.verification.coverage}, {"mesh", nullptr}};
+                         {"coverage", o.verification.coverage}, {"purity", o.verification.purity()},
+                         {"explained", o.verification.explained}, {"violations", o.verification.violations}, {"mesh", nullptr}};
     if (o.solid) {
       std::ostringstream name;
       name << i << "_" << o.template_name << ".ply";
@@ -173,6 +174,12 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--seed", a->options.seed, "Random seed")->capture_default_str();
   sub->add_option("--k", a->k, "Neighbours for normal estimation when the cloud has none")->capture_default_str()->check(CLI::Range(3, 1000));
   sub->add_flag("--no-solids", a->no_solids, "Skip the MLS solids (poses only)");
+  sub->add_option("--min-purity", a->options.min_purity, "Fraction of the points in an object's box it must explain")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--min-support", a->options.min_object_support, "Pose support a coarse pose needs before structure recognition")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--node-quantile", a->options.node_quantile, "Calibration quantile of the node match threshold")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--tolerance-floor", a->options.tolerance_floor, "Stop when tolerances fall below this fraction of their start")->capture_default_str()->check(CLI::Range(0.01, 1.0));
+  sub->add_option("--max-contradiction", a->options.structure.max_contradiction_fraction, "Fail an object when more of its data-backed patches contradict the template")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--min-coverage", a->options.min_coverage, "Fraction of a template's surface the cloud must support")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   return {sub, [a]() {
             a->model.analysis.seed = a->options.seed;
             return run_reconstruct(*a);

@@ -44,7 +44,9 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
   std::vector<std::uint8_t> supported(static_cast<std::size_t>(model.dense.rows()), 0);
   Indices nn;
   std::vector<float> d2;
+  const Eigen::Array3d lo = model.box_min.array(), hi = model.box_max.array();
   for_points_in_posed_box(cloud, model, pose, o.fit_distance, [&](std::int32_t i, const Eigen::Vector3d& q) {
+    if ((q.array() >= lo).all() && (q.array() <= hi).all()) ++v.in_box;
     model.dense_tree->knn(q.cast<float>(), 1, nn, d2);
     const std::int32_t s = nn[0];
     const Eigen::Vector3d diff = q - model.dense.row(s).transpose();

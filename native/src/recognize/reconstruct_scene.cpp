@@ -121,6 +121,34 @@ struct SceneReconstructor::Impl {
     return false;
   }
 
+  /// True when more than max_overlap_fraction of the posed template's surface samples lie inside
+  /// an object already kept (inside: behind the nearest surface sample of the kept template,
+  /// deeper than inside_depth): two solids cannot share space.
+  bool overlaps_kept(const TemplateModel& model, const Similarity& pose) const {
+    const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / 200);
+    const Eigen::Vector3d centre = pose.apply(0.5 * (model.box_min + model.box_max));
+    const double radius = 0.5 * model.diameter * pose.scale;
+    Indices nn;
+    std::vector<float> d2;
+    for (const auto& k : kept) {
+      const TemplateModel& km = models[static_cast<std::size_t>(k.model)];
+      const Eigen::Vector3d kc = k.pose.apply(0.5 * (km.box_min + km.box_max));
+      if ((kc - centre).norm() > radius + 0.5 * km.diameter * k.pose.scale) continue;
+      const Similarity inv = k.pose.inverse();
+      const double depth = o.inside_depth_fraction * km.priors.delta;
+      int tested = 0, inside = 0;
+      for (Eigen::Index i = 0; i < model.dense.rows(); i += step) {
+        ++tested;
+        const Eigen::Vector3d q = inv.apply(pose.apply(model.dense.row(i).transpose()));
+        if ((q.array() < km.box_min.array()).any() || (q.array() > km.box_max.array()).any()) continue;
+        km.dense_tree->knn(q.cast<float>(), 1, nn, d2);
+        if ((q - km.dense.row(nn[0]).transpose()).dot(km.dense_normals.row(nn[0]).transpose()) < -depth) ++inside;
+      }
+      if (inside > o.max_overlap_fraction * tested) return true;
+    }
+    return false;
+  }
+
   enum class Outcome { Kept, StructureFailed, VerificationFailed, Duplicate };
   struct Attempt {
     Outcome outcome = Outcome::VerificationFailed;
@@ -173,11 +201,12 @@ struct SceneReconstructor::Impl {
     const ObjectPose pose = estimate_object_pose(cv, model, s, h.scale, po);
     const Eigen::Vector3d centre = pose.pose.apply(0.5 * (model.box_min + model.box_max));
     if (near_known(h.model, centre, model.diameter * pose.pose.scale)) { at.outcome = Outcome::Duplicate; return at; }
+    if (overlaps_kept(model, pose.pose)) { at.outcome = Outcome::Duplicate; return at; }
     VerificationOptions vo;
     vo.fit_distance = o.verify_distance_fraction * delta;
     vo.inside_depth = o.inside_depth_fraction * delta;
     const Verification v = verify_object(cv, model, pose.pose, vo);
-    if (v.coverage < o.min_coverage || v.violations > o.max_violation_ratio * v.explained) return at;
+    if (v.coverage < o.min_coverage || v.purity() < o.min_purity || v.violations > o.max_violation_ratio * v.explained) return at;
     ReconstructedObject obj;
     obj.model = h.model;
     obj.template_name = model.name;
@@ -214,15 +243,23 @@ struct SceneReconstructor::Impl {
       std::vector<Attempt> attempts(batch.size());
       tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(batch[k]); });
       timings.structure += since(t0);
+      // Of the objects the batch yields, the one explaining the most cloud points is kept first
+      // (deterministic: ties go to the earlier seed); the other candidates go back to the queue.
+      std::size_t best = batch.size();
       for (std::size_t k = 0; k < batch.size(); ++k) {
         switch (attempts[k].outcome) {
           case Outcome::StructureFailed: ++stats.structure_failures; break;
           case Outcome::VerificationFailed: ++stats.verification_failures; break;
           case Outcome::Duplicate: ++stats.duplicates; break;
           case Outcome::Kept:
-            for (std::size_t r = batch.size(); r-- > k + 1;) pending.push_front(batch[r]);
-            return std::move(attempts[k].object);
+            if (best == batch.size() || attempts[k].object->verification.explained > attempts[best].object->verification.explained) best = k;
+            break;
         }
+      }
+      if (best < batch.size()) {
+        for (std::size_t r = batch.size(); r-- > 0;)
+          if (r != best && attempts[r].outcome == Outcome::Kept) pending.push_front(batch[r]);
+        return std::move(attempts[best].object);
       }
     }
     return std::nullopt;

@@ -3,6 +3,8 @@
 // the template explains, how much of the template the cloud supports, and how many cloud points
 // lie deep inside the posed solid, where nothing could have been seen. The last is the "third
 // test" the dissertation describes but did not perform (samples where they should not be).
+#include <algorithm>
+
 #include "infermod/recognize/cloud_patch.h"
 #include "infermod/recognize/similarity.h"
 #include "infermod/recognize/template_model.h"
@@ -19,6 +21,10 @@ struct Verification {
   std::int32_t explained = 0;   ///< active cloud points on the posed surface
   std::int32_t violations = 0;  ///< active cloud points deep inside the posed solid
   double coverage = 0.0;        ///< fraction of the template's dense samples with an explained cloud point near them
+  std::int32_t in_box = 0;      ///< active cloud points inside the posed bounding box
+  /// explained points inside the box / in_box: a wrong template laid over part of another
+  /// object leaves most of the points around it unexplained.
+  double purity() const { return in_box ? static_cast<double>(std::min(explained, in_box)) / in_box : 0.0; }
 };
 
 /// Evaluates pose (template -> cloud) of model against the active cloud points within the

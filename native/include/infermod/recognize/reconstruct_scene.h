@@ -43,7 +43,7 @@ struct ReconstructOptions {
   double node_quantile = 0.1;
   std::int32_t min_active_points = 0;  ///< stop when fewer points remain; 0 = half a fully seen patch of the smallest template
   std::int32_t max_objects = 0;      ///< stop after this many objects; 0 = no limit
-  std::int32_t seeds_per_batch = 64; ///< seeds searched in parallel before their hypotheses are tried in order
+  std::int32_t seeds_per_batch = 128; ///< seeds searched in parallel before their hypotheses are tried in order
   StructureOptions structure;        ///< Algorithm 3 (min sample fraction, skew, match, contradictions, patch ICP)
   double icp_distance_fraction = 0.2;    ///< ICP ignores pairs farther than this fraction of delta (the dissertation: 20%)
   double icp_initial_fraction = 0.6;     ///< ... except in the first iterations from a root alignment
@@ -54,12 +54,14 @@ struct ReconstructOptions {
   int patch_icp_iterations = 3;      ///< ICP iterations per fitted patch during the walk
   int min_fitted_patches = 3;        ///< an object needs at least this many fitted patches
   double min_coverage = 0.08;        ///< ... this fraction of its template surface explained by cloud points
+  double min_purity = 0.0;           ///< ... and at least this fraction of the points in its box explained (Verification::purity)
   double max_violation_ratio = 0.15; ///< ... and at most this many points inside it per explained point
   double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
   double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
   double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
+  double max_overlap_fraction = 0.1; ///< a candidate with more of its surface inside a kept object is skipped
   RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
-  double removal_fraction = 0.3;
+  double removal_fraction = 0.5;
   GroundRemoval ground = GroundRemoval::Auto;
   double ground_min_fraction = 0.15;
   double ground_distance_fraction = 0.3;  ///< plane inlier distance, fraction of the smallest delta
