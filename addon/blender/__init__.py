@@ -5,6 +5,8 @@ from .operators.analyze_template import INFERMOD_OT_analyze_template
 from .operators.import_cloud import INFERMOD_OT_import_cloud, menu_func_import
 from .operators.pile import (INFERMOD_OT_export_physics, INFERMOD_OT_pile, INFERMOD_OT_push,
                              INFERMOD_OT_settle)
+from .operators.generate import INFERMOD_OT_annotate, INFERMOD_OT_generate, INFERMOD_OT_make_curve
+from .ui.generate_panel import INFERMOD_PT_generate
 from .ui.panel import INFERMOD_PT_main
 
 classes = (
@@ -15,6 +17,10 @@ classes = (
     INFERMOD_OT_push,
     INFERMOD_OT_export_physics,
     INFERMOD_PT_main,
+    INFERMOD_OT_annotate,
+    INFERMOD_OT_make_curve,
+    INFERMOD_OT_generate,
+    INFERMOD_PT_generate,
 )
 
 

@@ -393,3 +393,12 @@ def sample_surface(vertices, faces, count: int = 0, spacing: float = 0.0, iterat
     v = _points(vertices, "vertices")
     f = _faces(faces, "faces", len(v))
     return native().sample_surface(v, f, int(count), float(spacing), int(iterations), int(seed))
+
+
+# --- generate (Ch. IV): in its own module, re-exported here -----------------------------------
+from .generation import (Annotations, GenerateParams, Generated, generate, hilbert_curve,  # noqa: E402
+                         turtle_walk, random_walk, default_curve_step, check_curve, annotations_from_json,
+                         annotations_to_json)
+
+__all__ += ["Annotations", "GenerateParams", "Generated", "generate", "hilbert_curve", "turtle_walk",
+            "random_walk", "default_curve_step", "check_curve", "annotations_from_json", "annotations_to_json"]

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
       infermod::cli::add_pile_verb(app),
       infermod::cli::add_scan_verb(app),
       infermod::cli::add_eval_verb(app),
+      infermod::cli::add_generate_verb(app),
   };
 
   try {

@@ -19,5 +19,6 @@ Verb add_analyze_verb(CLI::App& app);
 Verb add_pile_verb(CLI::App& app);
 Verb add_scan_verb(CLI::App& app);
 Verb add_eval_verb(CLI::App& app);
+Verb add_generate_verb(CLI::App& app);
 
 }  // namespace infermod::cli

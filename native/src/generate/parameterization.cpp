@@ -166,27 +166,32 @@ PointsD random_walk(const RandomWalkOptions& o, std::uint64_t seed) {
   const double max_turn = o.max_turn_degrees * kPi / 180.0;
   std::vector<Eigen::Vector3d> pts;
   auto draw = [&]() { return Eigen::Vector3d(u(rng) * o.box.x(), u(rng) * o.box.y(), u(rng) * o.box.z()); };
-  pts.push_back(draw());
-  while (static_cast<int>(pts.size()) < count) {
-    bool found = false;
-    for (int a = 0; a < o.attempts && !found; ++a) {
-      const Eigen::Vector3d q = draw();
-      const Eigen::Vector3d& p = pts.back();
-      if ((q - p).norm() < o.min_segment) continue;
-      if (pts.size() >= 2) {
-        const Eigen::Vector3d d0 = (p - pts[pts.size() - 2]).normalized(), d1 = (q - p).normalized();
-        if (std::acos(std::clamp(d0.dot(d1), -1.0, 1.0)) > max_turn) continue;
+  // A walk that paints itself into a corner is restarted (same seed stream), up to 100 times.
+  for (int restart = 0; restart < 100 && static_cast<int>(pts.size()) < count; ++restart) {
+    pts.assign(1, draw());
+    while (static_cast<int>(pts.size()) < count) {
+      bool found = false;
+      for (int a = 0; a < o.attempts && !found; ++a) {
+        const Eigen::Vector3d q = draw();
+        const Eigen::Vector3d& p = pts.back();
+        if ((q - p).norm() < o.min_segment) continue;
+        if (pts.size() >= 2) {
+          const Eigen::Vector3d d0 = (p - pts[pts.size() - 2]).normalized(), d1 = (q - p).normalized();
+          if (std::acos(std::clamp(d0.dot(d1), -1.0, 1.0)) > max_turn) continue;
+        }
+        bool clear = true;
+        for (std::size_t k = 0; k + 2 < pts.size() && clear; ++k)
+          clear = segment_distance(pts[k], pts[k + 1], p, q) >= o.clearance;
+        if (!clear) continue;
+        pts.push_back(q);
+        found = true;
       }
-      bool clear = true;
-      for (std::size_t k = 0; k + 2 < pts.size() && clear; ++k)
-        clear = segment_distance(pts[k], pts[k + 1], p, q) >= o.clearance;
-      if (!clear) continue;
-      pts.push_back(q);
-      found = true;
+      if (!found) break;
     }
-    INFERMOD_CHECK(found, "random walk: no valid vertex " << pts.size() << " found in " << o.attempts
-                                                           << " attempts; enlarge the box or lower min_segment / clearance");
   }
+  INFERMOD_CHECK(static_cast<int>(pts.size()) == count,
+                 "random walk: no valid walk of " << count << " vertices found (100 restarts of " << o.attempts
+                                                  << " attempts per vertex); enlarge the box or lower min_segment / clearance");
   PointsD out(static_cast<Eigen::Index>(pts.size()), 3);
   for (std::size_t i = 0; i < pts.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
   return out;

@@ -182,7 +182,12 @@ TEST(GenerateArticulation, NinetyDegreeJointHasNoGapAndNoInteriorPoints) {
   EXPECT_GT(r.counts.removed_samples, 0);
   EXPECT_GT(r.counts.filler_samples, 0);
   const Eigen::Vector3d lo1(0, -0.5, -0.5), hi1(6.5, 0.5, 0.5), lo2(5.5, -0.5, -0.5), hi2(6.5, 6, 0.5);
-  auto sdf = [&](const Eigen::Vector3d& p) { return std::min(box_sdf(p, lo1, hi1), box_sdf(p, lo2, hi2)); };
+  // The L with its outer corner cut along the chamfer the stretched lines span, from (6, -0.5)
+  // to (6.5, 0): the solid the joint should produce.
+  auto sdf = [&](const Eigen::Vector3d& p) {
+    const double l = std::min(box_sdf(p, lo1, hi1), box_sdf(p, lo2, hi2));
+    return std::max(l, ((p.x() - 6.0) - p.y() - 0.5) / std::sqrt(2.0));
+  };
   const double h = o.sample_spacing;
   // No leftover interior points: nothing deeper than 1.5 spacings inside the L (the inner side
   // of the bend would leave points up to 0.5 deep).
@@ -190,9 +195,8 @@ TEST(GenerateArticulation, NinetyDegreeJointHasNoGapAndNoInteriorPoints) {
   for (Eigen::Index i = 0; i < r.samples.rows(); ++i)
     deepest = std::max(deepest, -sdf(r.samples.row(i).transpose().cast<double>()));
   EXPECT_LT(deepest, 1.5 * h);
-  // No gap: the joint's surface (the L's faces within 1.2 of the corner, except the outer
-  // corner the stretched lines cut off along the chamfer) is covered within 2.5 spacings, and
-  // so is the chamfer itself, from (6, -0.5) to (6.5, 0).
+  // No gap: the joint's surface (the L's faces within 1 of the corner) is covered within 2.5
+  // spacings, and so is the chamfer itself.
   const KdTree tree(r.samples);
   auto covered = [&](const Eigen::Vector3d& p) {
     std::vector<float> d2;
@@ -207,8 +211,7 @@ TEST(GenerateArticulation, NinetyDegreeJointHasNoGapAndNoInteriorPoints) {
           {6.0 + a, -0.5, b}, {6.0 + a, 0.5, b}, {5.5, 0.5 + a, b}, {6.5, a, b}, {6.0 + a, b, 0.5}, {6.0 + a, b, -0.5},
           {6.0 + b, a, 0.5}, {6.0 + b, a, -0.5}};
       for (const auto& p : candidates) {
-        if (std::abs(sdf(p)) > 1e-9) continue;  // not on the L's surface
-        if (p.x() > 6.0 && p.y() < 0.0 && (p.x() - 6.0) + (0.0 - p.y()) > 0.5 - 1e-9) continue;  // cut-off corner
+        if (std::abs(sdf(p)) > 1e-9) continue;  // not on the surface (or in the cut-off corner)
         ++probes;
         if (!covered(p)) ++holes;
       }

@@ -110,7 +110,8 @@ TEST(Parameterization, TurtleWalkIsSelfAvoidingAndSeeded) {
   const PointsD a = turtle_walk(12, 2.0, false, 5);
   const auto cells = cells_of(a, 2.0);
   ASSERT_EQ(cells.size(), 13u);
-  EXPECT_EQ(std::set<std::array<long, 3>>(cells.begin(), cells.end()).size(), 13u);
+  const std::set<std::array<long, 3>> distinct(cells.begin(), cells.end());
+  EXPECT_EQ(distinct.size(), 13u);
   EXPECT_EQ(a, turtle_walk(12, 2.0, false, 5));
   bool differs = false;
   for (std::uint64_t s = 6; s < 10 && !differs; ++s) differs = turtle_walk(12, 2.0, false, s) != a;
