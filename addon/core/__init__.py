@@ -398,7 +398,8 @@ def sample_surface(vertices, faces, count: int = 0, spacing: float = 0.0, iterat
 # --- generate (Ch. IV): in its own module, re-exported here -----------------------------------
 from .generation import (Annotations, GenerateParams, Generated, generate, hilbert_curve,  # noqa: E402
                          turtle_walk, random_walk, default_curve_step, check_curve, annotations_from_json,
-                         annotations_to_json)
+                         annotations_to_json, mesh_quality)
 
 __all__ += ["Annotations", "GenerateParams", "Generated", "generate", "hilbert_curve", "turtle_walk",
-            "random_walk", "default_curve_step", "check_curve", "annotations_from_json", "annotations_to_json"]
+            "random_walk", "default_curve_step", "check_curve", "annotations_from_json", "annotations_to_json",
+            "mesh_quality"]

@@ -14,7 +14,8 @@ import numpy as np
 from . import ProgressCallback, _faces, _points, native
 
 __all__ = ["Annotations", "GenerateParams", "Generated", "generate", "hilbert_curve", "turtle_walk",
-           "random_walk", "default_curve_step", "check_curve", "annotations_from_json", "annotations_to_json"]
+           "random_walk", "default_curve_step", "check_curve", "annotations_from_json", "annotations_to_json",
+           "mesh_quality"]
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 
@@ -160,3 +161,11 @@ def check_curve(points, tilt=None) -> float:
     """Validates a polyline (InfermodError for degenerate or self-overlapping ones); returns its length."""
     c = _curve(points)
     return float(native().check_curve(c, _tilt(tilt, len(c))))
+
+
+def mesh_quality(vertices, faces, self_intersections: bool = True) -> dict:
+    """Topology of a triangle mesh (vertices welded at identical positions): counts of boundary,
+    non-manifold and misoriented edges, non-manifold vertices, components, the flags manifold
+    and watertight, and the number of edges piercing a face (None when not asked)."""
+    v = _points(vertices, "vertices")
+    return native().mesh_quality(v, _faces(faces, "faces", len(v)), bool(self_intersections))

@@ -6,6 +6,7 @@
 
 #include "bind_common.h"
 #include "infermod/core/error.h"
+#include "infermod/eval/mesh_quality.h"
 #include "infermod/generate/generate_object.h"
 
 namespace infermod::python {
@@ -39,6 +40,30 @@ py::array array_from_points_d(const PointsD& p) {
 }  // namespace
 
 void bind_generate(py::module_& m) {
+  m.def("mesh_quality", [](const py::array& vertices, const py::array& faces, bool self_intersections) {
+    Mesh mesh;
+    mesh.vertices = points_from_array(vertices, "vertices");
+    mesh.faces = generate_faces_from_array(faces, "faces");
+    MeshTopology t;
+    std::size_t crossings = 0;
+    {
+      py::gil_scoped_release nogil;
+      t = mesh_topology(mesh);
+      if (self_intersections) crossings = count_self_intersections(mesh);
+    }
+    py::dict out;
+    out["vertices"] = t.vertices;
+    out["faces"] = t.faces;
+    out["boundary_edges"] = t.boundary_edges;
+    out["nonmanifold_edges"] = t.nonmanifold_edges;
+    out["misoriented_edges"] = t.misoriented_edges;
+    out["nonmanifold_vertices"] = t.nonmanifold_vertices;
+    out["components"] = t.components;
+    out["manifold"] = t.manifold;
+    out["watertight"] = t.watertight;
+    out["self_intersections"] = self_intersections ? py::int_(crossings) : py::object(py::none());
+    return out;
+  }, py::arg("vertices"), py::arg("faces"), py::arg("self_intersections") = true);
   m.def("hilbert_curve", [](int order, double step, bool three_d) { return array_from_points_d(hilbert_curve(order, step, three_d)); },
         py::arg("order"), py::arg("step"), py::arg("three_d") = false);
   m.def("turtle_walk", [](int steps, double step, bool three_d, std::uint64_t seed) {

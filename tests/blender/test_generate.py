@@ -1,0 +1,179 @@
+"""Generate inside Blender (issue 7): annotate, make_curve, generate; the template and the curve
+stay untouched, failures report and change nothing."""
+import bpy
+import numpy as np
+import pytest
+
+
+def lattice_block(name):
+    """The 2 x 1 x 1 test block with a lattice of 8 x 4 x 4 cells on its faces, as a mesh object."""
+    n, size = (8, 4, 4), (2.0, 1.0, 1.0)
+    ids, verts, faces = {}, [], []
+
+    def vid(c):
+        if c not in ids:
+            ids[c] = len(verts)
+            verts.append(tuple(size[k] * c[k] / n[k] for k in range(3)))
+        return ids[c]
+
+    for axis in range(3):
+        a, b = (axis + 1) % 3, (axis + 2) % 3
+        for side in (0, 1):
+            for i in range(n[a]):
+                for j in range(n[b]):
+                    def corner(di, dj):
+                        c = [0, 0, 0]
+                        c[axis] = n[axis] if side else 0
+                        c[a], c[b] = i + di, j + dj
+                        return vid(tuple(c))
+                    v00, v10, v11, v01 = corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)
+                    faces.append((v00, v10, v11, v01) if side else (v00, v01, v11, v10))
+    me = bpy.data.meshes.new(name)
+    me.from_pydata(verts, [], faces)
+    me.update()
+    ob = bpy.data.objects.new(name, me)
+    bpy.context.collection.objects.link(ob)
+    return ob
+
+
+def positions(ob):
+    a = np.empty(len(ob.data.vertices) * 3, dtype=np.float32)
+    ob.data.vertices.foreach_get("co", a)
+    return a.reshape(-1, 3)
+
+
+def activate(ob, *selected):
+    for o in bpy.context.view_layer.objects:
+        o.select_set(False)
+    for o in (ob,) + selected:
+        o.select_set(True)
+    bpy.context.view_layer.objects.active = ob
+
+
+def select_vertices(ob, mask):
+    """Selects exactly the vertices in mask (edges and faces cleared so nothing else flushes in)."""
+    me = ob.data
+    me.polygons.foreach_set("select", np.zeros(len(me.polygons), dtype=bool))
+    me.edges.foreach_set("select", np.zeros(len(me.edges), dtype=bool))
+    me.vertices.foreach_set("select", np.asarray(mask, dtype=bool))
+
+
+def annotate_repeat(ob):
+    """Selects the vertices with 0.5 <= x <= 1.5 and runs infermod.annotate in Edit Mode."""
+    activate(ob)
+    p = positions(ob)
+    sel = (p[:, 0] >= 0.5 - 1e-5) & (p[:, 0] <= 1.5 + 1e-5)
+    select_vertices(ob, sel)
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        assert bpy.ops.infermod.annotate(kind='REPEAT') == {'FINISHED'}
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')
+    return np.flatnonzero(sel)
+
+
+def poly_curve(name, points):
+    data = bpy.data.curves.new(name, type='CURVE')
+    data.dimensions = '3D'
+    sp = data.splines.new('POLY')
+    sp.points.add(len(points) - 1)
+    sp.points.foreach_set("co", np.hstack([np.asarray(points, np.float32), np.ones((len(points), 1), np.float32)]).ravel())
+    ob = bpy.data.objects.new(name, data)
+    bpy.context.collection.objects.link(ob)
+    return ob
+
+
+def curve_points(ob):
+    sp = ob.data.splines[0]
+    a = np.empty(len(sp.points) * 4, dtype=np.float32)
+    sp.points.foreach_get("co", a)
+    return a.reshape(-1, 4)[:, :3]
+
+
+def edge_uses(ob):
+    me = ob.data
+    me.calc_loop_triangles()
+    t = np.empty(len(me.loop_triangles) * 3, dtype=np.int32)
+    me.loop_triangles.foreach_get("vertices", t)
+    t = t.reshape(-1, 3)
+    e = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    return np.unique(e, axis=0, return_counts=True)[1]
+
+
+def test_operators_are_registered(addon):
+    for name in ("annotate", "make_curve", "generate"):
+        rna = getattr(bpy.ops.infermod, name).get_rna_type()
+        assert rna.identifier == "INFERMOD_OT_" + name
+    assert 'UNDO' in bpy.types.INFERMOD_OT_generate.bl_options
+    assert hasattr(bpy.types, "INFERMOD_PT_generate")
+
+
+def test_annotate_puts_the_selection_into_the_vertex_group(addon, clean_scene):
+    ob = lattice_block("gen block annotate")
+    ids = annotate_repeat(ob)
+    group = ob.vertex_groups["infer_repeat"]
+    members = sorted(v.index for v in ob.data.vertices if any(g.group == group.index for g in v.groups))
+    assert members == ids.tolist()
+    # An interchange part goes to infer_swap.<set>.<part>.
+    activate(ob)
+    p = positions(ob)
+    select_vertices(ob, p[:, 2] > 1 - 1e-5)
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        assert bpy.ops.infermod.annotate(kind='SWAP', set_name="top", part=1) == {'FINISHED'}
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')
+    assert "infer_swap.top.1" in ob.vertex_groups
+
+
+def test_make_curve_hilbert_matches_the_core(addon, addon_core, clean_scene):
+    bpy.context.scene.cursor.location = (0.0, 0.0, 0.0)
+    for o in bpy.context.view_layer.objects:
+        o.select_set(False)
+    bpy.context.view_layer.objects.active = None
+    before = set(bpy.data.objects)
+    assert bpy.ops.infermod.make_curve(kind='HILBERT', order=2, step=2.5) == {'FINISHED'}
+    made = [o for o in bpy.data.objects if o not in before]
+    assert len(made) == 1 and made[0].type == 'CURVE'
+    assert np.allclose(curve_points(made[0]), addon_core.hilbert_curve(2, 2.5), atol=1e-5)
+    assert bpy.ops.infermod.make_curve(kind='TURTLE', steps=12, step=3.0, seed=4) == {'FINISHED'}
+    assert bpy.ops.infermod.make_curve(kind='RANDOM', vertices=5, step=3.0, seed=4) == {'FINISHED'}
+
+
+def test_generate_makes_a_closed_mesh_and_leaves_inputs_untouched(addon, clean_scene):
+    ob = lattice_block("gen block")
+    annotate_repeat(ob)
+    curve = poly_curve("gen L curve", [(0, 0, 0), (6, 0, 0), (6, 6, 0)])
+    curve.location = (10.0, 0.0, 0.0)
+    before_vertices = positions(ob).copy()
+    before_curve = curve_points(curve).copy()
+    before = set(bpy.data.objects)
+    activate(ob, curve)
+    assert bpy.ops.infermod.generate(sample_fraction=0.03, node_fraction=0.1) == {'FINISHED'}
+    made = [o for o in bpy.data.objects if o not in before]
+    assert len(made) == 1 and made[0].type == 'MESH'
+    out = made[0]
+    assert (edge_uses(out) == 2).all()  # closed, manifold
+    p = positions(out)
+    # World space: the curve object sits at x = 10; the L spans [10, 16.5] x [-0.5, 6].
+    assert p[:, 0].min() == pytest.approx(10.0, abs=0.15) and p[:, 0].max() == pytest.approx(16.5, abs=0.15)
+    assert p[:, 1].max() == pytest.approx(6.0, abs=0.15)
+    assert np.array_equal(positions(ob), before_vertices)
+    assert np.array_equal(curve_points(curve), before_curve)
+    assert out.get("infermod_generated", "").startswith("gen block/gen L curve/")
+
+
+def test_generate_failure_reports_and_changes_nothing(addon, clean_scene):
+    ob = lattice_block("gen block short")
+    annotate_repeat(ob)
+    curve = poly_curve("gen short curve", [(0, 0, 0), (1, 0, 0)])
+    before = set(bpy.data.objects)
+    activate(ob, curve)
+    with pytest.raises(RuntimeError, match="shorter than one template"):
+        bpy.ops.infermod.generate()
+    assert set(bpy.data.objects) == before
+    tight = poly_curve("gen tight curve", [(0, 0, 0), (4, 0, 0), (4, 0.5, 0), (8, 0.5, 0)])
+    activate(ob, tight)
+    with pytest.raises(RuntimeError, match="bends too tightly"):
+        bpy.ops.infermod.generate()
+    assert set(bpy.data.objects) == before | {tight}
