@@ -9,6 +9,7 @@ that no script printed. Run after the benchmarks:
     .venv/bin/python bench/bench_surface.py --sizes 100000 1000000
     BLENDER_USER_SCRIPTS=$(mktemp -d) blender -b --factory-startup --python bench/bench_blender_import.py
     .venv/bin/python bench/bench_blender_import.py
+    .venv/bin/python bench/bench_generate.py
     .venv/bin/python bench/collect.py
 """
 import glob
@@ -30,6 +31,9 @@ SECTIONS = [
      "Plots of this run: ![time vs points](docs/images/harness_time_vs_points.png) "
      "![F1 vs density](docs/images/harness_f1_vs_density.png) (copied from bench/out by hand after "
      "the full `bench/run_benchmarks.py` run below)."),
+    ("generate", "Generate (issue 7)",
+     "Goal: the block example in under 0.5 s end to end (the dissertation: about 16 s); side by side with "
+     "Blender's Array + Curve modifiers on the same template and curve."),
     ("pile*", "Pile (issue 8)",
      "Command: `blender -b --factory-startup --python-exit-code 1 --python bench/bench_pile.py -- "
      "--zip dist/infermod-0.1.0.zip --markdown bench/out/pile_blender3.4.md`. Lowest z is the lowest "

@@ -64,7 +64,7 @@ class GenerateParams:
     """Parameters of generate(); lengths of 0 take defaults relative to the template's diagonal."""
 
     node_spacing: float = 0.0  #: spacing of the patches (graph nodes); 0 = diagonal / 10
-    sample_spacing: float = 0.0  #: spacing of the surface samples; 0 = diagonal / 60
+    sample_spacing: float = 0.0  #: spacing of the surface samples; 0 = diagonal / 50
     relax_iterations: int = 5  #: App. A relaxation passes of the surface samples
     support_required: int = 2  #: fitted neighbours a patch needs before its validation fires
     strip_width: float = 0.0  #: articulation strip width; 0 = 1.5 x sample spacing

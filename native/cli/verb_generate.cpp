@@ -162,11 +162,13 @@ Verb add_generate_verb(CLI::App& app) {
   sub->add_flag("--3d", a->three_d, "Generated curves fill 3D instead of the xy plane");
   sub->add_option("--step", a->step, "Grid step of generated curves (0 = 3 x the template's cross-section)")->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", a->options.seed, "Seed of sampling, generated curves and interchange picks")->capture_default_str();
-  sub->add_option("--sample-spacing", a->options.sample_spacing, "Surface sample spacing (0 = diagonal / 60)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--sample-spacing", a->options.sample_spacing, "Surface sample spacing (0 = diagonal / 50)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--node-spacing", a->options.node_spacing, "Patch (graph node) spacing (0 = diagonal / 10)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--support", a->options.support_required, "Fitted neighbours a patch needs before it is validated")->capture_default_str()->check(CLI::Range(1, 64));
   sub->add_option("--strip-width", a->options.strip_width, "Articulation strip width (0 = 1.5 x sample spacing)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--voxel", a->options.mesh.grid.voxel_size, "Voxel size of the solid (0 = 1.5 x sample spacing x stretch)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-projection", [a](std::int64_t) { a->options.mesh.project = false; },
+                "Skip the MLS projection before meshing (faster; sharp edges may leave small artefacts)");
   sub->add_option("--out", a->out, "Output mesh (.ply or .obj)")->required();
   sub->add_option("--samples-out", a->samples_out, "Also write the placed samples with normals (.ply)");
   sub->add_option("--json", a->json, "Also write counts, timings and interchange picks as JSON");

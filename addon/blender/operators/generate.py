@@ -197,7 +197,7 @@ class INFERMOD_OT_generate(bpy.types.Operator):
 
     sample_fraction: FloatProperty(
         name="Sample Spacing", description="Surface sample spacing as a fraction of the template's diagonal",
-        default=1.0 / 60.0, min=0.002, max=0.2, precision=4)
+        default=1.0 / 50.0, min=0.002, max=0.2, precision=4)
     node_fraction: FloatProperty(
         name="Patch Spacing", description="Patch (graph node) spacing as a fraction of the template's diagonal",
         default=0.1, min=0.01, max=0.5, precision=3)

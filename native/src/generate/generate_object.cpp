@@ -112,7 +112,7 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
   const ResolvedAnnotations ra = resolve_annotations(vertices, faces, annotations);
   const SurfaceMesh sm = build_surface_mesh(vertices, faces);
   const double diag = sm.diagonal;
-  const double h = o.sample_spacing > 0 ? o.sample_spacing : diag / 60.0;
+  const double h = o.sample_spacing > 0 ? o.sample_spacing : diag / 50.0;
   const double delta = o.node_spacing > 0 ? o.node_spacing : diag / 10.0;
   res.sample_spacing = h;
   res.node_spacing = delta;

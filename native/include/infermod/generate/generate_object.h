@@ -16,13 +16,17 @@ namespace infermod {
 /// bounding-box diagonal.
 struct GenerateOptions {
   double node_spacing = 0.0;       ///< spacing of the patch samples (graph nodes, length); 0 = diagonal / 10
-  double sample_spacing = 0.0;     ///< spacing of the surface samples the patches carry (length); 0 = diagonal / 60
+  double sample_spacing = 0.0;     ///< spacing of the surface samples the patches carry (length); 0 = diagonal / 50
   int relax_iterations = 5;        ///< App. A relaxation passes for the surface samples (0 = random placement)
   int support_required = 2;        ///< fitted neighbours a node needs before its validation fires (capped by its degree); >= 1
   double strip_width = 0.0;        ///< articulation strip width on each side of a crease (length); 0 = 1.5 x sample spacing
   std::uint64_t seed = 1;          ///< sampling and interchange picks derive from this seed
   bool build_mesh = true;          ///< false: stop after the placed samples (no solid)
-  MeshFromSamplesOptions mesh;     ///< the solid stage (voxel 0 = 1.5 x sample spacing)
+  /// The solid stage (voxel 0 = 1.5 x sample spacing x stretch). The MLS projection stays on:
+  /// the samples lie on the template surface, but without it the signed distance along sharp
+  /// template edges and joint chamfers left stray bubbles and an occasional self-intersection
+  /// in the tests (project = false halves the solid stage for users who accept that).
+  MeshFromSamplesOptions mesh;
 };
 
 /// Wall-clock seconds per stage.
