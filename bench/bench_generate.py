@@ -71,10 +71,49 @@ def blender_array_curve(bpy, v, f, pts):
     return vv.reshape(-1, 3), tt.reshape(-1, 3), seconds
 
 
-def quality_text(q):
-    return "%s, %d component(s), %d self-intersection(s)" % (
+def exact_self_intersections(v, f, cell=1.5):
+    """Edge-triangle crossings found in double precision, strictly inside both (relative
+    margins 1e-9), skipping coplanar pairs; local, over overlapping cells of `cell` (>> any
+    face). infermod's Embree-based count (float32 rays) reports false positives on flat,
+    near-coplanar regions (a clean template merely rotated by 0.3 rad gets dozens), so both are
+    shown."""
+    V = np.asarray(v, np.float64)
+    F = np.asarray(f, np.int64)
+    cen = V[F].mean(axis=1)
+    lo = cen.min(axis=0)
+    found = set()
+    keys = np.floor((cen - lo) / (cell / 3)).astype(np.int64)  # overlap: cells of 3 x 3 x 3 sub-cells
+    for kk in {tuple(k // 3) for k in keys}:
+        k0 = np.array(kk) * 3 - 1
+        idx = np.flatnonzero(np.all((keys >= k0) & (keys <= k0 + 4), axis=1))
+        sub = F[idx]
+        A, B, C = V[sub[:, 0]], V[sub[:, 1]], V[sub[:, 2]]
+        e1, e2 = B - A, C - A
+        n1, n2 = np.linalg.norm(e1, axis=1), np.linalg.norm(e2, axis=1)
+        own = np.all((keys[idx] >= np.array(kk) * 3) & (keys[idx] < np.array(kk) * 3 + 3), axis=1)
+        edges = {tuple(sorted((int(t[a]), int(t[b])))) for t in sub[own] for a, b in ((0, 1), (1, 2), (2, 0))}
+        for a0, b0 in edges:
+            p, d = V[a0], V[b0] - V[a0]
+            h = np.cross(d, e2)
+            det = np.einsum("ij,ij->i", e1, h)
+            ok = np.abs(det) > 1e-12 * np.linalg.norm(d) * n1 * n2
+            dd = np.where(ok, det, 1.0)
+            s_ = p - A
+            u = np.einsum("ij,ij->i", s_, h) / dd
+            q = np.cross(s_, e1)
+            w = (q @ d) / dd
+            t = np.einsum("ij,ij->i", e2, q) / dd
+            hit = ok & (u > 1e-9) & (w > 1e-9) & (u + w < 1 - 1e-9) & (t > 1e-9) & (t < 1 - 1e-9) & \
+                ~np.any((sub == a0) | (sub == b0), axis=1)
+            for j in np.flatnonzero(hit):
+                found.add((a0, b0))
+    return len(found)
+
+
+def quality_text(q, exact):
+    return "%s, %d component(s), %d self-intersecting edge(s) exact (Embree count %d)" % (
         "closed manifold" if q["watertight"] else "NOT closed (%d boundary, %d non-manifold edges)" % (
-            q["boundary_edges"], q["nonmanifold_edges"]), q["components"], q["self_intersections"])
+            q["boundary_edges"], q["nonmanifold_edges"]), q["components"], exact, q["self_intersections"])
 
 
 def main():
@@ -101,7 +140,7 @@ def main():
         wall, cpu, r = best_of_with_cpu(lambda: core.generate(v, f, pts, a), args.repeats)
         q = core.mesh_quality(r.vertices, r.faces)
         row = {"curve": name, "ours_s": wall, "ours_cpu": cpu, "ours_faces": int(len(r.faces)),
-               "ours_quality": quality_text(q), "stages": r.seconds, "repetitions": r.counts["repetitions"],
+               "ours_quality": quality_text(q, exact_self_intersections(r.vertices, r.faces)), "stages": r.seconds, "repetitions": r.counts["repetitions"],
                "fitted": r.counts["fitted_patches"], "steps": r.counts["petri_steps"], "samples": int(len(r.samples))}
         if bpy is not None:
             best = None
@@ -109,7 +148,7 @@ def main():
                 bv, bt, s = blender_array_curve(bpy, v, f, pts)
                 best = s if best is None or s < best else best
             bq = core.mesh_quality(bv, bt)
-            row.update({"blender_s": best, "blender_faces": int(len(bt)), "blender_quality": quality_text(bq),
+            row.update({"blender_s": best, "blender_faces": int(len(bt)), "blender_quality": quality_text(bq, exact_self_intersections(bv, bt)),
                         "blender_version": bpy.app.version_string})
         rows.append(row)
         print(json.dumps(row))
@@ -130,7 +169,9 @@ def main():
               "OpenVDB solid); Blender%s: the same template with an Array modifier (fit to curve, relative offset 1 along "
               "x, copies merged) and a Curve modifier on the same poly curve, timed from adding the modifiers to reading "
               "the evaluated mesh, best of %d. Quality of both outputs: infermod's mesh_quality (closed = every edge in two "
-              "consistently oriented faces; self-intersections = mesh edges piercing a face). Load average at the start: "
+              "consistently oriented faces) and self-intersecting edges (edges crossing a face) from an exact "
+              "double-precision check in this script, beside infermod's Embree count, which over-counts on flat "
+              "near-coplanar regions. Load average at the start: "
               "%.1f. The dissertation reports about 16 s for its block example (sampling 2.2 s, fitting 0.9 s, solid 12.7 s); "
               "target here: under 0.5 s.\n\n" % (
                   machine(), git_revision(), args.repeats,
