@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from common import OUT, REPO, best_of_with_cpu, git_revision, machine
+from mesh_checks import exact_self_intersections
 
 sys.path.insert(0, os.path.join(REPO, "blend_examples"))
 import generate_templates  # noqa: E402
@@ -69,45 +70,6 @@ def blender_array_curve(bpy, v, f, pts):
     bpy.data.meshes.remove(me)
     bpy.data.curves.remove(cd)
     return vv.reshape(-1, 3), tt.reshape(-1, 3), seconds
-
-
-def exact_self_intersections(v, f, cell=1.5):
-    """Edge-triangle crossings found in double precision, strictly inside both (relative
-    margins 1e-9), skipping coplanar pairs; local, over overlapping cells of `cell` (>> any
-    face). infermod's Embree-based count (float32 rays) reports false positives on flat,
-    near-coplanar regions (a clean template merely rotated by 0.3 rad gets dozens), so both are
-    shown."""
-    V = np.asarray(v, np.float64)
-    F = np.asarray(f, np.int64)
-    cen = V[F].mean(axis=1)
-    lo = cen.min(axis=0)
-    found = set()
-    keys = np.floor((cen - lo) / (cell / 3)).astype(np.int64)  # overlap: cells of 3 x 3 x 3 sub-cells
-    for kk in {tuple(k // 3) for k in keys}:
-        k0 = np.array(kk) * 3 - 1
-        idx = np.flatnonzero(np.all((keys >= k0) & (keys <= k0 + 4), axis=1))
-        sub = F[idx]
-        A, B, C = V[sub[:, 0]], V[sub[:, 1]], V[sub[:, 2]]
-        e1, e2 = B - A, C - A
-        n1, n2 = np.linalg.norm(e1, axis=1), np.linalg.norm(e2, axis=1)
-        own = np.all((keys[idx] >= np.array(kk) * 3) & (keys[idx] < np.array(kk) * 3 + 3), axis=1)
-        edges = {tuple(sorted((int(t[a]), int(t[b])))) for t in sub[own] for a, b in ((0, 1), (1, 2), (2, 0))}
-        for a0, b0 in edges:
-            p, d = V[a0], V[b0] - V[a0]
-            h = np.cross(d, e2)
-            det = np.einsum("ij,ij->i", e1, h)
-            ok = np.abs(det) > 1e-12 * np.linalg.norm(d) * n1 * n2
-            dd = np.where(ok, det, 1.0)
-            s_ = p - A
-            u = np.einsum("ij,ij->i", s_, h) / dd
-            q = np.cross(s_, e1)
-            w = (q @ d) / dd
-            t = np.einsum("ij,ij->i", e2, q) / dd
-            hit = ok & (u > 1e-9) & (w > 1e-9) & (u + w < 1 - 1e-9) & (t > 1e-9) & (t < 1 - 1e-9) & \
-                ~np.any((sub == a0) | (sub == b0), axis=1)
-            for j in np.flatnonzero(hit):
-                found.add((a0, b0))
-    return len(found)
 
 
 def quality_text(q, exact):

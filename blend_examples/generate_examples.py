@@ -69,7 +69,7 @@ def bezier_with_bends(name, step):
 
 
 def select_only(active, *others):
-    for o in bpy.context.view_layer.objects:
+    for o in bpy.context.scene.objects:
         o.select_set(False)
     for o in (active,) + others:
         o.select_set(True)

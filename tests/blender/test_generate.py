@@ -177,3 +177,28 @@ def test_generate_failure_reports_and_changes_nothing(addon, clean_scene):
     with pytest.raises(RuntimeError, match="bends too tightly"):
         bpy.ops.infermod.generate()
     assert set(bpy.data.objects) == before | {tight}
+
+
+def test_generate_along_a_bezier_with_right_angles(addon, clean_scene):
+    """A hand-made Bezier curve with vector handles (straight runs, 90-degree bends), evaluated at
+    its resolution: one closed mesh following it."""
+    ob = lattice_block("gen block bezier")
+    annotate_repeat(ob)
+    cd = bpy.data.curves.new("gen bezier", type='CURVE')
+    cd.dimensions = '3D'
+    sp = cd.splines.new('BEZIER')
+    corners = [(0, 0, 0), (6, 0, 0), (6, 4.5, 0), (10.5, 4.5, 0), (10.5, 4.5, 4.5)]
+    sp.bezier_points.add(len(corners) - 1)
+    for bp, p in zip(sp.bezier_points, corners):
+        bp.co = p
+        bp.handle_left_type = bp.handle_right_type = 'VECTOR'
+    cu = bpy.data.objects.new("gen bezier", cd)
+    bpy.context.collection.objects.link(cu)
+    before = set(bpy.data.objects)
+    activate(ob, cu)
+    assert bpy.ops.infermod.generate(sample_fraction=0.03) == {'FINISHED'}
+    out = [o for o in bpy.data.objects if o not in before][0]
+    assert (edge_uses(out) == 2).all()
+    p = positions(out)
+    assert p[:, 2].max() == pytest.approx(4.5, abs=0.15)  # climbs the last, vertical run
+    assert p[:, 0].max() == pytest.approx(11.0, abs=0.15)

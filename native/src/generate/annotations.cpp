@@ -171,8 +171,31 @@ ResolvedAnnotations resolve_annotations(const Points& vertices, const Faces& fac
         plo = plo.cwiseMin(p);
         phi = phi.cwiseMax(p);
       }
-      r.part_centres.back().push_back(0.5 * (plo + phi));
       const auto f = whole_faces(set.parts[k]);
+      // The part's place is the centre of its rim: the part vertices on faces outside the part,
+      // where it meets the rest of the template (interchangeable parts share that interface;
+      // their own shapes differ, e.g. a peg stands higher than a flat patch).
+      std::vector<char> in_part(static_cast<std::size_t>(nv), 0), rim(static_cast<std::size_t>(nv), 0);
+      for (const auto id : set.parts[k]) in_part[id] = 1;
+      bool any_rim = false;
+      for (std::size_t i = 0; i < nf; ++i) {
+        if (f[i]) continue;
+        for (int c = 0; c < 3; ++c) {
+          const auto vtx = faces(static_cast<Eigen::Index>(i), c);
+          if (in_part[vtx]) rim[vtx] = 1, any_rim = true;
+        }
+      }
+      if (any_rim) {
+        plo = Eigen::Vector3d::Constant(1e300);
+        phi = Eigen::Vector3d::Constant(-1e300);
+        for (Eigen::Index vtx = 0; vtx < nv; ++vtx)
+          if (rim[vtx]) {
+            const Eigen::Vector3d p = vertices.row(vtx).cast<double>().transpose();
+            plo = plo.cwiseMin(p);
+            phi = phi.cwiseMax(p);
+          }
+      }
+      r.part_centres.back().push_back(0.5 * (plo + phi));
       std::size_t covered = 0;
       for (std::size_t i = 0; i < nf; ++i)
         if (f[i]) {

@@ -15,6 +15,17 @@ ArticulationResult articulate(const Parameterization& curve, const MappedPatch& 
                  "articulation: mismatched point arrays");
   const std::int32_t segs = curve.segment_count();
   const double eps = 1e-9 * std::max(1.0, curve.length());
+  // Joints that bend (collinear vertices, e.g. a straight Bezier piece evaluated into many
+  // points, are no joints): for each segment the nearest bending joint before and after it.
+  std::vector<std::int32_t> prev_joint(static_cast<std::size_t>(segs), -1), next_joint(static_cast<std::size_t>(segs), -1);
+  for (std::int32_t s = 0, last = -1; s < segs; ++s) {
+    if (s > 0 && curve.turn_angles[static_cast<std::size_t>(s)] >= kJointAngle) last = s;
+    prev_joint[static_cast<std::size_t>(s)] = last;
+  }
+  for (std::int32_t s = segs - 1, next = -1; s >= 0; --s) {
+    if (s + 1 < segs && curve.turn_angles[static_cast<std::size_t>(s + 1)] >= kJointAngle) next = s + 1;
+    next_joint[static_cast<std::size_t>(s)] = next;
+  }
   // (1) Removal by the bisection planes (lines 16-20 of Algorithm 7).
   std::vector<char> keep(static_cast<std::size_t>(n), 1);
   ArticulationResult r;
@@ -22,9 +33,9 @@ ArticulationResult articulate(const Parameterization& curve, const MappedPatch& 
     const std::int32_t s = m.segments[static_cast<std::size_t>(i)];
     const Eigen::Vector3d x = m.positions.row(i).transpose();
     bool k = true;
-    if (s > 0) k = (x - curve.points.row(s).transpose()).dot(curve.joint_normals.row(s).transpose()) >= -eps;
-    if (k && s + 1 < segs)
-      k = (x - curve.points.row(s + 1).transpose()).dot(curve.joint_normals.row(s + 1).transpose()) <= eps;
+    const std::int32_t a = prev_joint[static_cast<std::size_t>(s)], b = next_joint[static_cast<std::size_t>(s)];
+    if (a >= 0) k = (x - curve.points.row(a).transpose()).dot(curve.joint_normals.row(a).transpose()) >= -eps;
+    if (k && b >= 0) k = (x - curve.points.row(b).transpose()).dot(curve.joint_normals.row(b).transpose()) <= eps;
     keep[static_cast<std::size_t>(i)] = k ? 1 : 0;
     if (!k) ++r.removed;
   }
@@ -32,15 +43,15 @@ ArticulationResult articulate(const Parameterization& curve, const MappedPatch& 
   const double w = o.strip_width > 0 ? o.strip_width : 1.5 * o.spacing;
   std::vector<Eigen::Vector3d> fill_p, fill_n;
   for (std::int32_t j = 1; j < segs; ++j) {
-    if (curve.turn_angles[static_cast<std::size_t>(j)] < 1e-9) continue;
+    if (curve.turn_angles[static_cast<std::size_t>(j)] < kJointAngle) continue;
     const double crease = curve.arc[static_cast<std::size_t>(j)];
     Indices left, right;
     for (Eigen::Index i = 0; i < n; ++i) {
       if (!keep[static_cast<std::size_t>(i)]) continue;
       const double u = m.straight(i, 0);
       const std::int32_t s = m.segments[static_cast<std::size_t>(i)];
-      if (s == j - 1 && u >= crease - w && u < crease) left.push_back(static_cast<std::int32_t>(i));
-      if (s == j && u >= crease && u < crease + w) right.push_back(static_cast<std::int32_t>(i));
+      if (s < j && u >= crease - w && u < crease) left.push_back(static_cast<std::int32_t>(i));
+      if (s >= j && u >= crease && u < crease + w) right.push_back(static_cast<std::int32_t>(i));
     }
     if (left.empty() || right.empty()) continue;
     auto stretch_from = [&](const Indices& from, const Indices& to) {

@@ -48,13 +48,20 @@ AxisRegion region_at(const ResolvedAnnotations& ra, double t) {
 /// has arc length pi r).
 void check_curve_fits(const Parameterization& c, double r) {
   const std::int32_t segs = c.segment_count();
-  for (std::int32_t s = 0; s < segs; ++s) {
-    const double len = c.arc[s + 1] - c.arc[s];
-    const double reach = r * (std::tan(0.5 * c.turn_angles[s]) + std::tan(0.5 * c.turn_angles[s + 1]));
+  // Between two consecutive bending joints (or a joint and an end) the straight run must hold
+  // the overlap both bends need; collinear vertices in between do not count as joints.
+  std::vector<std::int32_t> stations{0};
+  for (std::int32_t j = 1; j < segs; ++j)
+    if (c.turn_angles[j] >= kJointAngle) stations.push_back(j);
+  stations.push_back(segs);
+  for (std::size_t k = 0; k + 1 < stations.size(); ++k) {
+    const std::int32_t a = stations[k], b = stations[k + 1];
+    const double len = c.arc[b] - c.arc[a];
+    const double reach = r * (std::tan(0.5 * c.turn_angles[a]) + std::tan(0.5 * c.turn_angles[b]));
     INFERMOD_CHECK(reach <= len * (1 + 1e-9),
-                   "the curve bends too tightly for the template: segment " << s << " has length " << len
-                       << " but the bends at its ends need " << reach << " for the template's cross-section (radius "
-                       << r << "); use longer segments or gentler bends");
+                   "the curve bends too tightly for the template: the straight run from point " << a << " to point " << b
+                       << " has length " << len << " but the bends at its ends need " << reach
+                       << " for the template's cross-section (radius " << r << "); use longer runs or gentler bends");
   }
   for (std::int32_t i = 0; i < segs; ++i)
     for (std::int32_t k = i + 2; k < segs; ++k) {
@@ -254,7 +261,7 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
   layout.stretch = plan.stretch;
 
   // Translation of a part's samples when placed in region `slot` of its set (Algorithm 9,
-  // GetTransformParams: the offset between the two parts' bounding-box centres).
+  // GetTransformParams: the offset between the two parts' rim centres).
   auto slot_translation = [&](std::int32_t node, std::int32_t slot) -> Eigen::Vector3d {
     if (slot < 0 || nl.set[node] < 0) return Eigen::Vector3d::Zero();
     const auto& c = ra.part_centres[nl.set[node]];

@@ -90,6 +90,29 @@ TEST(GenerateAnnotations, ResolveLabelsAndBoundaryEdges) {
   EXPECT_EQ(mark_boundary_edges(l, {{0, 0}}), (std::vector<std::uint8_t>{0}));
 }
 
+// A part is placed by its rim (where it meets the rest of the template): a raised peg and a
+// flat patch of the same footprint get the same height, so a peg put in the flat patch's place
+// stands on the top face instead of sinking by half its height.
+TEST(GenerateAnnotations, PartsArePlacedByTheirRim) {
+  const Mesh m = lattice_box({2, 1, 1}, {8, 4, 4}, [](Eigen::Vector3d p) {
+    if (p.z() > 1 - 1e-9 && p.x() > 0.5 + 1e-9 && p.x() < 1.0 - 1e-9 && p.y() > 0.25 + 1e-9 && p.y() < 0.75 - 1e-9)
+      p.z() += 0.5;  // the peg: top vertices strictly inside [0.5, 1] x [0.25, 0.75]
+    return p;
+  });
+  auto patch = [&](float x0) {
+    return vertices_where(m, [x0](const Eigen::Vector3f& p) {
+      return p.z() > 1 - 1e-5f && p.x() >= x0 - 1e-5f && p.x() <= x0 + 0.5f + 1e-5f && p.y() >= 0.25f - 1e-5f &&
+             p.y() <= 0.75f + 1e-5f;
+    });
+  };
+  Annotations a;
+  a.interchange.push_back({"top", {patch(0.5f), patch(1.25f)}});
+  const ResolvedAnnotations r = resolve_annotations(m.vertices, m.faces, a);
+  ASSERT_EQ(r.part_centres[0].size(), 2u);
+  EXPECT_TRUE(r.part_centres[0][0].isApprox(Eigen::Vector3d(0.75, 0.5, 1.0), 1e-6));
+  EXPECT_TRUE(r.part_centres[0][1].isApprox(Eigen::Vector3d(1.5, 0.5, 1.0), 1e-6));
+}
+
 TEST(GenerateRepetition, RoundingRuleAndStretch) {
   // a = 1, l = 2, b = 1: n = max(1, floor((L - 2) / 2 + 1/2)).
   struct Case { double L; int n; };

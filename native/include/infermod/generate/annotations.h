@@ -55,7 +55,9 @@ struct ResolvedAnnotations {
   std::vector<std::uint8_t> face_repeat;  ///< 1 when all three vertices are in the repeat group
   std::vector<std::string> set_names;
   std::vector<int> part_counts;           ///< parts per set
-  std::vector<std::vector<Eigen::Vector3d>> part_centres;  ///< bounding-box centre of each part's vertices
+  /// Per part, the bounding-box centre of its rim (part vertices on faces outside the part; all
+  /// its vertices when it has no rim): where a part is placed when it replaces another.
+  std::vector<std::vector<Eigen::Vector3d>> part_centres;
 };
 
 /// Resolves annotations on a template (vertices #V by 3, faces #F by 3). Throws Error when an

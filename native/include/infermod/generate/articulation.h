@@ -20,11 +20,12 @@ struct ArticulationResult {
   std::size_t stretched_pairs = 0; ///< nearest-neighbour pairs whose connecting line was sub-sampled
 };
 
-/// Algorithm 7 over all placed points. Each joint j of the curve (an interior vertex) has a
-/// crease at arc length arc[j] and a bisection plane through points[j] with normal
-/// joint_normals[j]. (1) Removal: a point carried by segment s that lies behind the bisection
-/// plane of joint s or beyond that of joint s+1 crossed to the other side of the split and is
-/// removed (the inner side of a bend, Fig. 47). (2) Stretching: the kept points with u within
+/// Algorithm 7 over all placed points. Each joint j of the curve (an interior vertex where it
+/// bends; collinear vertices are not joints) has a crease at arc length arc[j] and a bisection
+/// plane through points[j] with normal joint_normals[j]. (1) Removal: a point carried by
+/// segment s that lies behind the bisection plane of the last joint at or before s's start or
+/// beyond that of the first joint at or after its end crossed to the other side of the split
+/// and is removed (the inner side of a bend, Fig. 47). (2) Stretching: the kept points with u within
 /// strip_width before the crease (left strip) and after it (right strip) are paired with their
 /// nearest neighbour in the opposite strip (in straightened (u, y, z) space, both directions);
 /// where the mapped pair lies more than stretch_tolerance spacings farther apart than it does

@@ -25,8 +25,14 @@ struct GenerateOptions {
   /// The solid stage (voxel 0 = 1.5 x sample spacing x stretch). The MLS projection stays on:
   /// the samples lie on the template surface, but without it the signed distance along sharp
   /// template edges and joint chamfers left stray bubbles and an occasional self-intersection
-  /// in the tests (project = false halves the solid stage for users who accept that).
-  MeshFromSamplesOptions mesh;
+  /// in the tests (project = false halves the solid stage for users who accept that). The
+  /// narrow band is 2 voxels (not 1) on each side: thin walls (a pipe, a pallet board) along
+  /// bent curves otherwise leave band gaps that open the mesh.
+  MeshFromSamplesOptions mesh = [] {
+    MeshFromSamplesOptions m;
+    m.grid.band_width = 2;
+    return m;
+  }();
 };
 
 /// Wall-clock seconds per stage.

@@ -9,6 +9,10 @@
 
 namespace infermod {
 
+/// Turns below this angle (radians) are not joints: a straight piece given as several points
+/// (a Bezier evaluated into a polyline, float32 coordinates) bends by round-off only.
+constexpr double kJointAngle = 1e-4;
+
 /// A polyline curve with frames. Segment i runs from points[i] to points[i + 1]; its frame
 /// (tangent, normal, binormal) is constant along it (a polyline has straight pieces), carried
 /// from segment to segment by the double-reflection rule (Wang et al. 2008), so the frame turns
