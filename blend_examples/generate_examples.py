@@ -3,11 +3,14 @@ templates of generate_templates.py (block, brick, pipe, block with a swappable p
 patch, pallet board) as mesh objects with their annotations as vertex groups (infer_repeat,
 infer_swap.<set>.<part>), adds three curves (a Hilbert curve of order 2, a 12-step turtle walk
 and a hand-made Bezier curve with 90-degree bends), runs infermod.generate for every template
-and curve, prints what it made, and saves one .blend per template.
+and curve, prints what it made, and saves per template OUT_DIR/generate_<name>.blend (with the
+results, 8-35 MB) and OUT_DIR/generate_<name>_template.blend (only the annotated template and
+the curves, compressed: the small files kept in blend_examples/generate/). With --render PNG
+it also renders the block's results (Workbench) for the README.
 
 Run:
     blender -b --factory-startup --python-exit-code 1 --python blend_examples/generate_examples.py -- \
-        dist/infermod-0.1.0.zip OUT_DIR
+        dist/infermod-0.1.0.zip OUT_DIR [--render PNG]
 """
 import os
 import sys
@@ -23,9 +26,41 @@ import generate_templates  # noqa: E402
 
 def args():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    render = None
+    if "--render" in argv:
+        i = argv.index("--render")
+        render = argv[i + 1]
+        argv = argv[:i] + argv[i + 2:]
     if len(argv) != 2:
-        raise SystemExit("usage: blender -b --python generate_examples.py -- ADDON.zip OUT_DIR")
-    return argv
+        raise SystemExit("usage: blender -b --python generate_examples.py -- ADDON.zip OUT_DIR [--render PNG]")
+    return argv[0], argv[1], render
+
+
+def render_scene(path, objects):
+    """Workbench render of the given objects from above at an angle."""
+    from mathutils import Vector
+    scene = bpy.context.scene
+    scene.render.engine = 'BLENDER_WORKBENCH'
+    scene.render.resolution_x, scene.render.resolution_y = 1280, 720
+    scene.display.shading.light = 'STUDIO'
+    scene.display.shading.color_type = 'OBJECT'
+    bpy.context.view_layer.update()
+    lo = Vector((1e9, 1e9, 1e9))
+    hi = -lo
+    for ob in objects:
+        for c in ob.bound_box:
+            w = ob.matrix_world @ Vector(c)
+            lo = Vector(map(min, lo, w))
+            hi = Vector(map(max, hi, w))
+    centre, size = (lo + hi) / 2, (hi - lo).length
+    cam_data = bpy.data.cameras.new("render camera")
+    cam = bpy.data.objects.new("render camera", cam_data)
+    scene.collection.objects.link(cam)
+    cam.location = centre + Vector((0.0, -0.9, 1.25)) * size
+    cam.rotation_euler = (centre - cam.location).to_track_quat('-Z', 'Y').to_euler()
+    scene.camera = cam
+    scene.render.filepath = os.path.abspath(path)
+    bpy.ops.render.render(write_still=True)
 
 
 def install_addon(zip_path):
@@ -77,7 +112,7 @@ def select_only(active, *others):
 
 
 def main():
-    zip_path, out_dir = args()
+    zip_path, out_dir, render = args()
     os.makedirs(out_dir, exist_ok=True)
     install_addon(os.path.abspath(zip_path))
     for name, make in generate_templates.TEMPLATES.items():
@@ -87,6 +122,8 @@ def main():
         ob = template_object(name, v, f, ann, (0.0, -4.0, 0.0))
         ext = v.max(axis=0) - v.min(axis=0)
         step = 3.0 * float(max(ext[1], ext[2]))
+        # Samples at most a quarter of the thinnest wall (0.2 for the pipe and the pallet board).
+        fraction = min(1.0 / 50.0, 0.05 / float(np.linalg.norm(ext)))
         curves = []
         for kind, extra in (('HILBERT', {"order": 2}), ('TURTLE', {"steps": 12, "seed": 3})):
             select_only(ob)
@@ -95,11 +132,21 @@ def main():
             curves += [o for o in bpy.data.objects if o not in before]
         curves.append(bezier_with_bends(name + " bezier", step))
         for i, cu in enumerate(curves):
-            cu.location = (i * 14.0 * step / 3.0, 0.0, 0.0)
+            cu.location = (i * 16.0 * step / 3.0, 0.0, 0.0)
+        small = os.path.join(out_dir, "generate_%s_template.blend" % name)
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(small), compress=True, copy=True)
+        made = []
+        for i, cu in enumerate(curves):
             select_only(ob, cu)
             t = time.perf_counter()
-            result = bpy.ops.infermod.generate(seed=1)
+            before = set(bpy.data.objects)
+            result = bpy.ops.infermod.generate(seed=1, sample_fraction=fraction)
+            made += [o for o in bpy.data.objects if o not in before]
             print("%-14s %-22s %s in %.2f s" % (name, cu.name, result, time.perf_counter() - t))
+        if render and name == "block":
+            for k, o in enumerate(made):
+                o.color = ((0.9, 0.55, 0.2, 1), (0.3, 0.6, 0.9, 1), (0.5, 0.8, 0.4, 1))[k % 3]
+            render_scene(render, made)
         path = os.path.join(out_dir, "generate_%s.blend" % name)
         bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(path))
         print("saved", path)
