@@ -99,7 +99,11 @@ def main():
     CURVES["turtle walk, 12 steps of 3 (length 36)"] = core.turtle_walk(12, 3.0, seed=1)
     rows = []
     for name, pts in CURVES.items():
-        wall, cpu, r = best_of_with_cpu(lambda: core.generate(v, f, pts, a), args.repeats)
+        wall, cpu, r = float("inf"), 0.0, None
+        for _ in range(args.repeats):  # keep the fastest run's result, so its stage times match
+            w, c, res = best_of_with_cpu(lambda: core.generate(v, f, pts, a), 1)
+            if w < wall:
+                wall, cpu, r = w, c, res
         q = core.mesh_quality(r.vertices, r.faces)
         row = {"curve": name, "ours_s": wall, "ours_cpu": cpu, "ours_faces": int(len(r.faces)),
                "ours_quality": quality_text(q, exact_self_intersections(r.vertices, r.faces)), "stages": r.seconds, "repetitions": r.counts["repetitions"],
