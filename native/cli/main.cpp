@@ -17,10 +17,10 @@ int main(int argc, char** argv) {
       infermod::cli::add_convert_verb(app),
       infermod::cli::add_mesh_verb(app),
       infermod::cli::add_analyze_verb(app),
+      infermod::cli::add_generate_verb(app),
       infermod::cli::add_pile_verb(app),
       infermod::cli::add_scan_verb(app),
       infermod::cli::add_eval_verb(app),
-      infermod::cli::add_generate_verb(app),
   };
 
   try {

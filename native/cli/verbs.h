@@ -16,9 +16,9 @@ Verb add_info_verb(CLI::App& app);
 Verb add_convert_verb(CLI::App& app);
 Verb add_mesh_verb(CLI::App& app);
 Verb add_analyze_verb(CLI::App& app);
+Verb add_generate_verb(CLI::App& app);
 Verb add_pile_verb(CLI::App& app);
 Verb add_scan_verb(CLI::App& app);
 Verb add_eval_verb(CLI::App& app);
-Verb add_generate_verb(CLI::App& app);
 
 }  // namespace infermod::cli
