@@ -17,6 +17,7 @@ Similarity align_frames(const CanonicalFrame& prior, const CanonicalFrame& cloud
 namespace {
 
 struct RootCandidate {
+  double ratio;  // score over the template's tolerance: comparable across templates
   double score;
   std::int32_t model, prior;
   int flip;
@@ -26,7 +27,7 @@ struct RootCandidate {
 
 }  // namespace
 
-std::optional<Hypothesis> search_hypothesis(const CloudView& cloud, const std::vector<TemplateModel>& models,
+std::vector<Hypothesis> search_hypotheses(const CloudView& cloud, const std::vector<TemplateModel>& models,
                                             const std::vector<Tolerances>& tol, std::int32_t seed,
                                             const std::vector<double>& expected, const SignatureComparator& comparator,
                                             const HypothesisOptions& o) {
@@ -55,17 +56,29 @@ std::optional<Hypothesis> search_hypothesis(const CloudView& cloud, const std::v
         if (w < tol[m].root) break;  // candidates are sorted by w, and the score is at most w
         const SignatureMatch sm = comparator.compare(model.descriptors.row(i).transpose(), c.signature);
         const double score = root_score(p.feature_weights[i], p.occlusion_weights[i], sm.similarity);
-        if (score >= tol[m].root) cands.push_back({score, static_cast<std::int32_t>(m), i, sm.flip, k, s});
+        if (score >= tol[m].root) cands.push_back({score / tol[m].root, score, static_cast<std::int32_t>(m), i, sm.flip, k, s});
       }
     }
   }
-  if (cands.empty()) return std::nullopt;
-  const std::size_t keep = std::min<std::size_t>(cands.size(), static_cast<std::size_t>(std::max(1, o.roots_per_seed)));
-  std::partial_sort(cands.begin(), cands.begin() + static_cast<std::ptrdiff_t>(keep), cands.end(), [](const RootCandidate& a, const RootCandidate& b) {
-    if (a.score != b.score) return a.score > b.score;
+  std::vector<Hypothesis> out;
+  if (cands.empty()) return out;
+  // Best root per template first, ranked by how far each clears its own template's tolerance
+  // (templates' calibrated tolerances differ by orders of magnitude, so raw scores would let
+  // one template's generic patches crowd out every other template).
+  std::sort(cands.begin(), cands.end(), [](const RootCandidate& a, const RootCandidate& b) {
     if (a.model != b.model) return a.model < b.model;
+    if (a.ratio != b.ratio) return a.ratio > b.ratio;
     return a.prior < b.prior;
   });
+  std::vector<RootCandidate> best_per_model;
+  for (std::size_t k = 0; k < cands.size(); ++k)
+    if (k == 0 || cands[k].model != cands[k - 1].model) best_per_model.push_back(cands[k]);
+  cands = std::move(best_per_model);
+  std::sort(cands.begin(), cands.end(), [](const RootCandidate& a, const RootCandidate& b) {
+    if (a.ratio != b.ratio) return a.ratio > b.ratio;
+    return a.model < b.model;
+  });
+  const std::size_t keep = std::min<std::size_t>(cands.size(), static_cast<std::size_t>(std::max(1, o.roots_per_seed)));
   for (std::size_t k = 0; k < keep; ++k) {
     const RootCandidate& rc = cands[k];
     const TemplateModel& model = models[static_cast<std::size_t>(rc.model)];
@@ -95,7 +108,8 @@ std::optional<Hypothesis> search_hypothesis(const CloudView& cloud, const std::v
     }
     if (o.ring <= 0) {
       h.ring_score = rc.score;
-      return h;
+      out.push_back(h);
+      continue;
     }
     PatchQuery q;
     q.radius = model.priors.delta * rc.scale;
@@ -103,9 +117,9 @@ std::optional<Hypothesis> search_hypothesis(const CloudView& cloud, const std::v
     q.min_points = std::max(o.min_points, static_cast<int>(std::ceil(o.min_point_fraction * std::min<double>(model.priors.options.subsample_count, expected[static_cast<std::size_t>(rc.model)] * rc.scale * rc.scale))));
     const RingScore r = ring_score(cloud, model, rc.prior, h.root_to_cloud, o.ring, q, comparator);
     h.ring_score = r.score;
-    if (r.nodes_with_data > 0 && r.score >= tol[static_cast<std::size_t>(rc.model)].ring) return h;
+    if (r.nodes_with_data > 0 && r.score >= tol[static_cast<std::size_t>(rc.model)].ring) out.push_back(h);
   }
-  return std::nullopt;
+  return out;
 }
 
 }  // namespace infermod

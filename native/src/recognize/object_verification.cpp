@@ -7,16 +7,18 @@
 namespace infermod {
 namespace {
 
-/// Calls f(i, q) for the active points i inside the posed bounding box grown by margin, with q
-/// the point in template coordinates. Points outside it are neither on the surface nor inside.
+/// Calls f(i, q) for the points i inside the posed bounding box grown by margin (only the active
+/// ones unless all_points), with q the point in template coordinates. Points outside it are
+/// neither on the surface nor inside.
 template <class F>
-void for_points_in_posed_box(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, double margin, F&& f) {
+void for_points_in_posed_box(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, double margin, F&& f,
+                             bool all_points = false) {
   const Eigen::Vector3d centre = pose.apply(0.5 * (model.box_min + model.box_max));
   const double radius = 0.5 * model.diameter * pose.scale + margin;
   const Similarity inv = pose.inverse();
   const Eigen::Array3d lo = model.box_min.array() - margin / pose.scale, hi = model.box_max.array() + margin / pose.scale;
   for (const std::int32_t i : cloud.tree.radius(centre.cast<float>(), static_cast<float>(radius))) {
-    if (!cloud.active[static_cast<std::size_t>(i)]) continue;
+    if (!all_points && !cloud.active[static_cast<std::size_t>(i)]) continue;
     const Eigen::Vector3d q = inv.apply(cloud.positions.row(i).cast<double>().transpose());
     if ((q.array() < lo).any() || (q.array() > hi).any()) continue;
     f(i, q);
@@ -45,14 +47,19 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
   Indices nn;
   std::vector<float> d2;
   const Eigen::Array3d lo = model.box_min.array(), hi = model.box_max.array();
+  // Every observed point counts against a pose that puts it deep inside the solid (the floor,
+  // points of objects already kept): the scanner saw something there. Only active points count
+  // as explained.
   for_points_in_posed_box(cloud, model, pose, o.fit_distance, [&](std::int32_t i, const Eigen::Vector3d& q) {
-    if ((q.array() >= lo).all() && (q.array() <= hi).all()) ++v.in_box;
+    const bool active = cloud.active[static_cast<std::size_t>(i)] != 0;
+    if (active && (q.array() >= lo).all() && (q.array() <= hi).all()) ++v.in_box;
     model.dense_tree->knn(q.cast<float>(), 1, nn, d2);
     const std::int32_t s = nn[0];
     const Eigen::Vector3d diff = q - model.dense.row(s).transpose();
     const Eigen::Vector3d n = model.dense_normals.row(s).transpose();
     const double dist = surface_distance(model, diff, n) * pose.scale;
     if (dist <= o.fit_distance) {
+      if (!active) return;
       const Eigen::Vector3d cn = inv.apply_normal(cloud.normals.row(i).cast<double>().transpose());
       if (cn.dot(n) >= cos_n) {
         ++v.explained;
@@ -61,7 +68,7 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
     } else if (diff.dot(n) * pose.scale < -o.inside_depth) {
       ++v.violations;
     }
-  });
+  }, true);
   std::size_t covered = 0;
   for (const auto c : supported) covered += c;
   v.coverage = model.dense.rows() ? static_cast<double>(covered) / static_cast<double>(model.dense.rows()) : 0.0;

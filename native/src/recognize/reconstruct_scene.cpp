@@ -197,8 +197,13 @@ struct SceneReconstructor::Impl {
     po.estimate_scale = o.estimate_scale;
     po.icp = so.icp;
     po.icp.iterations = o.object_icp_iterations;
-    po.icp.initial_max_distance = 0.0;
-    const ObjectPose pose = estimate_object_pose(cv, model, s, h.scale, po);
+    po.icp.initial_max_distance = o.icp_initial_fraction * delta;
+    po.icp.initial_iterations = o.object_icp_iterations / 3;
+    ObjectPose pose = estimate_object_pose(cv, model, s, h.scale, po);
+    // The walk's patch centres can pull the pose off when few patches had data; keep the
+    // coarse pose when the cloud supports it better.
+    const double support_radius = o.hypothesis.support_distance_fraction * delta;
+    if (pose_support(cv, model, pose.pose, support_radius).fraction() < support) pose.pose = start;
     const Eigen::Vector3d centre = pose.pose.apply(0.5 * (model.box_min + model.box_max));
     if (near_known(h.model, centre, model.diameter * pose.pose.scale)) { at.outcome = Outcome::Duplicate; return at; }
     if (overlaps_kept(model, pose.pose)) { at.outcome = Outcome::Duplicate; return at; }
@@ -333,7 +338,13 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
     INFERMOD_CHECK(t.root > 0.0 && t.ring > 0.0, "template " << m.name << " has no tolerances: give tol_root and tol_ring or run calibrate_tolerances");
     s.start.push_back(t);
   }
-  s.min_active = options.min_active_points > 0 ? options.min_active_points : std::max<std::int32_t>(8, static_cast<std::int32_t>(0.5 * smallest));
+  // Fewer points than a tenth of the smallest template's surface would hold at this density
+  // cannot be another object.
+  double smallest_surface = 1e300;
+  for (const auto& m : models) smallest_surface = std::min(smallest_surface, m.priors.area * s.density);
+  s.min_active = options.min_active_points > 0
+                     ? options.min_active_points
+                     : std::max<std::int32_t>(8, static_cast<std::int32_t>(std::max(0.5 * smallest, 0.1 * smallest_surface)));
   s.timings.total = since(t0);
 }
 
@@ -375,15 +386,15 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
     for (std::size_t k = s.round_pos; k < end; ++k)
       if (s.octree->is_active(s.round[k])) batch.push_back(s.round[k]);
     s.round_pos = end;
-    std::vector<std::optional<Hypothesis>> found(batch.size());
+    std::vector<std::vector<Hypothesis>> found(batch.size());
     const CloudView cv = s.view();
     const std::vector<Tolerances> tol = s.current();
     tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t k) {
-      found[k] = search_hypothesis(cv, s.models, tol, batch[k], s.expected, s.comparator, s.o.hypothesis);
+      found[k] = search_hypotheses(cv, s.models, tol, batch[k], s.expected, s.comparator, s.o.hypothesis);
     });
     s.stats.seeds += batch.size();
     for (auto& f : found)
-      if (f) s.pending.push_back(*f), ++s.stats.hypotheses;
+      for (auto& h : f) s.pending.push_back(h), ++s.stats.hypotheses;
     s.timings.search += since(ts);
     const double explained = 1.0 - static_cast<double>(s.octree->active_count()) / std::max<double>(1.0, s.initial_active);
     std::ostringstream msg;

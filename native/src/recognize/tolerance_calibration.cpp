@@ -86,8 +86,9 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     const std::vector<Tolerances> zero{{1e-9, 0.0}};
     const std::vector<double> expected_v{expected};
     tbb::parallel_for(std::size_t{0}, seeds.size(), [&](std::size_t k) {
-      const auto h = search_hypothesis(cv, one, zero, seeds[k], expected_v, comparator, o.hypothesis);
-      if (!h) return;
+      const auto hs = search_hypotheses(cv, one, zero, seeds[k], expected_v, comparator, o.hypothesis);
+      if (hs.empty()) return;
+      const Hypothesis* h = &hs.front();
       // Correct when, after the root patch's ICP (as the scene loop does it), the posed
       // template lies on itself within the benchmark's ADD-S limit (10% of the diameter).
       const auto a = m.priors.subsample_offsets[static_cast<std::size_t>(h->root)];

@@ -15,7 +15,7 @@ struct HypothesisOptions {
   int ring = 2;                 ///< r_max of Eq. 3.9 (0..2; 0 = the root alone decides)
   int min_points = 8;           ///< a seed patch needs at least this many points
   double min_point_fraction = 0.3;  ///< ... and this fraction of a fully seen patch's expected count
-  int roots_per_seed = 2;       ///< best root matches per seed that get a ring test
+  int roots_per_seed = 3;       ///< templates per seed whose best root match gets an alignment and a ring test
   /// Alignment search (beyond the dissertation; pose_support.h): each root match is tried
   /// under the four axis-sign choices and, when the cloud patch spreads about equally in its
   /// two main directions (second/first variance above spin_ratio), spun about its third axis in
@@ -49,11 +49,12 @@ struct Tolerances {
   double ring = 0.0;
 };
 
-/// The first hypothesis at seed, trying models in order and, within the seed, roots by
-/// decreasing root score; none when no root passes its tolerance or no ring test passes.
+/// The hypotheses at seed: every template's best root (Eq. 3.7) that clears its tolerance, the
+/// roots_per_seed that clear it by the largest factor, each aligned and ring-tested (Eq. 3.9);
+/// those passing, in that order. Empty when none passes.
 /// expected_points(model, scale) is what a fully seen patch of that template would hold.
 /// Thread-safe (the cloud and models are only read).
-std::optional<Hypothesis> search_hypothesis(const CloudView& cloud, const std::vector<TemplateModel>& models,
+std::vector<Hypothesis> search_hypotheses(const CloudView& cloud, const std::vector<TemplateModel>& models,
                                             const std::vector<Tolerances>& tolerances, std::int32_t seed,
                                             const std::vector<double>& expected_points_at_unit_scale,
                                             const SignatureComparator& comparator, const HypothesisOptions& options);

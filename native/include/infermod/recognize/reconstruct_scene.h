@@ -41,12 +41,12 @@ struct ReconstructOptions {
   /// the similarities of the template's own patches on its synthetic scan at the true pose (so
   /// that fraction of true nodes would count as contradicting), the skew limit the (1 - q) quantile.
   double node_quantile = 0.1;
-  std::int32_t min_active_points = 0;  ///< stop when fewer points remain; 0 = half a fully seen patch of the smallest template
+  std::int32_t min_active_points = 0;  ///< stop when fewer points remain; 0 = a tenth of the smallest template's surface at the cloud's density
   std::int32_t max_objects = 0;      ///< stop after this many objects; 0 = no limit
   std::int32_t seeds_per_batch = 128; ///< seeds searched in parallel before their hypotheses are tried in order
   StructureOptions structure;        ///< Algorithm 3 (min sample fraction, skew, match, contradictions, patch ICP)
   double icp_distance_fraction = 0.2;    ///< ICP ignores pairs farther than this fraction of delta (the dissertation: 20%)
-  double icp_initial_fraction = 0.6;     ///< ... except in the first iterations from a root alignment
+  double icp_initial_fraction = 1.0;     ///< ... except in the first iterations from a root alignment
   bool estimate_scale = false;       ///< refine each object's scale (else it is the matched sphere's)
   int object_icp_iterations = 15;    ///< whole-template ICP after the patch-centre fit; 0 = none
   int coarse_icp_iterations = 12;    ///< whole-template ICP from the root alignment before the walk; 0 = none (the dissertation)

@@ -1,0 +1,151 @@
+// The building blocks of recognition, each against an independent expectation.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <set>
+
+#include "../scan/shapes.h"
+#include "infermod/core/error.h"
+#include "infermod/priors/canonical_frame.h"
+#include "infermod/priors/moment_signature.h"
+#include "infermod/recognize/dominant_plane.h"
+#include "infermod/recognize/icp_refine.h"
+#include "infermod/recognize/patch_similarity.h"
+#include "infermod/recognize/seed_octree.h"
+#include "infermod/recognize/similarity.h"
+#include "infermod/scan/simulate_scan.h"
+
+namespace infermod {
+namespace {
+
+Points random_points(int n, std::uint32_t seed) {
+  std::srand(seed);
+  Points p(n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) p(i, c) = static_cast<float>(std::rand()) / RAND_MAX;
+  return p;
+}
+
+TEST(SeedOctree, HandsOutEveryPointOnceAndAtMostOnePerLeafPerRound) {
+  const Points p = random_points(5000, 3);
+  SeedOctreeOptions o;
+  o.leaf_size = 0.1;
+  SeedOctree tree(p, o);
+  std::set<std::int32_t> seen;
+  std::size_t rounds = 0;
+  for (;; ++rounds) {
+    const Indices r = tree.next_round(rounds);
+    if (r.empty()) break;
+    EXPECT_LE(r.size(), tree.leaf_count());
+    for (const auto i : r) EXPECT_TRUE(seen.insert(i).second) << "point " << i << " handed out twice";
+  }
+  EXPECT_EQ(seen.size(), 5000u);
+  EXPECT_EQ(tree.tried_active_count(), 5000u);
+  tree.reset_tried();
+  EXPECT_EQ(tree.tried_active_count(), 0u);
+}
+
+TEST(SeedOctree, RemovedPointsAreNeverSeeds) {
+  const Points p = random_points(2000, 4);
+  SeedOctreeOptions o;
+  o.leaf_size = 0.2;
+  SeedOctree tree(p, o);
+  Indices gone;
+  for (std::int32_t i = 0; i < 2000; i += 2) gone.push_back(i);
+  tree.remove(gone);
+  tree.remove(gone);  // idempotent
+  EXPECT_EQ(tree.active_count(), 1000u);
+  for (std::uint64_t r = 0;; ++r) {
+    const Indices s = tree.next_round(r);
+    if (s.empty()) break;
+    for (const auto i : s) EXPECT_EQ(i % 2, 1);
+  }
+}
+
+TEST(Similarity, FitRecoversAKnownSimilarityExactly) {
+  Similarity truth;
+  truth.scale = 1.7;
+  truth.rotation = Eigen::AngleAxisd(0.8, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  truth.translation = Eigen::Vector3d(0.3, -2.0, 5.0);
+  const PointsD src = random_points(50, 5).cast<double>();
+  const PointsD dst = apply_similarity(truth, src);
+  const Similarity fit = fit_similarity(src, dst);
+  EXPECT_NEAR(fit.scale, 1.7, 1e-9);
+  EXPECT_LT(rotation_angle_degrees(fit.rotation, truth.rotation), 1e-6);
+  EXPECT_LT((fit.translation - truth.translation).norm(), 1e-9);
+  const Similarity rigid = fit_similarity(src, apply_similarity({1.0, truth.rotation, truth.translation}, src), {}, false);
+  EXPECT_DOUBLE_EQ(rigid.scale, 1.0);
+  EXPECT_LT((truth.compose(truth.inverse()).matrix() - Eigen::Matrix4d::Identity()).norm(), 1e-12);
+  EXPECT_THROW(fit_similarity(src.topRows(2), dst.topRows(2)), Error);
+}
+
+TEST(SignatureComparator, FlippedAxesMatchOnlyWithFlips) {
+  // A skewed point set and the same set rotated 180 degrees about z: canonical_frame's sign rule
+  // follows the points, so the signatures agree; flipping two coordinates by hand in the
+  // normalised frame (what noise does to a sparse patch's skew) is undone only with flips on.
+  PointsD p = random_points(300, 6).cast<double>();
+  p.col(0) = p.col(0).array().square();  // skewed along x
+  const CanonicalFrame f = canonical_frame(p);
+  PointsD n = apply_frame(f, p);
+  // Descriptors are the signature followed by 9 normal moments (left at zero here).
+  const auto descriptor = [](const PointsD& q) {
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(moment_count(5) + 9);
+    d.head(moment_count(5)) = moment_signature(q, 5);
+    return d;
+  };
+  const Eigen::VectorXd a = descriptor(n);
+  n.col(0) *= -1.0, n.col(1) *= -1.0;
+  const Eigen::VectorXd b = descriptor(n);
+  const SignatureComparator with(5, 0.01, true), without(5, 0.01, false);
+  EXPECT_LT(with.compare(a, b).distance, 1e-20);
+  EXPECT_EQ(with.compare(a, b).flip, 3);
+  EXPECT_GT(without.compare(a, b).distance, 1e-4);
+  EXPECT_NEAR(with.compare(a, a).similarity, 1.0, 1e-12);
+}
+
+TEST(DominantPlane, FindsTheFloorUnderClutter) {
+  PointCloud c;
+  const int floor = 3000, clutter = 1000;
+  c.positions.resize(floor + clutter, 3);
+  const Points r = random_points(floor + clutter, 7);
+  for (int i = 0; i < floor; ++i) c.positions.row(i) << 4 * r(i, 0), 4 * r(i, 1), 0.002f * (r(i, 2) - 0.5f);
+  for (int i = floor; i < floor + clutter; ++i) c.positions.row(i) << r(i, 0), r(i, 1), 0.1f + r(i, 2);
+  DominantPlaneOptions o;
+  o.distance = 0.01;
+  const DominantPlane p = find_dominant_plane(c, o);
+  EXPECT_GT(std::abs(p.normal.z()), 0.999);
+  EXPECT_EQ(p.inliers.size(), static_cast<std::size_t>(floor));
+  for (const auto i : p.inliers) EXPECT_LT(i, floor);
+}
+
+TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {
+  const Mesh box = test::box_mesh({-0.1f, -0.06f, -0.04f}, {0.1f, 0.06f, 0.04f});
+  ScanOptions so;
+  so.views = 6;
+  so.resolution = 120;
+  so.ground = false;
+  const ScanResult scan = simulate_scan({box}, so);
+  const KdTree tree(scan.cloud.positions);
+  const std::vector<std::uint8_t> active(scan.cloud.size(), 1);
+  const CloudView cv{scan.cloud.positions, scan.cloud.normals, tree, active};
+  // The scan itself (every 5th point) as the source, moved by a small rigid motion.
+  PointsD src((scan.cloud.size() + 4) / 5, 3), srcn(src.rows(), 3);
+  for (Eigen::Index k = 0; k < src.rows(); ++k) {
+    src.row(k) = scan.cloud.positions.row(5 * k).cast<double>();
+    srcn.row(k) = scan.cloud.normals.row(5 * k).cast<double>();
+  }
+  Similarity start;
+  start.rotation = Eigen::AngleAxisd(0.08, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  start.translation = Eigen::Vector3d(0.006, -0.004, 0.003);
+  IcpOptions o;
+  o.iterations = 30;
+  o.max_distance = 0.01;
+  o.initial_max_distance = 0.03;
+  const IcpResult r = icp_refine(cv, src, srcn, start, o);
+  EXPECT_TRUE(r.moved);
+  EXPECT_LT(rotation_angle_degrees(r.transform.rotation, Eigen::Matrix3d::Identity()), 0.5);
+  EXPECT_LT(r.transform.translation.norm(), 1e-3);
+}
+
+}  // namespace
+}  // namespace infermod

@@ -1,0 +1,181 @@
+// The whole Reconstruct loop on synthetic scans with ground truth (the harness scanner), and its
+// error handling.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <limits>
+
+#include "../scan/shapes.h"
+#include "infermod/core/error.h"
+#include "infermod/eval/mesh_quality.h"
+#include "infermod/recognize/reconstruct_scene.h"
+#include "infermod/scan/scene.h"
+#include "infermod/scan/simulate_scan.h"
+
+namespace infermod {
+namespace {
+
+/// A prism of a counter-clockwise (x, z) profile extruded along y, outward wound; the caps are
+/// fanned from vertex 0 (which must see every other vertex).
+Mesh prism_mesh(const std::vector<Eigen::Vector2f>& profile, float depth) {
+  const int n = static_cast<int>(profile.size());
+  Mesh m;
+  m.vertices.resize(2 * n, 3);
+  for (int i = 0; i < n; ++i) {
+    m.vertices.row(i) << profile[static_cast<std::size_t>(i)].x(), -depth / 2, profile[static_cast<std::size_t>(i)].y();
+    m.vertices.row(n + i) << profile[static_cast<std::size_t>(i)].x(), depth / 2, profile[static_cast<std::size_t>(i)].y();
+  }
+  std::vector<Eigen::Vector3i> f;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    f.push_back({i, n + j, j}), f.push_back({i, n + i, n + j});
+  }
+  for (int i = 1; i < n - 1; ++i) f.push_back({0, i, i + 1}), f.push_back({n, n + i + 1, n + i});
+  m.faces.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (std::size_t k = 0; k < f.size(); ++k) m.faces.row(static_cast<Eigen::Index>(k)) = f[k].transpose();
+  return m;
+}
+
+Mesh box_template() { return prism_mesh({{-0.1f, 0}, {0.1f, 0}, {0.1f, 0.08f}, {-0.1f, 0.08f}}, 0.12f); }
+Mesh notched_template() {
+  return prism_mesh({{0.04f, 0.04f}, {0.04f, 0.08f}, {-0.1f, 0.08f}, {-0.1f, 0}, {0.1f, 0}, {0.1f, 0.04f}}, 0.12f);
+}
+
+struct TestScene {
+  std::vector<Mesh> templates;
+  std::vector<std::string> names;
+  std::vector<int> object_template;
+  std::vector<Pose> poses;
+  ScanResult scan;
+};
+
+TestScene scan_scene(std::vector<std::string> names, std::vector<Mesh> templates, std::vector<int> which, int views, int resolution) {
+  TestScene s;
+  s.names = std::move(names);
+  s.templates = std::move(templates);
+  s.object_template = std::move(which);
+  std::vector<Mesh> posed;
+  for (std::size_t i = 0; i < s.object_template.size(); ++i) {
+    const double angle = 0.7 + 1.3 * static_cast<double>(i);
+    const Eigen::Vector3d at(0.32 * std::cos(2.1 * static_cast<double>(i)), 0.32 * std::sin(2.1 * static_cast<double>(i)), 0.0);
+    Pose p = compose_pose(1.0, Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix(), at);
+    if (i == 0) p = compose_pose(1.0, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
+    s.poses.push_back(p);
+    Mesh m = s.templates[static_cast<std::size_t>(s.object_template[i])];
+    m.vertices = apply_pose(p, m.vertices);
+    posed.push_back(m);
+  }
+  ScanOptions so;
+  so.views = views;
+  so.resolution = resolution;
+  so.normals = ScanNormals::Estimated;
+  s.scan = simulate_scan(posed, so);
+  return s;
+}
+
+std::vector<TemplateModel> prepare(const TestScene& s, const ReconstructOptions& o) {
+  std::vector<TemplateModel> models;
+  for (std::size_t t = 0; t < s.templates.size(); ++t) models.push_back(prepare_template(s.names[t], s.templates[t], {}));
+  const KdTree tree(s.scan.cloud.positions);
+  calibrate_tolerances(models, measure_cloud_density(s.scan.cloud.positions, tree), o);
+  return models;
+}
+
+/// Index of the found object whose posed template centre is nearest truth object i, with that
+/// distance.
+std::pair<int, double> nearest_found(const TestScene& s, const std::vector<TemplateModel>& models, const ReconstructResult& r, std::size_t i) {
+  const Mesh& tm = s.templates[static_cast<std::size_t>(s.object_template[i])];
+  const Eigen::Vector3d c = 0.5 * (tm.vertices.colwise().minCoeff() + tm.vertices.colwise().maxCoeff()).cast<double>().transpose();
+  const Eigen::Vector3d truth = (s.poses[i] * c.homogeneous()).head<3>();
+  int best = -1;
+  double bd = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < r.objects.size(); ++k) {
+    const TemplateModel& m = models[static_cast<std::size_t>(r.objects[k].model)];
+    const double d = (r.objects[k].pose.apply(0.5 * (m.box_min + m.box_max)) - truth).norm();
+    if (d < bd) bd = d, best = static_cast<int>(k);
+  }
+  return {best, bd};
+}
+
+TEST(ReconstructScene, FindsEachObjectWithItsTemplateAndBuildsClosedSolids) {
+  const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 200);
+  ReconstructOptions o;
+  const auto models = prepare(s, o);
+  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;
+  EXPECT_GT(r.ground.size(), s.scan.cloud.size() / 3);  // the floor was taken out first
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto [k, d] = nearest_found(s, models, r, i);
+    ASSERT_GE(k, 0);
+    EXPECT_EQ(r.objects[static_cast<std::size_t>(k)].template_name, s.names[static_cast<std::size_t>(s.object_template[i])]) << "object " << i;
+    EXPECT_LT(d, 0.01) << "object " << i << " centre is " << d << " m off";
+    ASSERT_TRUE(r.objects[static_cast<std::size_t>(k)].solid.has_value());
+    const MeshTopology topo = mesh_topology(r.objects[static_cast<std::size_t>(k)].solid->mesh);
+    EXPECT_TRUE(topo.watertight) << "object " << i;
+    EXPECT_EQ(topo.components, 1u) << "object " << i;
+    EXPECT_TRUE(topo.manifold) << "object " << i;
+  }
+  // Almost every object point was explained and removed.
+  std::size_t object_points = 0, left_on_objects = 0;
+  for (const auto inst : s.scan.instance) object_points += inst >= 0;
+  for (const auto i : r.leftover) left_on_objects += s.scan.instance[static_cast<std::size_t>(i)] >= 0;
+  EXPECT_LT(left_on_objects, object_points / 20);
+}
+
+TEST(ReconstructScene, TellsSimilarButDifferentObjectsApart) {
+  // Example 2 of the dissertation: a box and the same box with a notch; only the notch differs.
+  const TestScene s = scan_scene({"box", "notched"}, {box_template(), notched_template()}, {0, 1, 1, 0}, 5, 200);
+  ReconstructOptions o;
+  o.build_solids = false;
+  const auto models = prepare(s, o);
+  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  EXPECT_EQ(r.objects.size(), 4u) << "stop: " << r.stats.stop_reason;
+  for (std::size_t i = 0; i < s.poses.size(); ++i) {
+    const auto [k, d] = nearest_found(s, models, r, i);
+    ASSERT_GE(k, 0);
+    EXPECT_LT(d, 0.02) << "object " << i;
+    EXPECT_EQ(r.objects[static_cast<std::size_t>(k)].template_name, s.names[static_cast<std::size_t>(s.object_template[i])]) << "object " << i;
+  }
+}
+
+TEST(ReconstructScene, SameSeedSameResult) {
+  const TestScene s = scan_scene({"box"}, {box_template()}, {0, 0}, 4, 160);
+  ReconstructOptions o;
+  o.build_solids = false;
+  const auto models = prepare(s, o);
+  const ReconstructResult a = reconstruct_scene(s.scan.cloud, models, o);
+  const ReconstructResult b = reconstruct_scene(s.scan.cloud, models, o);
+  ASSERT_EQ(a.objects.size(), b.objects.size());
+  for (std::size_t k = 0; k < a.objects.size(); ++k) EXPECT_EQ(a.objects[k].pose.matrix(), b.objects[k].pose.matrix());
+  EXPECT_EQ(a.leftover, b.leftover);
+}
+
+TEST(ReconstructScene, BadInputGivesClearErrors) {
+  const TestScene s = scan_scene({"box"}, {box_template()}, {0}, 3, 80);
+  ReconstructOptions o;
+  auto models = prepare(s, o);
+  const auto message = [&](const PointCloud& c, const std::vector<TemplateModel>& m) {
+    try {
+      SceneReconstructor rec(c, m, o);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(s.scan.cloud, {}).find("library is empty"), std::string::npos);
+  EXPECT_NE(message(PointCloud{}, models).find("cloud is empty"), std::string::npos);
+  PointCloud no_normals = s.scan.cloud;
+  no_normals.normals.resize(0, 3);
+  EXPECT_NE(message(no_normals, models).find("no normals"), std::string::npos);
+  PointCloud nan = s.scan.cloud;
+  nan.positions(5, 1) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(message(nan, models).find("finite"), std::string::npos) << message(nan, models);
+  Mesh huge = box_template();
+  huge.vertices *= 1000.0f;
+  std::vector<TemplateModel> big{prepare_template("huge", huge, {})};
+  big[0].tol_root = big[0].tol_ring = 0.1;
+  EXPECT_NE(message(s.scan.cloud, big).find("larger than the cloud"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace infermod
