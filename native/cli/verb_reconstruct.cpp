@@ -75,6 +75,7 @@ int run_reconstruct(ReconstructArgs& a) {
     const TemplateModel& m = models.back();
     std::printf("template    %-16s %5d priors %4zu roots  %7.3f s%s%s\n", name.c_str(), m.priors.size(), m.root_candidates.size(),
                 m.analysis_seconds, m.priors_reused ? "  (cached)" : "", m.winding_flipped ? "  (faces were wound inward: flipped)" : "");
+    if (m.holes_filled) std::printf("            %-16s %d holes closed\n", "", m.holes_filled);
   }
   const double analysis_s = t.seconds();
   if (!a.priors_cache.empty()) library.save(a.priors_cache);

@@ -12,8 +12,8 @@ ObjectSolid build_object_solid(const TemplateModel& model, const StructureResult
   const TemplatePriors& p = model.priors;
   const double radius = p.delta * pose.scale;
   PointCloud merged;
-  merged.positions.resize(p.subsamples.rows(), 3);
-  merged.normals.resize(p.subsamples.rows(), 3);
+  merged.positions.resize(p.subsamples.rows() + model.cap_samples.rows(), 3);
+  merged.normals.resize(merged.positions.rows(), 3);
   Eigen::Index row = 0;
   for (std::int32_t i = 0; i < p.size(); ++i) {
     const Similarity* t = &pose;
@@ -26,6 +26,10 @@ ObjectSolid build_object_solid(const TemplateModel& model, const StructureResult
       merged.positions.row(row) = t->apply(p.subsamples.row(k).transpose()).cast<float>().transpose();
       merged.normals.row(row) = t->apply_normal(p.subsample_normals.row(k).transpose()).cast<float>().transpose();
     }
+  }
+  for (Eigen::Index k = 0; k < model.cap_samples.rows(); ++k, ++row) {
+    merged.positions.row(row) = pose.apply(model.cap_samples.row(k).transpose()).cast<float>().transpose();
+    merged.normals.row(row) = pose.apply_normal(model.cap_normals.row(k).transpose()).cast<float>().transpose();
   }
   if (o.thin_fraction > 0.0) merged = voxel_downsample(merged, static_cast<float>(o.thin_fraction * radius));
   ObjectSolid out;

@@ -72,6 +72,7 @@ struct SceneReconstructor::Impl {
   std::vector<double> expected;  // per model, points in a fully seen patch at unit scale
   double density = 0.0;
   std::int32_t min_active = 0;
+  double min_delta = 0.0;
   std::vector<ReconstructedObject> kept;
   std::vector<std::pair<std::int32_t, Eigen::Vector3d>> rejected;
   std::deque<Hypothesis> pending;
@@ -321,6 +322,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   s.stats.ground_points = s.ground.size();
   s.timings.ground = since(tg);
 
+  s.min_delta = min_delta;
   SeedOctreeOptions oo;
   oo.leaf_size = 2.0 * min_delta;
   s.octree = std::make_unique<SeedOctree>(s.cloud.positions, oo);
@@ -393,6 +395,10 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
       found[k] = search_hypotheses(cv, s.models, tol, batch[k], s.expected, s.comparator, s.o.hypothesis);
     });
     s.stats.seeds += batch.size();
+    // The seed patches examined their surroundings: those points count as tried (the
+    // dissertation marks selected points; a seed's patch selects its neighbourhood).
+    for (const std::int32_t seed : batch)
+      s.octree->mark_tried(s.tree->radius(s.cloud.positions.row(seed).transpose(), static_cast<float>(s.o.tried_radius_fraction * s.min_delta)));
     for (auto& f : found)
       for (auto& h : f) s.pending.push_back(h), ++s.stats.hypotheses;
     s.timings.search += since(ts);

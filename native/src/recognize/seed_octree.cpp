@@ -100,6 +100,16 @@ void SeedOctree::remove(const Indices& points) {
   }
 }
 
+void SeedOctree::mark_tried(const Indices& points) {
+  for (const std::int32_t i : points) {
+    auto& s = state_[static_cast<std::size_t>(i)];
+    if (s != kUntried) continue;
+    s = kTried;
+    --untried_in_leaf_[static_cast<std::size_t>(leaf_of_[static_cast<std::size_t>(i)])];
+    ++tried_active_;
+  }
+}
+
 void SeedOctree::reset_tried() {
   for (std::size_t i = 0; i < state_.size(); ++i)
     if (state_[i] == kTried) {

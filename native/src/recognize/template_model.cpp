@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numeric>
+#include <set>
 
 #include "infermod/core/error.h"
 #include "infermod/recognize/patch_descriptor.h"
@@ -25,6 +27,47 @@ bool orient_mesh_outward(Mesh& mesh) {
   return true;
 }
 
+int fill_boundary_loops(Mesh& mesh) {
+  // Directed boundary edges: an edge a->b of a face whose reverse b->a belongs to no face.
+  std::map<std::pair<std::int32_t, std::int32_t>, int> directed;
+  for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f)
+    for (int e = 0; e < 3; ++e) ++directed[{mesh.faces(f, e), mesh.faces(f, (e + 1) % 3)}];
+  std::map<std::int32_t, std::int32_t> next;  // along the hole: b -> a for boundary edge a -> b
+  for (const auto& [edge, count] : directed)
+    if (!directed.count({edge.second, edge.first}) && count == 1) next[edge.second] = edge.first;
+  std::vector<Eigen::Vector3f> new_vertices;
+  std::vector<Eigen::Vector3i> new_faces;
+  std::set<std::int32_t> used;
+  int loops = 0;
+  for (const auto& [start, unused] : next) {
+    (void)unused;
+    if (used.count(start)) continue;
+    std::vector<std::int32_t> loop;
+    std::int32_t v = start;
+    while (!used.count(v) && next.count(v)) {
+      used.insert(v);
+      loop.push_back(v);
+      v = next[v];
+    }
+    if (v != start || loop.size() < 3) continue;  // not a simple closed loop: leave it
+    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    for (const auto i : loop) c += mesh.vertices.row(i).transpose();
+    c /= static_cast<float>(loop.size());
+    const auto centre = static_cast<std::int32_t>(mesh.vertices.rows() + static_cast<Eigen::Index>(new_vertices.size()));
+    new_vertices.push_back(c);
+    for (std::size_t k = 0; k < loop.size(); ++k) new_faces.push_back({loop[k], loop[(k + 1) % loop.size()], centre});
+    ++loops;
+  }
+  if (!loops) return 0;
+  const Eigen::Index nv = mesh.vertices.rows(), nf = mesh.faces.rows();
+  mesh.vertices.conservativeResize(nv + static_cast<Eigen::Index>(new_vertices.size()), 3);
+  for (std::size_t k = 0; k < new_vertices.size(); ++k) mesh.vertices.row(nv + static_cast<Eigen::Index>(k)) = new_vertices[k].transpose();
+  mesh.faces.conservativeResize(nf + static_cast<Eigen::Index>(new_faces.size()), 3);
+  for (std::size_t k = 0; k < new_faces.size(); ++k) mesh.faces.row(nf + static_cast<Eigen::Index>(k)) = new_faces[k].transpose();
+  mesh.vertex_normals.resize(0, 3);
+  return loops;
+}
+
 TemplateModel prepare_template(const std::string& name, Mesh mesh, const TemplateModelOptions& options,
                                PriorLibrary* library, Progress& progress) {
   INFERMOD_CHECK(!name.empty(), "a template needs a name");
@@ -36,6 +79,8 @@ TemplateModel prepare_template(const std::string& name, Mesh mesh, const Templat
   TemplateModel m;
   m.name = name;
   m.winding_flipped = orient_mesh_outward(mesh);
+  Mesh filled = mesh;
+  m.holes_filled = options.fill_holes ? fill_boundary_loops(filled) : 0;
   m.mesh = std::move(mesh);
   const auto start = std::chrono::steady_clock::now();
   if (library) {
@@ -76,6 +121,23 @@ TemplateModel prepare_template(const std::string& name, Mesh mesh, const Templat
   for (std::int32_t i = 0; i < s.size(); ++i) m.dense_normals.row(i) = surface.face_normals.row(s.faces[static_cast<std::size_t>(i)]);
   m.dense_tree = std::make_shared<const KdTree>(m.dense.cast<float>());
   m.dense_spacing = std::sqrt(surface.total_area / static_cast<double>(std::max<std::int32_t>(1, s.size())));
+  if (m.holes_filled > 0) {
+    // Samples on the caps only (the faces fill_boundary_loops appended), at about the
+    // sub-samples' spacing, so solids close over the holes without the caps entering analysis.
+    Mesh caps;
+    caps.vertices = filled.vertices;
+    caps.faces = filled.faces.bottomRows(filled.faces.rows() - m.mesh.faces.rows());
+    const SurfaceMesh cap_surface = build_surface_mesh(caps.vertices, caps.faces);
+    const double spacing = p.delta * std::sqrt(3.14159265358979323846 / std::max<std::int32_t>(1, p.options.subsample_count));
+    UniformSamplingOptions co;
+    co.count = std::max<std::int32_t>(10, static_cast<std::int32_t>(cap_surface.total_area / (spacing * spacing)));
+    co.seed = so.seed + 1;
+    co.relaxation.iterations = 0;
+    const SurfaceSamples cs = uniform_sample_mesh(cap_surface, co);
+    m.cap_samples = cs.positions;
+    m.cap_normals.resize(cs.size(), 3);
+    for (std::int32_t i = 0; i < cs.size(); ++i) m.cap_normals.row(i) = cap_surface.face_normals.row(cs.faces[static_cast<std::size_t>(i)]);
+  }
   m.box_min = m.mesh.vertices.colwise().minCoeff().cast<double>().transpose();
   m.box_max = m.mesh.vertices.colwise().maxCoeff().cast<double>().transpose();
   m.diameter = (m.box_max - m.box_min).norm();

@@ -36,6 +36,7 @@ struct ReconstructOptions {
   double tol_ring = 0.0;             ///< starting tol_ring; 0 = calibrated
   double tolerance_step = 0.05;      ///< tolerances drop by this fraction per step (the dissertation: 5%)
   double tried_fraction = 0.5;       ///< a step happens when this fraction of the active points was tried without a match
+  double tried_radius_fraction = 0.5;  ///< points within this fraction of the smallest delta of a seed count as tried with it
   double tolerance_floor = 0.5;      ///< stop when the tolerances fall below this fraction of their start
   /// Calibration of structure recognition's node test: the match threshold is this quantile of
   /// the similarities of the template's own patches on its synthetic scan at the true pose (so
@@ -54,7 +55,7 @@ struct ReconstructOptions {
   int patch_icp_iterations = 3;      ///< ICP iterations per fitted patch during the walk
   int min_fitted_patches = 3;        ///< an object needs at least this many fitted patches
   double min_coverage = 0.08;        ///< ... this fraction of its template surface explained by cloud points
-  double min_purity = 0.0;           ///< ... and at least this fraction of the points in its box explained (Verification::purity)
+  double min_purity = 0.75;          ///< ... and at least this fraction of the points in its box explained (Verification::purity; measured: right objects 0.82-0.99, wrong templates 0.2-0.7)
   double max_violation_ratio = 0.15; ///< ... and at most this many points inside it per explained point
   double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
   double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
@@ -63,7 +64,7 @@ struct ReconstructOptions {
   RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
   double removal_fraction = 0.5;
   GroundRemoval ground = GroundRemoval::Auto;
-  double ground_min_fraction = 0.15;
+  double ground_min_fraction = 0.3;  ///< Auto: the plane must hold this share of the points (scan floors hold 50-80%; a flat side of one object, e.g. the real bunny's base, about 20%)
   double ground_distance_fraction = 0.3;  ///< plane inlier distance, fraction of the smallest delta
   bool build_solids = true;          ///< run Algorithm 4's MLS + contouring per object
   ObjectSolidOptions solid;

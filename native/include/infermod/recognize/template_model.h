@@ -19,12 +19,19 @@ struct TemplateModelOptions {
   /// tried as roots: Eq. 3.7 scales the similarity (at most 1) by that product, so they cannot
   /// pass a tolerance above it. In [0, 1].
   double min_root_weight = 0.05;
+  /// Cap the template's holes (boundary loops, e.g. the Stanford bunny's base) with a fan around
+  /// each loop's centroid and sample the caps, so that every reconstructed solid comes out
+  /// closed. The caps are not analysed (their creases would count as features).
+  bool fill_holes = true;
 };
 
 struct TemplateModel {
   std::string name;
   Mesh mesh;                    ///< counter-clockwise seen from outside (flipped when the file was wound inward)
   bool winding_flipped = false; ///< true when the file's faces were wound inward (negative signed volume)
+  int holes_filled = 0;         ///< boundary loops of the template closed for its solids (fill_boundary_loops)
+  PointsD cap_samples;          ///< oriented samples on those caps (template coordinates), added to every solid
+  PointsD cap_normals;
   TemplatePriors priors;
   bool priors_reused = false;   ///< priors came from the PriorLibrary cache
   Indices root_candidates;      ///< priors allowed as roots, by decreasing w_feat * w_occl
@@ -50,6 +57,10 @@ struct TemplateModel {
 /// whether it flipped. Recognition compares cloud normals (pointing at the scanner, i.e. out
 /// of objects) with template normals, so an inward template could never match.
 bool orient_mesh_outward(Mesh& mesh);
+
+/// Closes every simple boundary loop of mesh with a triangle fan around the loop's centroid,
+/// wound to match the faces around it. Returns the number of loops closed.
+int fill_boundary_loops(Mesh& mesh);
 
 /// Prepares a template: validates the mesh, orients it outward, analyses it (through library
 /// when given: an unchanged template is not analysed again) and samples it densely.
