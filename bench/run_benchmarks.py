@@ -5,8 +5,8 @@ run, evaluates everything with `infermod eval`, and writes bench/out/harness.md 
     .venv/bin/python bench/run_benchmarks.py --quick      # a few minutes on 2 cores
     .venv/bin/python bench/run_benchmarks.py              # the full suite (adds ~650k and ~5M points)
 
-infermod's own recognition and reconstruction columns read "not yet available": the recognition
-pipeline does not exist yet, and this script never invents numbers for it.
+infermod's rows come from `infermod reconstruct` on the same clouds (template analysis cached in
+OUT/harness/priors.bin; its first-run time is reported apart), scored by the same `infermod eval`.
 """
 from __future__ import annotations
 
@@ -25,7 +25,6 @@ from common import OUT, REPO, git_revision, machine, open3d_or_none
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
 YCB = ["CrackerBox", "MustardBottle", "PowerDrill", "TomatoSoupCan", "PottedMeatCan", "Banana", "MasterChefCan",
        "GelatinBox"]
-NYA = "not yet available"
 
 
 # --- terminal progress ---------------------------------------------------------------------------
@@ -142,6 +141,18 @@ class Cli:
         labels = np.loadtxt(out[:-4] + ".labels.txt", dtype=np.int32, comments="#", ndmin=2)
         info["object_points"] = int(np.sum(labels[:, 0] >= 0))
         return info
+
+    def reconstruct(self, cloud, templates, out_dir, cache, solids=True):
+        """Runs `infermod reconstruct`; returns (wall seconds, RESULT.json as a dict)."""
+        args = ["reconstruct", cloud, "--out", out_dir, "--priors-cache", cache]
+        for n, p in templates.items():
+            args += ["--template", "%s=%s" % (n, p)]
+        if not solids:
+            args.append("--no-solids")
+        t = time.perf_counter()
+        self.run(*args)
+        secs = time.perf_counter() - t
+        return secs, json.load(open(os.path.join(out_dir, "RESULT.json")))
 
     def eval(self, truth, result, out_json):
         self.run("eval", "--truth", truth, "--result", result, "--json", out_json)
@@ -310,6 +321,9 @@ def main():
     depth = 8 if args.quick else 9
     surface_rows = {"1 mixed clutter", "2 similar but different", "5 bunny in a heap"} | ({"6 large (~650k)"} if not args.quick else set())
     bar = Bar(len(rows) * 3 + len(densities) * 2 + len(surface_rows) * 2 + 2)
+    cache = os.path.join(work, "priors.bin")
+    if os.path.exists(cache):
+        os.remove(cache)  # the first scene measures analysis from scratch
     bar.show("starting")
 
     def peer_skip(points):
@@ -361,6 +375,7 @@ def main():
             row["peer"] = cli.eval(scene_path, rp, os.path.join(folder, "eval_open3d.json"))
             row["peer_s"] = secs
         bar.step("%s: peer recognition" % name)
+        row.update(run_infermod(cli, scene_path, cloud, tpaths, os.path.join(folder, "infermod"), work))
         results.append(row)
 
     # Table 2: density series on scene 1's scan.
@@ -380,6 +395,8 @@ def main():
             row["peer"] = cli.eval(s1["scene"], rp, os.path.join(folder, "eval_open3d_%g.json" % keep))
             row["peer_s"] = secs
         bar.step("density %g: peer" % keep)
+        row.update(run_infermod(cli, s1["scene"], cloud, s1["templates"], os.path.join(folder, "infermod_%g" % keep), work,
+                                solids=False))
         dens.append(row)
 
     # Surfaces: Poisson and ball pivoting on the same clouds.
@@ -419,6 +436,10 @@ def main():
         rp = os.path.join(folder, "result_open3d.json")
         write_result(rp, "Open3D FPFH+RANSAC+ICP", found, secs)
         real = {"points": len(pc.points), "peer_s": secs, "peer": cli.eval(truth, rp, os.path.join(folder, "eval.json"))}
+    cloud = os.path.join(SHARED, "bunny", "bun000_scan.ply")
+    real = real or {"points": 40256}
+    real.update(run_infermod(cli, truth, cloud, {"bunny": os.path.join(SHARED, "bunny", "bun_zipper.ply")},
+                             os.path.join(folder, "infermod"), work))
     bar.step("real bunny scan")
 
     # everything measured, so that the report can be rewritten without re-running (--report-only)
@@ -428,6 +449,14 @@ def main():
     bar.step("report")
     bar.close()
     print(open(os.path.join(args.out, "harness.md")).read())
+
+
+def run_infermod(cli, scene, cloud, templates, folder, work, solids=True):
+    """infermod reconstruct + eval on one cloud: a dict of the measurements for the report."""
+    out = folder
+    secs, res = cli.reconstruct(cloud, templates, out, os.path.join(work, "priors.bin"), solids=solids)
+    ev = cli.eval(scene, os.path.join(out, "RESULT.json"), os.path.join(out, "eval.json"))
+    return {"infermod": ev, "infermod_s": secs, "infermod_timings": res["timings_s"], "infermod_stats": res["stats"]}
 
 
 def skip_reason(points, objects, limit, results):
@@ -470,7 +499,6 @@ def write_report(args, exe, results, dens, surf, real, peers):
          "`infermod scan` (Embree first-hit rays, PCA normals oriented to the scanner, ground plane included). "
          "Every method below ran on exactly these clouds in this run, and was scored by `infermod eval` "
          "(correct = ADD-S below 10% of the object's diameter).", "",
-         "infermod's recognition/reconstruction pipeline does not exist yet: its columns read *%s*." % NYA, "",
          "## Scenes (Table 1 model)", "",
          "`pile s` and `scan s` are the wall seconds of `infermod pile` (or of the whole Blender run) and of "
          "`infermod scan` (ray casting, normals, writing the cloud and labels), on a shared machine.", "",
@@ -501,14 +529,24 @@ def write_report(args, exe, results, dens, surf, real, peers):
         elif r.get("peer_skipped"):
             why = skip_reason(r["points"], r["objects"], args.max_peer_points, results)
             L.append("| %s | Open3D FPFH+RANSAC+ICP | %s |" % (r["scene"], " | ".join([why] + ["-"] * 8)))
-        L.append("| %s | infermod | %s |" % (r["scene"], " | ".join([NYA] * 9)))
+        L.append("| %s | infermod | %.1f | %s |" % (r["scene"], r["infermod_s"], fmt_rec(r["infermod"])))
+    L += ["", "infermod's seconds are the whole `infermod reconstruct` run (read, template analysis or cache load, "
+          "tolerance calibration, recognition, solids, writing). Stages:", "",
+          "| scene | analysis s | calibration s | search s | structure s | solids s | total s | seeds | hypotheses | stop |",
+          "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in results:
+        t, st = r["infermod_timings"], r["infermod_stats"]
+        L.append("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d | %d | %s |" % (
+            r["scene"], t["analysis"], t["calibration"], t["search"], t["structure"], t["solids"], t["total"], st["seeds"],
+            st["hypotheses"], st["stop_reason"]))
+    L += ["", "The first scene's analysis column is template analysis from scratch; later scenes load the cache.", ""]
     L += ["", "## Density series (Table 2 model; scene 1 thinned at random)", "",
           "| kept | points | method | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for d in dens:
         if "peer" in d:
             L.append("| %.5g%% | %d | Open3D | %.1f | %s |" % (100 * d["keep"], d["points"], d["peer_s"], fmt_rec(d["peer"])))
-        L.append("| %.5g%% | %d | infermod | %s |" % (100 * d["keep"], d["points"], " | ".join([NYA] * 9)))
+        L.append("| %.5g%% | %d | infermod | %.1f | %s |" % (100 * d["keep"], d["points"], d["infermod_s"], fmt_rec(d["infermod"])))
     L += ["", "## Surfaces (whole-scene meshes from the ground-removed cloud)", "",
           "Chamfer, accuracy (surface to truth) and completeness (truth to surface) are % of the mean object "
           "diameter; coverage is the fraction of the true surfaces within 5% of a diameter of the mesh; "
@@ -524,16 +562,35 @@ def write_report(args, exe, results, dens, surf, real, peers):
             s["scene"], s["method"], s["points"], s["seconds"], "yes" if m["topology"]["watertight"] else "no",
             m["topology"]["components"], m["objects_separated"], m["objects"], m["chamfer_percent"], m["accuracy_percent"],
             m["completeness_percent"], m["coverage"]))
-    for name in sorted({s["scene"] for s in surf}):
-        L.append("| %s | infermod | | %s | %s |" % (name, NYA, " | ".join([NYA] * 7)))
-    if real:
+    L += ["", "## infermod solids (one closed mesh per object found)", "",
+          "Chamfer is each found object's mesh against its true posed template, % of its diameter (mean over objects "
+          "with a matched truth); overlap is the volume shared between reconstructed objects over their true volume.", "",
+          "| scene | objects with a mesh | watertight | one component | self-intersecting | mean Chamfer % | overlap % |",
+          "|---|---|---|---|---|---|---|"]
+    for r in results:
+        ms = r["infermod"].get("meshes", [])
+        if not ms:
+            continue
+        ch = [m["chamfer_percent"] for m in ms if m["chamfer_percent"] >= 0]
+        L.append("| %s | %d | %d | %d | %d | %s | %.2f |" % (
+            r["scene"], len(ms), sum(m["topology"]["watertight"] for m in ms), sum(m["topology"]["components"] == 1 for m in ms),
+            sum(m["self_intersections"] > 0 for m in ms), "%.2f" % (sum(ch) / len(ch)) if ch else "-",
+            100 * r["infermod"]["interpenetration"]["fraction"]))
+    if real and "infermod" in real:
         L += ["", "## Real scan with a known object", "",
               "`bunny/bun000_scan.ply` (%d points, raw range scan) against the `bun_zipper.ply` template; the scan "
               "lies in the mesh's frame, so the true pose is the identity." % real["points"], "",
               "| method | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed |",
               "|---|---|---|---|---|---|---|---|---|---|",
-              "| Open3D FPFH+RANSAC+ICP | %.1f | %s |" % (real["peer_s"], fmt_rec(real["peer"])),
-              "| infermod | %s |" % " | ".join([NYA] * 9)]
+              ("| Open3D FPFH+RANSAC+ICP | %.1f | %s |" % (real["peer_s"], fmt_rec(real["peer"]))) if "peer" in real else "",
+              "| infermod | %.1f | %s |" % (real["infermod_s"], fmt_rec(real["infermod"]))]
+        ms = real["infermod"].get("meshes", [])
+        if ms:
+            L += ["", "infermod's bunny solid: %s, %d component(s), Chamfer %.2f%% of the diameter against bun_zipper; pose "
+                  "error %.2f degrees, %.2f%% of the diameter." % (
+                      "watertight" if ms[0]["topology"]["watertight"] else "NOT watertight", ms[0]["topology"]["components"],
+                      ms[0]["chamfer_percent"], real["infermod"]["mean_rotation_error_deg"],
+                      100 * real["infermod"]["mean_translation_error"])]
     if not peers:
         L += ["", "Open3D is not installed in this interpreter: the peer columns are absent."]
     L += ["", "Plots: `time_vs_points.png`, `f1_vs_density.png`.", ""]
@@ -552,6 +609,9 @@ def plots(out, results, dens, surf):
     for method in sorted({s["method"] for s in surf if "seconds" in s}):
         p = sorted((s["points"], s["seconds"]) for s in surf if s["method"] == method and "seconds" in s)
         ax.loglog(*zip(*p), "s--", label=method)
+    p = sorted((r["points"], r["infermod_s"]) for r in results if "infermod_s" in r)
+    if p:
+        ax.loglog(*zip(*p), "D-", label="infermod reconstruct (recognition + solids)")
     p = sorted((r["points"], r["scan_s"]) for r in results)
     ax.loglog(*zip(*p), "^:", label="infermod scan (synthetic scanner)")
     skipped = [r for r in results if r.get("peer_skipped")]
@@ -560,7 +620,7 @@ def plots(out, results, dens, surf):
                     xy=(0.02, 0.02), xycoords="axes fraction", fontsize=7)
     ax.set_xlabel("points in the cloud")
     ax.set_ylabel("seconds")
-    ax.set_title("Time vs points (infermod: %s)" % NYA)
+    ax.set_title("Time vs points")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -570,10 +630,13 @@ def plots(out, results, dens, surf):
     d = [(100 * x["keep"], x["peer"]["f1"]) for x in dens if "peer" in x]
     if d:
         ax.semilogx(*zip(*d), "o-", label="Open3D FPFH+RANSAC+ICP")
+    d = [(100 * x["keep"], x["infermod"]["f1"]) for x in dens if "infermod" in x]
+    if d:
+        ax.semilogx(*zip(*d), "D-", label="infermod")
     ax.set_xlabel("points kept (%)")
     ax.set_ylabel("F1 (ADD-S < 10% diameter)")
     ax.set_ylim(0, 1.05)
-    ax.set_title("F1 vs density, scene 1 (infermod: %s)" % NYA)
+    ax.set_title("F1 vs density, scene 1")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()

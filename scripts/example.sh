@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The README's main job on bundled data: a real Kinect scan of a milk carton (PCL's milk.pcd,
-# no normals) -> file summary -> normals estimated and oriented to the sensor -> PLY with
-# normals -> imported into Blender through the add-on and rendered to a PNG.
+# The README's main job on bundled data: (A) Reconstruct on a synthetic cluttered scene: three
+# templates (box, notched box, can) heaped, scanned by the synthetic scanner, recognised and
+# rebuilt as one closed mesh per object, scored against the ground truth; (B) a real Kinect scan
+# of a milk carton (PCL's milk.pcd, no normals) -> normals estimated and oriented to the sensor
+# -> imported into Blender through the add-on and rendered to a PNG.
 # Needs scripts/setup.sh first. Writes into example_output/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,14 +12,27 @@ mkdir -p "$out"
 cli=build/native/infermod
 scan=blend_examples/data/milk.pcd
 
-echo "== 1. what the scan holds"
+echo "== 1. Reconstruct: a heap of 8 objects from 3 templates, scanned from 5 views"
+scene="$out/scene"
+rm -rf "$scene" "$out/reconstruction"
+mkdir -p "$scene"
+python3 blend_examples/reconstruct_scene_templates.py "$scene/templates"
+templates=(--template "box=$scene/templates/box.obj" --template "notched_box=$scene/templates/notched_box.obj"
+           --template "can=$scene/templates/can.obj")
+"$cli" pile "${templates[@]}" --count 8 --seed 3 --out "$scene/scene.json" > /dev/null
+"$cli" scan "$scene/scene.json" --out "$scene/cloud.ply" --views 5 --resolution 240 --normals estimated | tail -n 3
+"$cli" reconstruct "$scene/cloud.ply" "${templates[@]}" --out "$out/reconstruction"
+echo; echo "== 2. Reconstruct scored against the truth (ADD-S < 10% of the diameter, meshes closed?)"
+"$cli" eval --truth "$scene/scene.json" --result "$out/reconstruction/RESULT.json" --json "$out/reconstruction/eval.json"
+
+echo; echo "== 3. a real scan: what the file holds"
 "$cli" info "$scan"
 
-echo; echo "== 2. normals (k-nearest-neighbour PCA, oriented to the PCD VIEWPOINT) -> PLY"
+echo; echo "== 4. normals (k-nearest-neighbour PCA, oriented to the PCD VIEWPOINT) -> PLY"
 "$cli" convert "$scan" "$out/milk_with_normals.ply" --estimate-normals
 "$cli" info "$out/milk_with_normals.ply"
 
-echo; echo "== 3. the add-on in Blender: import the scan, render it coloured by normal"
+echo; echo "== 5. the add-on in Blender: import the scan, render it coloured by normal"
 zip=$(ls -t dist/infermod-*.zip | head -n 1)
 user_dir=$(mktemp -d)
 trap 'rm -rf "$user_dir"' EXIT
@@ -28,4 +43,4 @@ if ! BLENDER_USER_SCRIPTS="$user_dir/scripts" BLENDER_USER_CONFIG="$user_dir/con
   cat "$out/blender.log"; echo "Blender step failed (log above)"; exit 1
 fi
 grep "^infermod:" "$out/blender.log"
-echo; echo "Wrote $out/milk_with_normals.ply, $out/milk_normals.png and $out/milk.blend"
+echo; echo "Wrote $out/reconstruction/ (one closed mesh per object, RESULT.json, eval.json), $out/milk_with_normals.ply, $out/milk_normals.png and $out/milk.blend"

@@ -52,7 +52,8 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
   // as explained.
   for_points_in_posed_box(cloud, model, pose, o.fit_distance, [&](std::int32_t i, const Eigen::Vector3d& q) {
     const bool active = cloud.active[static_cast<std::size_t>(i)] != 0;
-    if (active && (q.array() >= lo).all() && (q.array() <= hi).all()) ++v.in_box;
+    const bool inside_box = (q.array() >= lo).all() && (q.array() <= hi).all();
+    if (active && inside_box) ++v.in_box;
     model.dense_tree->knn(q.cast<float>(), 1, nn, d2);
     const std::int32_t s = nn[0];
     const Eigen::Vector3d diff = q - model.dense.row(s).transpose();
@@ -63,6 +64,7 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
       const Eigen::Vector3d cn = inv.apply_normal(cloud.normals.row(i).cast<double>().transpose());
       if (cn.dot(n) >= cos_n) {
         ++v.explained;
+        v.explained_in_box += inside_box;
         supported[static_cast<std::size_t>(s)] = 1;
       }
     } else if (diff.dot(n) * pose.scale < -o.inside_depth) {

@@ -235,6 +235,51 @@ struct SceneReconstructor::Impl {
     return at;
   }
 
+  /// Local competition (beyond the dissertation): before an object is proposed, every template
+  /// gets hypotheses from seeds spread over the points the object explains, and a rival that
+  /// accounts for the same place better (Verification::quality) replaces it. Similar templates
+  /// (a box and a notched box) are told apart by which explains the data there, not by which
+  /// seed happened to come first.
+  ReconstructedObject challenge(ReconstructedObject best) const {
+    if (o.challenge_seeds <= 0 || models.size() < 2) return best;
+    const Indices& pts = best.removed_points;
+    if (pts.empty()) return best;
+    Indices seeds;
+    const std::size_t step = std::max<std::size_t>(1, pts.size() / static_cast<std::size_t>(o.challenge_seeds));
+    for (std::size_t k = 0; k < pts.size(); k += step) seeds.push_back(pts[k]);
+    const CloudView cv = view();
+    std::vector<Tolerances> loose(models.size(), Tolerances{1e-12, 0.0});
+    std::vector<std::vector<Hypothesis>> found(seeds.size());
+    HypothesisOptions ho = o.hypothesis;
+    ho.roots_per_seed = static_cast<int>(models.size());
+    tbb::parallel_for(std::size_t{0}, seeds.size(), [&](std::size_t k) {
+      found[k] = search_hypotheses(cv, models, loose, seeds[k], expected, comparator, ho);
+    });
+    // The best-supported hypothesis per rival template.
+    std::vector<const Hypothesis*> rival(models.size(), nullptr);
+    for (const auto& f : found)
+      for (const auto& h : f)
+        if (h.model != best.model && (!rival[static_cast<std::size_t>(h.model)] || h.support > rival[static_cast<std::size_t>(h.model)]->support))
+          rival[static_cast<std::size_t>(h.model)] = &h;
+    std::vector<Hypothesis> tries;
+    for (const auto* h : rival)
+      if (h) tries.push_back(*h);
+    std::vector<Attempt> attempts(tries.size());
+    tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k]); });
+    const TemplateModel& bm = models[static_cast<std::size_t>(best.model)];
+    const Eigen::Vector3d centre = best.pose.apply(0.5 * (bm.box_min + bm.box_max));
+    for (auto& a : attempts) {
+      if (a.outcome != Outcome::Kept) continue;
+      const TemplateModel& am = models[static_cast<std::size_t>(a.object->model)];
+      const Eigen::Vector3d c = a.object->pose.apply(0.5 * (am.box_min + am.box_max));
+      if ((c - centre).norm() > 0.2 * std::max(bm.diameter, am.diameter)) continue;  // another place
+      if (a.object->verification.quality() > 1.1 * best.verification.quality() &&
+          a.object->verification.explained_in_box > best.verification.explained_in_box)
+        best = std::move(*a.object);
+    }
+    return best;
+  }
+
   /// Tries the pending hypotheses in order, a batch at a time in parallel on the current cloud,
   /// and returns the first that yields an object; the hypotheses after it go back to the front
   /// of the queue (the cloud changes once the object is kept, so their results would be stale).
@@ -265,7 +310,7 @@ struct SceneReconstructor::Impl {
       if (best < batch.size()) {
         for (std::size_t r = batch.size(); r-- > 0;)
           if (r != best && attempts[r].outcome == Outcome::Kept) pending.push_front(batch[r]);
-        return std::move(attempts[best].object);
+        return challenge(std::move(*attempts[best].object));
       }
     }
     return std::nullopt;

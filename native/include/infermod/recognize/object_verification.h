@@ -22,9 +22,14 @@ struct Verification {
   std::int32_t violations = 0;  ///< active cloud points deep inside the posed solid
   double coverage = 0.0;        ///< fraction of the template's dense samples with an explained cloud point near them
   std::int32_t in_box = 0;      ///< active cloud points inside the posed bounding box
-  /// explained points inside the box / in_box: a wrong template laid over part of another
-  /// object leaves most of the points around it unexplained.
-  double purity() const { return in_box ? static_cast<double>(std::min(explained, in_box)) / in_box : 0.0; }
+  std::int32_t explained_in_box = 0;  ///< of those, explained
+  /// explained / in_box, at most 1 (explained also counts points just outside the box, within
+  /// the fit distance): a wrong template laid over part of another object leaves most of the
+  /// points around it unexplained.
+  double purity() const { return in_box ? std::min(1.0, static_cast<double>(explained) / in_box) : 0.0; }
+  /// How well the pose accounts for its region: explained minus unexplained points in the box,
+  /// minus twice the points it would hide inside itself. Ranks rival candidates for one place.
+  double quality() const { return 2.0 * explained_in_box - in_box - 2.0 * violations; }
 };
 
 /// Evaluates pose (template -> cloud) of model against the active cloud points within the

@@ -60,6 +60,7 @@ struct ReconstructOptions {
   double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
   double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
   double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
+  int challenge_seeds = 24;          ///< seeds over a candidate's points for the rival templates (0 = no local competition, the dissertation)
   double max_overlap_fraction = 0.1; ///< a candidate with more of its surface inside a kept object is skipped
   RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
   double removal_fraction = 0.5;
