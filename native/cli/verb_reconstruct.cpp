@@ -176,6 +176,15 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--k", a->k, "Neighbours for normal estimation when the cloud has none")->capture_default_str()->check(CLI::Range(3, 1000));
   sub->add_flag("--no-solids", a->no_solids, "Skip the MLS solids (poses only)");
   sub->add_option("--min-purity", a->options.min_purity, "Fraction of the points in an object's box it must explain")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--normal-weight", a->options.normal_weight, "Weight of the normal moments in the descriptor (0 = the dissertation's moment signature)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-alignment-search", [a](std::int64_t) { a->options.hypothesis.search_alignments = false; }, "Use Eq. 3.10's single alignment per root match");
+  sub->add_option("--coarse-icp", a->options.coarse_icp_iterations, "Whole-template ICP iterations before structure recognition (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--challenge", a->options.challenge_seeds, "Seeds for rival templates at each candidate's place (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_flag("--dissertation", [a](std::int64_t) {
+    a->options.normal_weight = 0.0, a->options.sign_flips = false, a->options.hypothesis.search_alignments = false;
+    a->options.coarse_icp_iterations = 0, a->options.challenge_seeds = 0, a->options.ground = GroundRemoval::Off;
+    a->options.min_purity = 0.0, a->options.removal.mode = RemovalMode::BoundingBox;
+  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
   sub->add_option("--min-support", a->options.min_object_support, "Pose support a coarse pose needs before structure recognition")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--node-quantile", a->options.node_quantile, "Calibration quantile of the node match threshold")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--tolerance-floor", a->options.tolerance_floor, "Stop when tolerances fall below this fraction of their start")->capture_default_str()->check(CLI::Range(0.01, 1.0));
