@@ -5,6 +5,7 @@ from .operators.analyze_template import INFERMOD_OT_analyze_template
 from .operators.import_cloud import INFERMOD_OT_import_cloud, menu_func_import
 from .operators.pile import (INFERMOD_OT_export_physics, INFERMOD_OT_pile, INFERMOD_OT_push,
                              INFERMOD_OT_settle)
+from .operators.reconstruct import INFERMOD_OT_reconstruct, INFERMOD_PG_reconstruct
 from .ui.panel import INFERMOD_PT_main
 
 classes = (
@@ -14,6 +15,8 @@ classes = (
     INFERMOD_OT_settle,
     INFERMOD_OT_push,
     INFERMOD_OT_export_physics,
+    INFERMOD_PG_reconstruct,
+    INFERMOD_OT_reconstruct,
     INFERMOD_PT_main,
 )
 
@@ -21,10 +24,12 @@ classes = (
 def register():
     for cls in classes:
         bpy.utils.register_class(cls)
+    bpy.types.Scene.infermod_reconstruct = bpy.props.PointerProperty(type=INFERMOD_PG_reconstruct)
     bpy.types.TOPBAR_MT_file_import.append(menu_func_import)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(menu_func_import)
+    del bpy.types.Scene.infermod_reconstruct
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -393,3 +393,12 @@ def sample_surface(vertices, faces, count: int = 0, spacing: float = 0.0, iterat
     v = _points(vertices, "vertices")
     f = _faces(faces, "faces", len(v))
     return native().sample_surface(v, f, int(count), float(spacing), int(iterations), int(seed))
+
+
+# --- Reconstruct: recognition in a cluttered cloud (dissertation Ch. III B.2-B.3) -------------
+
+from .reconstruct import (FoundObject, ReconstructOptions, ReconstructResult, Reconstructor,  # noqa: E402
+                          estimate_oriented_normals, reconstruct)
+
+__all__ += ["ReconstructOptions", "FoundObject", "ReconstructResult", "Reconstructor", "reconstruct",
+            "estimate_oriented_normals"]

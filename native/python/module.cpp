@@ -14,4 +14,5 @@ PYBIND11_MODULE(_infermod, m) {
   infermod::python::bind_cloud(m);
   infermod::python::bind_surface(m);
   infermod::python::bind_priors(m);
+  infermod::python::bind_recognize(m);
 }

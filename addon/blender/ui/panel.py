@@ -6,6 +6,7 @@ import bpy
 from ... import core
 from ..operators.analyze_template import INFERMOD_OT_analyze_template
 from ..operators.import_cloud import INFERMOD_OT_import_cloud
+from ..operators.reconstruct import PANEL_FIELDS, INFERMOD_OT_reconstruct
 
 _native_failure = None  # the reason the native module did not load, once known
 
@@ -40,6 +41,7 @@ class INFERMOD_PT_main(bpy.types.Panel):
         row.operator("infermod.settle", text="Settle")
         row.operator("infermod.push", text="Push")
         layout.operator("infermod.export_physics", text="Export with Collision", icon='EXPORT')
+        self.draw_reconstruct(context, layout)
         failure = native_failure()
         if failure is not None:
             box = layout.box()
@@ -50,3 +52,32 @@ class INFERMOD_PT_main(bpy.types.Panel):
                 box.label(text=line)
         else:
             layout.label(text="Core %s" % core.native().__version__, icon='CHECKMARK')
+
+    @staticmethod
+    def draw_reconstruct(context, layout):
+        """Reconstruct (operators/reconstruct.py): templates, main options, the step-mode keys."""
+        settings = getattr(context.scene, "infermod_reconstruct", None)
+        if settings is None:
+            return
+        box = layout.box()
+        box.label(text="Reconstruct (active point cloud)", icon='MOD_BUILD')
+        box.prop(settings, "templates")
+        row = box.row(align=True)
+        row.prop(settings, "output", expand=True)
+        box.prop(settings, "removal")
+        box.prop(settings, "ground")
+        row = box.row(align=True)
+        row.prop(settings, "ring")
+        row.prop(settings, "max_objects")
+        box.prop(settings, "step")
+        if settings.step:
+            col = box.column(align=True)
+            col.label(text="Enter: accept the candidate")
+            col.label(text="Backspace / Delete: reject it")
+            col.label(text="Esc: cancel (scene unchanged)")
+        else:
+            box.label(text="Esc cancels (scene unchanged)")
+        op = box.operator(INFERMOD_OT_reconstruct.bl_idname, text="Reconstruct", icon='PLAY')
+        op.collection = settings.templates.name if settings.templates is not None else ""
+        for name in PANEL_FIELDS:
+            setattr(op, name, getattr(settings, name))

@@ -1,0 +1,140 @@
+"""The Blender side of Reconstruct that touches bpy.data: gather the cloud and the templates,
+show a step-mode candidate, and write the found objects into a new collection.
+
+Only build_output() and the candidate preview add anything to the scene; build_output() runs
+once, after the native work has succeeded, and removes what it made if it fails midway.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import bpy
+import numpy as np
+
+from .cloud_object import NORMAL_ATTRIBUTE
+from .operators.analyze_template import mesh_arrays
+
+COLLECTION_NAME = "Reconstruction"
+CANDIDATE_NAME = "infermod candidate"
+#: Custom properties on every output object.
+PROP_TEMPLATE, PROP_SCORE = "infer_template", "infer_score"
+PROP_FITTED, PROP_INFERRED, PROP_CONTRADICTED = "infer_patches_fitted", "infer_patches_inferred", "infer_patches_contradicted"
+
+
+@dataclass
+class Inputs:
+    """What the native call needs, gathered from bpy.data (numpy only, safe to hand to a thread)."""
+
+    cloud_name: str
+    positions: np.ndarray  #: (N, 3) float32, the cloud object's object space
+    normals: object  #: (N, 3) float32 from the infer_normal attribute, or None (estimated)
+    templates: list  #: [(object name, vertices, faces)] in each template object's object space
+    template_meshes: dict  #: object name -> its mesh datablock name (for INSTANCE output)
+
+
+def gather(context, collection_name: str) -> Inputs:
+    """Reads the active point-cloud object and the template collection. Raises ValueError
+    with a message for the user when either cannot be used."""
+    ob = context.view_layer.objects.active
+    if ob is None:
+        raise ValueError("Reconstruct needs an active point-cloud object (import one with Import Point Cloud)")
+    if ob.type != 'MESH':
+        raise ValueError("the active object '%s' is a %s, not a point-cloud mesh" % (ob.name, ob.type.lower()))
+    me = ob.data
+    n = len(me.vertices)
+    if n == 0:
+        raise ValueError("the point cloud '%s' has no points" % ob.name)
+    positions = np.empty(n * 3, np.float32)
+    me.vertices.foreach_get("co", positions)
+    normals = None
+    attr = me.attributes.get(NORMAL_ATTRIBUTE)
+    if attr is not None and attr.domain == 'POINT' and attr.data_type == 'FLOAT_VECTOR':
+        normals = np.empty(n * 3, np.float32)
+        attr.data.foreach_get("vector", normals)
+        normals = normals.reshape(-1, 3)
+    if not collection_name:
+        raise ValueError("choose a template collection (its mesh objects are the templates)")
+    coll = bpy.data.collections.get(collection_name)
+    if coll is None:
+        raise ValueError("there is no collection named '%s'" % collection_name)
+    templates, meshes = [], {}
+    for t in sorted(coll.all_objects, key=lambda o: o.name):
+        if t.type != 'MESH' or t == ob:
+            continue
+        v, f = mesh_arrays(t)
+        if len(f) == 0:
+            raise ValueError("the template '%s' has no faces" % t.name)
+        templates.append((t.name, v, f))
+        meshes[t.name] = t.data.name
+    if not templates:
+        raise ValueError("the collection '%s' holds no mesh objects to use as templates" % collection_name)
+    return Inputs(ob.name, positions.reshape(-1, 3), normals, templates, meshes)
+
+
+def _matrix(m) -> "list":
+    return [list(map(float, row)) for row in np.asarray(m, np.float64)]
+
+
+def world_pose(cloud_ob, pose: np.ndarray) -> np.ndarray:
+    """The object's world matrix: the cloud object's transform after the template -> cloud pose."""
+    return np.array(cloud_ob.matrix_world, np.float64) @ np.asarray(pose, np.float64)
+
+
+def show_candidate(context, inputs: Inputs, obj):
+    """A temporary wireframe object showing a step-mode candidate (the template's mesh at its
+    pose), in the scene's master collection. Returns it; remove with remove_candidate."""
+    remove_candidate()
+    cloud_ob = bpy.data.objects[inputs.cloud_name]
+    me = bpy.data.meshes[inputs.template_meshes[obj.template]]
+    cand = bpy.data.objects.new(CANDIDATE_NAME, me)
+    cand.matrix_world = _matrix(world_pose(cloud_ob, obj.pose))
+    cand.display_type = 'WIRE'
+    cand.show_in_front = True
+    context.scene.collection.objects.link(cand)
+    return cand
+
+
+def remove_candidate():
+    for ob in [o for o in bpy.data.objects if o.name.startswith(CANDIDATE_NAME)]:
+        bpy.data.objects.remove(ob)
+
+
+def build_output(context, inputs: Inputs, objects, output: str):
+    """A new collection (COLLECTION_NAME, made unique by Blender) under the scene's with one
+    mesh object per found object: origin at its pose, and either its solid (output "SOLID",
+    the solid's vertices taken into the pose's local frame) or the template's own mesh data,
+    shared (output "INSTANCE", and for an object whose solid could not be built). Returns
+    (collection, [objects])."""
+    cloud_ob = bpy.data.objects[inputs.cloud_name]
+    made = []
+    try:
+        coll = bpy.data.collections.new(COLLECTION_NAME)
+        made.append((bpy.data.collections, coll))
+        out = []
+        for i, obj in enumerate(objects):
+            name = "%s.%02d" % (obj.template, i)
+            if output == 'SOLID' and obj.vertices is not None and len(obj.faces):
+                inv = np.linalg.inv(np.asarray(obj.pose, np.float64))
+                local = obj.vertices.astype(np.float64) @ inv[:3, :3].T + inv[:3, 3]
+                me = bpy.data.meshes.new(name)
+                made.append((bpy.data.meshes, me))
+                me.from_pydata(local.tolist(), [], obj.faces.tolist())
+                me.update()
+            else:
+                me = bpy.data.meshes[inputs.template_meshes[obj.template]]
+            ob = bpy.data.objects.new(name, me)
+            made.append((bpy.data.objects, ob))
+            ob.matrix_world = _matrix(world_pose(cloud_ob, obj.pose))
+            ob[PROP_TEMPLATE] = obj.template
+            ob[PROP_SCORE] = float(obj.score)
+            ob[PROP_FITTED] = int(obj.patches_fitted)
+            ob[PROP_INFERRED] = int(obj.patches_inferred)
+            ob[PROP_CONTRADICTED] = int(obj.patches_contradicted)
+            coll.objects.link(ob)
+            out.append(ob)
+        context.scene.collection.children.link(coll)
+    except Exception:
+        for where, block in reversed(made):
+            where.remove(block)
+        raise
+    return coll, out

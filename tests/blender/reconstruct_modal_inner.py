@@ -1,0 +1,92 @@
+"""Run by test_reconstruct_modal.py inside a windowed Blender under Xvfb (not -b): imports the
+synthetic scene's cloud, invokes infermod.reconstruct from a 3D view (the modal path: worker
+thread, timer), then either presses Esc mid-run (argv "esc"), lets it finish ("finish"), or
+runs step mode rejecting the first candidate and accepting the rest with Enter ("step").
+Prints one "MODAL-RESULT ..." line for the test."""
+import os
+import sys
+import time
+
+import bpy
+
+MODE, CLOUD = sys.argv[-1], sys.argv[-2]
+ZIP = os.environ["INFERMOD_ADDON_ZIP"]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+state = {"polls": 0, "keys": []}
+
+
+def window():
+    return bpy.context.window_manager.windows[0]
+
+
+def press(key):
+    window().event_simulate(type=key, value='PRESS')
+    window().event_simulate(type=key, value='RELEASE')
+    state["keys"].append(key)
+
+
+def names():
+    return sorted(o.name for o in bpy.data.objects) + sorted(c.name for c in bpy.data.collections)
+
+
+def start():
+    from test_reconstruct import make_templates
+    bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
+    bpy.ops.preferences.addon_enable(module="infermod")
+    for o in list(bpy.data.objects):
+        bpy.data.objects.remove(o)
+    bpy.ops.infermod.import_cloud(filepath=CLOUD)
+    cloud = bpy.context.view_layer.objects.active
+    coll = make_templates()
+    bpy.context.view_layer.objects.active = cloud
+    state["before"] = names()
+    win = window()
+    area = next(a for a in win.screen.areas if a.type == 'VIEW_3D')
+    state["t0"] = time.perf_counter()
+    with bpy.context.temp_override(window=win, area=area, region=area.regions[-1]):
+        state["invoke"] = bpy.ops.infermod.reconstruct('INVOKE_DEFAULT', collection=coll.name, step=MODE == "step")
+    bpy.app.timers.register(esc if MODE == "esc" else poll, first_interval=1.0 if MODE == "esc" else 0.5)
+
+
+def result_collection():
+    return next((c for c in bpy.data.collections if c.name.startswith("Reconstruction")), None)
+
+
+def poll():
+    """Waits for the result (step mode: answers each candidate) for at most 240 s."""
+    state["polls"] += 1
+    if result_collection() is not None or state["polls"] > 480:
+        check()
+        return None
+    if MODE == "step" and any(o.name.startswith("infermod candidate") for o in bpy.data.objects):
+        press('BACK_SPACE' if not state["keys"] else 'RET')
+    return 0.5
+
+
+def esc():
+    state["mid"] = "running" if result_collection() is None else "finished"
+    press('ESC')
+    bpy.app.timers.register(after_esc, first_interval=0.5)
+
+
+def after_esc():
+    """Gives the worker 5 s to reach its next progress call and the operator to end."""
+    state["polls"] += 1
+    if state["polls"] < 10:
+        return 0.5
+    check()
+    return None
+
+
+def check():
+    coll = result_collection()
+    found = sorted(o.get("infer_template", "?") for o in coll.objects) if coll else []
+    extra = sorted(set(names()) - set(state["before"]) - ({coll.name} | {o.name for o in coll.objects} if coll else set()))
+    print("MODAL-RESULT invoke=%s mid=%s seconds=%.2f found=%s keys=%s extra=%s"
+          % (sorted(state["invoke"]), state.get("mid"), time.perf_counter() - state["t0"], ",".join(found) or "-",
+             ",".join(state["keys"]) or "-", extra))
+    sys.stdout.flush()
+    bpy.ops.wm.quit_blender()
+
+
+bpy.app.timers.register(start, first_interval=0.5)

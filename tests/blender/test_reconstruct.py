@@ -1,0 +1,166 @@
+"""infermod.reconstruct inside Blender (issue 6): the synthetic scene of
+tests/python/reconstruct_scene.py imported as a point cloud, its two box templates as mesh
+objects in a collection, the operator run headless (execute), and its failure paths."""
+import os
+import sys
+import time
+
+import bpy
+import numpy as np
+import pytest
+from mathutils import Matrix
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+import reconstruct_scene as scene  # noqa: E402
+
+TEMPLATES = "infermod test templates"
+
+
+@pytest.fixture(scope="module")
+def cloud_path(tmp_path_factory):
+    return scene.make_scene(str(tmp_path_factory.mktemp("reconstruct")))
+
+
+def snapshot():
+    """Everything a failed run must leave as it was."""
+    return (sorted(o.name for o in bpy.data.objects), sorted(c.name for c in bpy.data.collections),
+            sorted(m.name for m in bpy.data.meshes),
+            {o.name: [list(r) for r in o.matrix_world] for o in bpy.data.objects})
+
+
+def make_templates():
+    """The two box templates, as mesh objects placed away from the scene (their object
+    transforms must not matter: the mesh data in object space is the template)."""
+    coll = bpy.data.collections.new(TEMPLATES)
+    bpy.context.scene.collection.children.link(coll)
+    for i, (name, size) in enumerate(scene.BOXES.items()):
+        v, f = scene.box_mesh(size)
+        me = bpy.data.meshes.new(name)
+        me.from_pydata(v.tolist(), [], f.tolist())
+        me.update()
+        ob = bpy.data.objects.new(name, me)
+        ob.location = (2.0 + i, 3.0, 1.0)
+        ob.rotation_euler = (0.3, 0.0, 0.5)
+        coll.objects.link(ob)
+    return coll
+
+
+@pytest.fixture
+def setup(addon, cloud_path):
+    """The cloud (active) and the template collection; removes everything the test added."""
+    before = (set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.collections))
+    assert bpy.ops.infermod.import_cloud(filepath=cloud_path) == {'FINISHED'}
+    cloud = bpy.context.view_layer.objects.active
+    coll = make_templates()
+    bpy.context.view_layer.objects.active = cloud
+    yield cloud, coll
+    for ob in [o for o in bpy.data.objects if o not in before[0]]:
+        bpy.data.objects.remove(ob)
+    for me in [m for m in bpy.data.meshes if m not in before[1]]:
+        bpy.data.meshes.remove(me)
+    for c in [c for c in bpy.data.collections if c not in before[2]]:
+        bpy.data.collections.remove(c)
+
+
+def new_collections(before):
+    return [c for c in bpy.data.collections if c.name not in before[1]]
+
+
+def test_operator_is_registered(addon):
+    rna = bpy.ops.infermod.reconstruct.get_rna_type()
+    assert rna.identifier == "INFERMOD_OT_reconstruct"
+    assert {"collection", "output", "step", "ring", "removal", "ground"} <= set(rna.properties.keys())
+    assert hasattr(bpy.context.scene, "infermod_reconstruct")
+
+
+def test_reconstruct_solids_at_the_true_poses(addon, setup):
+    cloud, coll = setup
+    # a moved cloud object: the output must follow its transform
+    cloud.location = (0.5, -0.25, 0.1)
+    bpy.context.view_layer.update()
+    before = snapshot()
+    t0 = time.perf_counter()
+    assert bpy.ops.infermod.reconstruct(collection=coll.name) == {'FINISHED'}
+    print("\nReconstruct operator (SOLID) on %d points: %.2f s" % (len(cloud.data.vertices), time.perf_counter() - t0))
+    made = new_collections(before)
+    assert len(made) == 1 and made[0].name.startswith("Reconstruction")
+    assert made[0].name in bpy.context.scene.collection.children
+    obs = list(made[0].objects)
+    assert len(obs) == len(scene.INSTANCES)
+    offset = np.array(cloud.matrix_world)
+    found = [(o["infer_template"], np.linalg.inv(offset) @ np.array(o.matrix_world)) for o in obs]
+    for ti, fi, err, align in scene.match_found(found):
+        assert fi is not None and err < 0.1 and align > 0.95, (ti, fi, err, align)
+    for o in obs:
+        assert 0.0 < o["infer_score"] <= 1.0 and o["infer_patches_fitted"] >= 3
+        assert "infer_patches_inferred" in o and "infer_patches_contradicted" in o
+        assert o.data.name not in before[2] and len(o.data.polygons) > 0
+        # the solid in the pose's local frame: its vertices lie around the template's own box
+        v = np.empty(len(o.data.vertices) * 3, np.float32)
+        o.data.vertices.foreach_get("co", v)
+        half = np.array(scene.BOXES[o["infer_template"]]) / 2
+        assert np.linalg.norm(v.reshape(-1, 3).mean(axis=0)) < 0.1 * scene.diameter(o["infer_template"])
+        assert (np.abs(v.reshape(-1, 3)).max(axis=0) < half * 1.3 + 0.01).all()
+    # the inputs are unchanged
+    after = snapshot()
+    for name in before[0]:
+        assert after[3][name] == before[3][name]
+    assert len(cloud.data.vertices) > 0 and set(o.name for o in coll.objects) == set(scene.BOXES)
+
+
+def test_instance_output_shares_the_template_mesh(addon, setup):
+    cloud, coll = setup
+    before = snapshot()
+    assert bpy.ops.infermod.reconstruct(collection=coll.name, output='INSTANCE') == {'FINISHED'}
+    obs = list(new_collections(before)[0].objects)
+    assert len(obs) == len(scene.INSTANCES)
+    for o in obs:
+        assert o.data == bpy.data.objects[o["infer_template"]].data
+    assert sorted(m.name for m in bpy.data.meshes) == before[2]  # no new mesh data
+    found = [(o["infer_template"], np.array(o.matrix_world)) for o in obs]
+    for ti, fi, err, align in scene.match_found(found):
+        assert fi is not None and err < 0.1 and align > 0.95, (ti, fi, err, align)
+
+
+def test_panel_settings_name_the_templates(addon, setup):
+    cloud, coll = setup
+    bpy.context.scene.infermod_reconstruct.templates = coll
+    before = snapshot()
+    try:
+        assert bpy.ops.infermod.reconstruct(output='INSTANCE', max_objects=1) == {'FINISHED'}
+    finally:
+        bpy.context.scene.infermod_reconstruct.templates = None
+    assert len(new_collections(before)[0].objects) == 1
+
+
+def failing(**kw):
+    before = snapshot()
+    with pytest.raises(RuntimeError) as e:  # an operator's ERROR report raises in bpy.ops
+        bpy.ops.infermod.reconstruct(**kw)
+    assert snapshot() == before
+    return str(e.value)
+
+
+def test_failures_leave_the_scene_unchanged(addon, setup):
+    cloud, coll = setup
+    bpy.context.view_layer.objects.active = None
+    assert "needs an active point-cloud object" in failing(collection=coll.name)
+    bpy.context.view_layer.objects.active = cloud
+    assert "no collection named 'nope'" in failing(collection="nope")
+    empty = bpy.data.collections.new("infermod empty templates")
+    bpy.context.scene.collection.children.link(empty)
+    assert "holds no mesh objects" in failing(collection=empty.name)
+    assert "choose a template collection" in failing()
+    # a cloud object without points
+    me = bpy.data.meshes.new("infermod empty cloud")
+    ob = bpy.data.objects.new("infermod empty cloud", me)
+    bpy.context.scene.collection.objects.link(ob)
+    bpy.context.view_layer.objects.active = ob
+    assert "has no points" in failing(collection=coll.name)
+    # step mode needs a window
+    bpy.context.view_layer.objects.active = cloud
+    assert "Step Mode needs Blender's window" in failing(collection=coll.name, step=True)
+    # a template in the wrong units: the core's error, reported once
+    big = bpy.data.objects[list(scene.BOXES)[0]]
+    big.data.transform(Matrix.Scale(1000.0, 4))
+    assert "more than 100 times larger than the cloud" in failing(collection=coll.name)

@@ -1,0 +1,138 @@
+"""The Reconstruct binding on a synthetic scan with known poses (reconstruct_scene.py)."""
+import dataclasses
+import os
+import sys
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import reconstruct_scene as scene  # noqa: E402
+
+from infermod import core  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def cloud(tmp_path_factory):
+    return core.read_point_cloud(scene.make_scene(str(tmp_path_factory.mktemp("reconstruct"))))
+
+
+@pytest.fixture(scope="module")
+def templates():
+    return {name: scene.box_mesh(size) for name, size in scene.BOXES.items()}
+
+
+@pytest.fixture(scope="module")
+def result(cloud, templates):
+    calls = []
+    r = core.reconstruct(cloud, templates, progress=lambda f, m: calls.append((f, m)))
+    r.calls = calls
+    return r
+
+
+def assert_matches_truth(found):
+    pairs = scene.match_found(found)
+    for ti, fi, err, align in pairs:
+        assert fi is not None, "truth object %d (%s) not found" % (ti, scene.INSTANCES[ti][0])
+        assert err < 0.1, "truth object %d: translation error %.3f of the diameter" % (ti, err)
+        assert align > 0.95, "truth object %d: rotation off by more than the box's symmetries (%.3f)" % (ti, align)
+
+
+def test_defaults_mirror_the_core():
+    native = core.native().reconstruct_defaults()
+    mine = dataclasses.asdict(core.ReconstructOptions())
+    mine["scales"] = list(mine["scales"])
+    assert mine == native
+
+
+def test_reconstruct_finds_every_box_at_its_pose(result, cloud):
+    assert len(result.objects) == len(scene.INSTANCES)
+    assert_matches_truth([(o.template, o.pose) for o in result.objects])
+    for o in result.objects:
+        assert o.pose.shape == (4, 4) and o.pose.dtype == np.float64
+        assert 0.0 < o.score <= 1.0 and o.patches_fitted >= 3
+        assert o.removed_points.dtype == np.int32 and len(o.removed_points) > 0
+        assert o.removed_points.max() < len(cloud)
+        # the solid: a closed mesh around the posed box
+        assert o.vertices.dtype == np.float32 and o.faces.dtype == np.int32 and len(o.faces) > 0
+        centre = o.vertices.mean(axis=0)
+        assert np.linalg.norm(centre - o.pose[:3, 3]) < 0.1 * scene.diameter(o.template)
+    assert not result.normals_estimated
+    assert {t["name"] for t in result.templates} == set(scene.BOXES)
+    assert all(t["tol_root"] > 0 and t["tol_ring"] > 0 for t in result.templates)
+    assert result.stats["ground_points"] > 0 and result.stats["stop_reason"]
+    assert result.timings["total"] > 0
+    # explained, ground and leftover points do not overlap
+    explained = np.concatenate([o.removed_points for o in result.objects])
+    assert len(np.intersect1d(explained, result.leftover)) == 0
+    assert len(np.intersect1d(result.ground, result.leftover)) == 0
+    fractions = [f for f, _ in result.calls]
+    assert fractions and all(0.0 <= f <= 1.0 for f in fractions)
+
+
+def test_step_mode_reject_then_accept(cloud, templates):
+    r = core.Reconstructor(cloud, templates, core.ReconstructOptions(build_solids=False))
+    first = r.next()
+    assert first is not None
+    r.reject(first)
+    kept = []
+    while (obj := r.next()) is not None:
+        r.accept(obj)
+        kept.append(obj)
+    res = r.result()
+    assert res.stats["rejected"] == 1
+    assert [o.handle for o in res.objects] == [o.handle for o in kept]
+    # the rejected box is not proposed again, the other two are found
+    assert len(kept) == len(scene.INSTANCES) - 1
+    found = [(o.template, o.pose) for o in kept]
+    pairs = scene.match_found(found)
+    missed = [ti for ti, fi, err, _ in pairs if fi is None or err >= 0.1]
+    assert len(missed) == 1
+    v, f = r.solid(kept[0])
+    assert len(f) > 0 and np.linalg.norm(v.mean(axis=0) - kept[0].pose[:3, 3]) < 0.1 * scene.diameter(kept[0].template)
+    with pytest.raises(core.InfermodError, match="already accepted or rejected"):
+        r.accept(kept[0])
+
+
+def test_missing_normals_are_estimated(cloud, templates):
+    bare = core.Cloud(positions=cloud.positions)
+    r = core.reconstruct(bare, templates, core.ReconstructOptions(build_solids=False, max_objects=1))
+    assert r.normals_estimated and len(r.objects) == 1
+
+
+def test_cancel_from_the_progress_callback(cloud, templates):
+    def stop(fraction, message):
+        return False
+    with pytest.raises(core.Cancelled):
+        core.reconstruct(cloud, templates, progress=stop)
+
+    def boom(fraction, message):
+        raise RuntimeError("user pressed Esc")
+    with pytest.raises(core.Cancelled):
+        core.reconstruct(cloud, templates, progress=boom)
+
+    r = core.Reconstructor(cloud, templates, core.ReconstructOptions(build_solids=False))
+    with pytest.raises(core.Cancelled):
+        r.next(progress=stop)
+
+
+def test_bad_input(cloud, templates):
+    with pytest.raises(core.InfermodError, match="point cloud is empty"):
+        core.reconstruct(np.zeros((0, 3), np.float32), templates, normals=np.zeros((0, 3), np.float32))
+    nan = cloud.positions.copy()
+    nan[5, 1] = np.nan
+    with pytest.raises(ValueError, match="cloud positions row 5 is NaN"):
+        core.reconstruct(nan, templates, normals=cloud.normals)
+    with pytest.raises(core.InfermodError, match="template list is empty"):
+        core.reconstruct(cloud, {})
+    v, f = templates["BigBox"]
+    with pytest.raises(core.InfermodError, match="more than 100 times larger than the cloud"):
+        core.reconstruct(cloud, {"Huge": (v * 1000, f)})
+    with pytest.raises(ValueError, match="template 'BigBox' faces names vertex 8"):
+        core.reconstruct(cloud, {"BigBox": (v, f + 1)})
+    with pytest.raises(ValueError, match="cloud normals has 3 rows"):
+        core.reconstruct(cloud.positions, templates, normals=cloud.normals[:3])
+    with pytest.raises(core.InfermodError, match="option 'ring'|ring size"):
+        core.reconstruct(cloud, templates, {"ring": 9})
+    with pytest.raises(ValueError, match="options.removal"):
+        core.reconstruct(cloud, templates, core.ReconstructOptions(removal="fast"))
