@@ -395,6 +395,16 @@ def sample_surface(vertices, faces, count: int = 0, spacing: float = 0.0, iterat
     return native().sample_surface(v, f, int(count), float(spacing), int(iterations), int(seed))
 
 
+# --- generate (Ch. IV): in its own module, re-exported here -----------------------------------
+from .generation import (Annotations, GenerateParams, Generated, generate, hilbert_curve,  # noqa: E402
+                         turtle_walk, random_walk, default_curve_step, check_curve, annotations_from_json,
+                         annotations_to_json, mesh_quality)
+
+__all__ += ["Annotations", "GenerateParams", "Generated", "generate", "hilbert_curve", "turtle_walk",
+            "random_walk", "default_curve_step", "check_curve", "annotations_from_json", "annotations_to_json",
+            "mesh_quality"]
+
+
 # --- Reconstruct: recognition in a cluttered cloud (dissertation Ch. III B.2-B.3) -------------
 
 from .reconstruct import (FoundObject, ReconstructOptions, ReconstructResult, Reconstructor,  # noqa: E402
