@@ -1,7 +1,7 @@
 """A small synthetic Reconstruct scene with known ground truth, shared by the binding tests and
 the add-on tests (tests/blender/test_reconstruct.py imports this file by path).
 
-Two boxes of different size and proportions, each centred on its own origin, three instances
+Two boxes of different size and proportions (a long flat one and a tall one), each centred on its own origin, three instances
 standing apart on the ground z = 0, scanned by ``infermod scan`` (the harness's ray-cast
 scanner) from four views. Every box has three different edge lengths, so its pose is known up
 to the box's own symmetries (axis flips)."""
@@ -16,7 +16,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 CLI = os.environ.get("INFERMOD_CLI") or os.path.join(REPO, "build", "native", "infermod")
 
 #: name -> edge lengths (x, y, z) in metres
-BOXES = {"BigBox": (0.20, 0.12, 0.08), "SmallBox": (0.11, 0.07, 0.05)}
+BOXES = {"BigBox": (0.20, 0.12, 0.08), "SmallBox": (0.10, 0.06, 0.16)}
 
 #: (template, angle about z in degrees, x, y): the instances on the ground
 INSTANCES = [("BigBox", 20.0, -0.18, 0.02), ("SmallBox", -35.0, 0.16, 0.10), ("BigBox", 75.0, 0.10, -0.17)]

@@ -82,12 +82,18 @@ def test_step_mode_reject_then_accept(cloud, templates):
     res = r.result()
     assert res.stats["rejected"] == 1
     assert [o.handle for o in res.objects] == [o.handle for o in kept]
-    # the rejected box is not proposed again, the other two are found
-    assert len(kept) == len(scene.INSTANCES) - 1
-    found = [(o.template, o.pose) for o in kept]
-    pairs = scene.match_found(found)
-    missed = [ti for ti, fi, err, _ in pairs if fi is None or err >= 0.1]
-    assert len(missed) == 1
+    # the rejected box is not proposed again at its pose; the other two are found at theirs.
+    # (Its points stay in the cloud, so partial candidates elsewhere on them may still come.)
+    d = scene.diameter(first.template)
+    assert all(o.template != first.template or np.linalg.norm(o.pose[:3, 3] - first.pose[:3, 3]) > 0.1 * d
+               for o in kept)
+    pairs = scene.match_found([(o.template, o.pose) for o in kept])
+    rejected = [ti for ti, fi, err, _ in pairs
+                if np.linalg.norm(scene.truth_poses()[ti][1][:3, 3] - first.pose[:3, 3]) < 0.1 * d]
+    assert len(rejected) == 1
+    for ti, fi, err, align in pairs:
+        if ti not in rejected:
+            assert fi is not None and err < 0.1 and align > 0.95, (ti, fi, err, align)
     v, f = r.solid(kept[0])
     assert len(f) > 0 and np.linalg.norm(v.mean(axis=0) - kept[0].pose[:3, 3]) < 0.1 * scene.diameter(kept[0].template)
     with pytest.raises(core.InfermodError, match="already accepted or rejected"):
@@ -100,6 +106,7 @@ def test_missing_normals_are_estimated(cloud, templates):
     assert r.normals_estimated and len(r.objects) == 1
 
 
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the raising callback, reported as unraisable
 def test_cancel_from_the_progress_callback(cloud, templates):
     def stop(fraction, message):
         return False
