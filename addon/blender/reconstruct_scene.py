@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import bpy
 import numpy as np
+from mathutils import Matrix
 
 from .cloud_object import NORMAL_ATTRIBUTE
 from .operators.analyze_template import mesh_arrays
@@ -71,8 +72,10 @@ def gather(context, collection_name: str) -> Inputs:
     return Inputs(ob.name, positions.reshape(-1, 3), normals, templates, meshes)
 
 
-def _matrix(m) -> "list":
-    return [list(map(float, row)) for row in np.asarray(m, np.float64)]
+def _matrix(m) -> Matrix:
+    """A 4x4 numpy array as a Matrix (an RNA matrix property given nested lists reads them
+    column by column, so rows must go through Matrix)."""
+    return Matrix([[float(x) for x in row] for row in np.asarray(m, np.float64)])
 
 
 def world_pose(cloud_ob, pose: np.ndarray) -> np.ndarray:

@@ -42,6 +42,7 @@ def make_templates():
         ob.location = (2.0 + i, 3.0, 1.0)
         ob.rotation_euler = (0.3, 0.0, 0.5)
         coll.objects.link(ob)
+    bpy.context.view_layer.update()  # matrix_world from the location and rotation just set
     return coll
 
 
