@@ -41,6 +41,8 @@ def start():
     bpy.context.view_layer.objects.active = cloud
     state["before"] = names()
     win = window()
+    with bpy.context.temp_override(window=win, area=win.screen.areas[0]):
+        bpy.ops.ed.undo_push(message="infermod test scene")  # the scene above is one undo step
     area = next(a for a in win.screen.areas if a.type == 'VIEW_3D')
     state["t0"] = time.perf_counter()
     with bpy.context.temp_override(window=win, area=area, region=area.regions[-1]):
@@ -55,7 +57,19 @@ def result_collection():
 def poll():
     """Waits for the result (step mode: answers each candidate) for at most 240 s."""
     state["polls"] += 1
+    if result_collection() is not None and MODE == "finish" and "undone" not in state:
+        record()
+        win = window()
+        with bpy.context.temp_override(window=win, area=win.screen.areas[0]):
+            bpy.ops.ed.undo()
+        state["undone"] = None
+        return 0.5
+    if "undone" in state:  # one tick after Ctrl+Z: the scene is as before the run
+        state["undone"] = names() == state["before"] or sorted(set(names()) ^ set(state["before"]))
+        check()
+        return None
     if result_collection() is not None or state["polls"] > 480:
+        record()
         check()
         return None
     if MODE == "step" and any(o.name.startswith("infermod candidate") for o in bpy.data.objects):
@@ -78,13 +92,20 @@ def after_esc():
     return None
 
 
-def check():
+def record():
     coll = result_collection()
-    found = sorted(o.get("infer_template", "?") for o in coll.objects) if coll else []
-    extra = sorted(set(names()) - set(state["before"]) - ({coll.name} | {o.name for o in coll.objects} if coll else set()))
-    print("MODAL-RESULT invoke=%s mid=%s seconds=%.2f found=%s keys=%s extra=%s"
-          % (sorted(state["invoke"]), state.get("mid"), time.perf_counter() - state["t0"], ",".join(found) or "-",
-             ",".join(state["keys"]) or "-", extra))
+    state["found"] = sorted(o.get("infer_template", "?") for o in coll.objects) if coll else []
+    state["extra"] = sorted(set(names()) - set(state["before"]) - (
+        ({coll.name} | {o.name for o in coll.objects}) if coll else set()))
+    state["seconds"] = time.perf_counter() - state["t0"]
+
+
+def check():
+    if "found" not in state:
+        record()
+    print("MODAL-RESULT invoke=%s mid=%s seconds=%.2f found=%s keys=%s undone=%s extra=%s"
+          % (sorted(state["invoke"]), state.get("mid"), state["seconds"], ",".join(state["found"]) or "-",
+             ",".join(state["keys"]) or "-", state.get("undone"), state["extra"]))
     sys.stdout.flush()
     bpy.ops.wm.quit_blender()
 

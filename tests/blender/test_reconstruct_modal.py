@@ -39,27 +39,28 @@ def run_modal(mode, addon, addon_zip, cloud_path):
                              env=env, capture_output=True, text=True, timeout=300).stdout
     finally:
         shutil.rmtree(root, ignore_errors=True)
-    m = re.search(r"MODAL-RESULT invoke=(\S+) mid=(\S+) seconds=(\S+) found=(\S+) keys=(\S+) extra=(.*)", out)
+    m = re.search(r"MODAL-RESULT invoke=(\S+) mid=(\S+) seconds=(\S+) found=(\S+) keys=(\S+) undone=(.*?) extra=(.*)", out)
     assert m, out[-3000:]
     print("\nmodal %s: %s s" % (mode, m.group(3)))
-    return m.group(1), m.group(2), m.group(4), m.group(5), m.group(6).strip()
+    return m.group(1), m.group(2), m.group(4), m.group(5), m.group(6), m.group(7).strip()
 
 
 def test_modal_escape_leaves_the_scene_unchanged(addon, addon_zip, cloud_path):
-    invoke, mid, found, _keys, extra = run_modal("esc", addon, addon_zip, cloud_path)
+    invoke, mid, found, _keys, _undone, extra = run_modal("esc", addon, addon_zip, cloud_path)
     assert invoke == "['RUNNING_MODAL']"
     assert mid == "running"  # Esc came mid-run
     assert found == "-" and extra == "[]"
 
 
-def test_modal_run_finishes(addon, addon_zip, cloud_path):
-    invoke, _, found, _keys, extra = run_modal("finish", addon, addon_zip, cloud_path)
+def test_modal_run_finishes_and_undo_restores_the_scene(addon, addon_zip, cloud_path):
+    invoke, _, found, _keys, undone, extra = run_modal("finish", addon, addon_zip, cloud_path)
     assert invoke == "['RUNNING_MODAL']"
     assert sorted(found.split(",")) == sorted(n for n, *_ in scene.INSTANCES) and extra == "[]"
+    assert undone == "True"
 
 
 def test_modal_step_mode_reject_then_accept(addon, addon_zip, cloud_path):
-    invoke, _, found, keys, extra = run_modal("step", addon, addon_zip, cloud_path)
+    invoke, _, found, keys, _undone, extra = run_modal("step", addon, addon_zip, cloud_path)
     assert invoke == "['RUNNING_MODAL']"
     keys = keys.split(",")
     assert keys[0] == "BACK_SPACE" and set(keys[1:]) == {"RET"}

@@ -143,3 +143,32 @@ def test_bad_input(cloud, templates):
         core.reconstruct(cloud, templates, {"ring": 9})
     with pytest.raises(ValueError, match="options.removal"):
         core.reconstruct(cloud, templates, core.ReconstructOptions(removal="fast"))
+
+
+def test_the_gil_is_released_while_it_runs(cloud, templates):
+    """A Python thread keeps running while reconstruct works in another (the Blender operator
+    relies on this: its UI timer runs beside the worker thread)."""
+    import threading
+    import time
+    done, ticks = threading.Event(), []
+    progress_threads = set()
+
+    def work():
+        try:
+            core.reconstruct(cloud, templates, core.ReconstructOptions(build_solids=False),
+                             progress=lambda f, m: progress_threads.add(threading.get_ident()))
+        finally:
+            done.set()
+
+    t = threading.Thread(target=work)
+    t0 = time.perf_counter()
+    t.start()
+    while not done.is_set():
+        ticks.append(time.perf_counter())
+        time.sleep(0.01)
+    t.join()
+    seconds = time.perf_counter() - t0
+    assert seconds > 0.3
+    # with the GIL held for the whole run there would be a tick or two; released, about one per 10 ms
+    assert len(ticks) > 0.3 * seconds / 0.01
+    assert progress_threads == {t.ident}  # the callback runs in the calling thread only
