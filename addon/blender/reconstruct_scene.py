@@ -94,12 +94,19 @@ def show_candidate(context, inputs: Inputs, obj):
     cand.display_type = 'WIRE'
     cand.show_in_front = True
     context.scene.collection.objects.link(cand)
+    _candidates.append(cand.name)
     return cand
 
 
+_candidates = []  # names of the preview objects show_candidate made and has not removed
+
+
 def remove_candidate():
-    for ob in [o for o in bpy.data.objects if o.name.startswith(CANDIDATE_NAME)]:
-        bpy.data.objects.remove(ob)
+    """Removes the step-mode preview objects this module made (never a user's object)."""
+    while _candidates:
+        ob = bpy.data.objects.get(_candidates.pop())
+        if ob is not None:
+            bpy.data.objects.remove(ob)
 
 
 def build_output(context, inputs: Inputs, objects, output: str):

@@ -156,8 +156,8 @@ class INFERMOD_OT_reconstruct(bpy.types.Operator):
         try:
             self._start(context)
             if self.step:
-                raise ValueError("Step Mode needs Blender's window (it waits for Enter or Backspace); "
-                                 "Blender runs without one here")
+                raise ValueError("Step Mode needs Blender's window: it waits for Enter or Backspace, so it runs "
+                                 "only when invoked from the UI (here the operator was executed without one)")
             result = self._run_all(lambda f, _m: wm.progress_update(int(1000 * f)))
             return self._finish(context, result)
         except user_error_types() as e:
