@@ -7,6 +7,7 @@ from .operators.pile import (INFERMOD_OT_export_physics, INFERMOD_OT_pile, INFER
                              INFERMOD_OT_settle)
 from .operators.generate import INFERMOD_OT_annotate, INFERMOD_OT_generate, INFERMOD_OT_make_curve
 from .ui.generate_panel import INFERMOD_PT_generate
+from .operators.reconstruct import INFERMOD_OT_reconstruct, INFERMOD_PG_reconstruct
 from .ui.panel import INFERMOD_PT_main
 
 classes = (
@@ -16,6 +17,8 @@ classes = (
     INFERMOD_OT_settle,
     INFERMOD_OT_push,
     INFERMOD_OT_export_physics,
+    INFERMOD_PG_reconstruct,
+    INFERMOD_OT_reconstruct,
     INFERMOD_PT_main,
     INFERMOD_OT_annotate,
     INFERMOD_OT_make_curve,
@@ -27,10 +30,12 @@ classes = (
 def register():
     for cls in classes:
         bpy.utils.register_class(cls)
+    bpy.types.Scene.infermod_reconstruct = bpy.props.PointerProperty(type=INFERMOD_PG_reconstruct)
     bpy.types.TOPBAR_MT_file_import.append(menu_func_import)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(menu_func_import)
+    del bpy.types.Scene.infermod_reconstruct
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)

@@ -403,3 +403,12 @@ from .generation import (Annotations, GenerateParams, Generated, generate, hilbe
 __all__ += ["Annotations", "GenerateParams", "Generated", "generate", "hilbert_curve", "turtle_walk",
             "random_walk", "default_curve_step", "check_curve", "annotations_from_json", "annotations_to_json",
             "mesh_quality"]
+
+
+# --- Reconstruct: recognition in a cluttered cloud (dissertation Ch. III B.2-B.3) -------------
+
+from .reconstruct import (FoundObject, ReconstructOptions, ReconstructResult, Reconstructor,  # noqa: E402
+                          estimate_oriented_normals, reconstruct)
+
+__all__ += ["ReconstructOptions", "FoundObject", "ReconstructResult", "Reconstructor", "reconstruct",
+            "estimate_oriented_normals"]
