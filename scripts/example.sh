@@ -25,17 +25,26 @@ templates=(--template "box=$scene/templates/box.obj" --template "notched_box=$sc
 echo; echo "== 2. Reconstruct scored against the truth (ADD-S < 10% of the diameter, meshes closed?)"
 "$cli" eval --truth "$scene/scene.json" --result "$out/reconstruction/RESULT.json" --json "$out/reconstruction/eval.json"
 
-echo; echo "== 3. a real scan: what the file holds"
-"$cli" info "$scan"
-
-echo; echo "== 4. normals (k-nearest-neighbour PCA, oriented to the PCD VIEWPOINT) -> PLY"
-"$cli" convert "$scan" "$out/milk_with_normals.ply" --estimate-normals
-"$cli" info "$out/milk_with_normals.ply"
-
-echo; echo "== 5. the add-on in Blender: import the scan, render it coloured by normal"
+echo; echo "== 3. the same heap through the add-on in Blender: Infer > Reconstruct, rendered"
 zip=$(ls -t dist/infermod-*.zip | head -n 1)
 user_dir=$(mktemp -d)
 trap 'rm -rf "$user_dir"' EXIT
+rm -f "$out/reconstruction.png"
+if ! BLENDER_USER_SCRIPTS="$user_dir/scripts" BLENDER_USER_CONFIG="$user_dir/config" \
+  blender -b --factory-startup --python-exit-code 1 --python blend_examples/reconstruct_and_render.py -- \
+  "$zip" "$scene/cloud.ply" "$scene/templates" "$out/reconstruction.png" "$out/reconstruction.blend" > "$out/blender_reconstruct.log" 2>&1; then
+  cat "$out/blender_reconstruct.log"; echo "Blender step failed (log above)"; exit 1
+fi
+grep "^infermod:" "$out/blender_reconstruct.log"
+
+echo; echo "== 4. a real scan: what the file holds"
+"$cli" info "$scan"
+
+echo; echo "== 5. normals (k-nearest-neighbour PCA, oriented to the PCD VIEWPOINT) -> PLY"
+"$cli" convert "$scan" "$out/milk_with_normals.ply" --estimate-normals
+"$cli" info "$out/milk_with_normals.ply"
+
+echo; echo "== 6. the add-on in Blender: import the scan, render it coloured by normal"
 rm -f "$out/milk_normals.png"
 if ! BLENDER_USER_SCRIPTS="$user_dir/scripts" BLENDER_USER_CONFIG="$user_dir/config" \
   blender -b --factory-startup --python-exit-code 1 --python blend_examples/import_and_render.py -- \
@@ -43,4 +52,4 @@ if ! BLENDER_USER_SCRIPTS="$user_dir/scripts" BLENDER_USER_CONFIG="$user_dir/con
   cat "$out/blender.log"; echo "Blender step failed (log above)"; exit 1
 fi
 grep "^infermod:" "$out/blender.log"
-echo; echo "Wrote $out/reconstruction/ (one closed mesh per object, RESULT.json, eval.json), $out/milk_with_normals.ply, $out/milk_normals.png and $out/milk.blend"
+echo; echo "Wrote $out/reconstruction/ (one closed mesh per object, RESULT.json, eval.json), $out/reconstruction.png, $out/milk_with_normals.ply, $out/milk_normals.png and $out/milk.blend"
