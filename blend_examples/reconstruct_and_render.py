@@ -43,7 +43,8 @@ def template_collection(folder):
     bpy.context.scene.collection.children.link(coll)
     for i, name in enumerate(sorted(f for f in os.listdir(folder) if f.endswith(".obj"))):
         me = bpy.data.meshes.new(name[:-4])
-        me.from_pydata(*read_obj(os.path.join(folder, name)), [])
+        vertices, faces = read_obj(os.path.join(folder, name))
+        me.from_pydata(vertices, [], faces)
         me.update()
         ob = bpy.data.objects.new(name[:-4], me)
         ob.location = (1.0 + 0.4 * i, 1.0, 0.0)
@@ -63,7 +64,7 @@ def material(name, colour):
 def stage(scene, objects):
     lo = Vector((min(o.matrix_world.translation.x for o in objects), min(o.matrix_world.translation.y for o in objects), 0))
     hi = Vector((max(o.matrix_world.translation.x for o in objects), max(o.matrix_world.translation.y for o in objects), 0))
-    centre, size = (lo + hi) / 2, max((hi - lo).length, 0.3)
+    centre, size = (lo + hi) / 2, max((hi - lo).length, 0.4)
     floor = bpy.data.meshes.new("floor")
     s = 2 * size
     floor.from_pydata([(centre.x - s, centre.y - s, 0), (centre.x + s, centre.y - s, 0), (centre.x + s, centre.y + s, 0),
@@ -72,8 +73,9 @@ def stage(scene, objects):
     fo.data.materials.append(material("floor", (0.6, 0.6, 0.6, 1)))
     scene.collection.objects.link(fo)
     cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
-    cam.location = centre + Vector((0.9 * size, -1.3 * size, 1.1 * size))
-    cam.rotation_euler = (centre - cam.location).to_track_quat('-Z', 'Y').to_euler()
+    target = centre + Vector((0, 0, sum(o.matrix_world.translation.z for o in objects) / len(objects)))
+    cam.location = target + Vector((1.5 * size, -2.2 * size, 1.7 * size))
+    cam.rotation_euler = (target - cam.location).to_track_quat('-Z', 'Y').to_euler()
     cam.data.angle = math.radians(45)
     scene.collection.objects.link(cam)
     scene.camera = cam
