@@ -62,6 +62,11 @@ int run_reconstruct(ReconstructArgs& a) {
     library = PriorLibrary::load_or_empty(a.priors_cache, &problem);
     if (!problem.empty()) std::printf("priors      cache %s not used: %s\n", a.priors_cache.c_str(), problem.c_str());
   }
+  double density = 0.0;
+  {
+    KdTree tree(cloud.positions);
+    density = measure_cloud_density(cloud.positions, tree, a.options.seed);
+  }
   std::vector<TemplateModel> models;
   std::map<std::string, std::string> paths;
   t = Stopwatch();
@@ -71,9 +76,9 @@ int run_reconstruct(ReconstructArgs& a) {
     const std::string name = spec.substr(0, eq), path = spec.substr(eq + 1);
     INFERMOD_CHECK(!paths.count(name), "--template: the name " << name << " is given twice");
     paths[name] = path;
-    models.push_back(prepare_template(name, read_mesh(path), a.model, &library, progress));
+    models.push_back(prepare_template(name, read_mesh(path), a.model, &library, progress, density));
     const TemplateModel& m = models.back();
-    std::printf("template    %-16s %5d priors %4zu roots  %7.3f s%s%s\n", name.c_str(), m.priors.size(), m.root_candidates.size(),
+    std::printf("template    %-16s %5d priors %4zu roots  delta %.4g  %7.3f s%s%s\n", name.c_str(), m.priors.size(), m.root_candidates.size(), m.priors.delta,
                 m.analysis_seconds, m.priors_reused ? "  (cached)" : "", m.winding_flipped ? "  (faces were wound inward: flipped)" : "");
     if (m.holes_filled) std::printf("            %-16s %d holes closed\n", "", m.holes_filled);
   }
@@ -82,10 +87,7 @@ int run_reconstruct(ReconstructArgs& a) {
 
   // Calibration needs the scene's density; measure it on the cloud.
   t = Stopwatch();
-  {
-    KdTree tree(cloud.positions);
-    calibrate_tolerances(models, measure_cloud_density(cloud.positions, tree, a.options.seed), a.options, progress);
-  }
+  calibrate_tolerances(models, density, a.options, progress);
   const double calibration_s = t.seconds();
   for (const auto& m : models)
     std::printf("tolerance   %-16s root %.4f ring %.4f  (%d correct of %d seeds on its own scan)\n", m.name.c_str(), m.tol_root,
@@ -185,6 +187,7 @@ Verb add_reconstruct_verb(CLI::App& app) {
     a->options.coarse_icp_iterations = 0, a->options.challenge_seeds = 0, a->options.ground = GroundRemoval::Off;
     a->options.min_purity = 0.0, a->options.removal.mode = RemovalMode::BoundingBox;
   }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
+  sub->add_option("--min-patch-points", a->model.min_patch_points, "Grow delta until a fully seen patch holds this many cloud points (0 = keep delta)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--min-support", a->options.min_object_support, "Pose support a coarse pose needs before structure recognition")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--node-quantile", a->options.node_quantile, "Calibration quantile of the node match threshold")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--tolerance-floor", a->options.tolerance_floor, "Stop when tolerances fall below this fraction of their start")->capture_default_str()->check(CLI::Range(0.01, 1.0));

@@ -167,20 +167,22 @@ class Reconstructor {
     PriorLibrary library;
     if (!prior_cache.empty() && std::filesystem::exists(prior_cache))
       library = PriorLibrary::load_or_empty(prior_cache, &cache_problem_);
+    double density = 0.0;
+    {
+      KdTree tree(cloud_.positions);
+      density = measure_cloud_density(cloud_.positions, tree, options_.seed);
+    }
     auto t = Clock::now();
     for (std::size_t i = 0; i < inputs.size(); ++i) {
       prog.step(0.3 * static_cast<double>(i) / static_cast<double>(inputs.size()), "analysing template " + inputs[i].name);
       models_.push_back(prepare_template(inputs[i].name, std::move(inputs[i].mesh), o.model,
-                                         prior_cache.empty() ? nullptr : &library, prog));
+                                         prior_cache.empty() ? nullptr : &library, prog, density));
     }
     analysis_s_ = since(t);
     if (!prior_cache.empty()) library.save(prior_cache);
     t = Clock::now();
     prog.step(0.3, "calibrating tolerances");
-    {
-      KdTree tree(cloud_.positions);
-      calibrate_tolerances(models_, measure_cloud_density(cloud_.positions, tree, options_.seed), options_, prog);
-    }
+    calibrate_tolerances(models_, density, options_, prog);
     calibration_s_ = since(t);
     prog.step(0.6, "indexing the cloud");
     scene_ = std::make_unique<SceneReconstructor>(cloud_, models_, options_, prog);

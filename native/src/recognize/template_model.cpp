@@ -68,8 +68,19 @@ int fill_boundary_loops(Mesh& mesh) {
   return loops;
 }
 
-TemplateModel prepare_template(const std::string& name, Mesh mesh, const TemplateModelOptions& options,
-                               PriorLibrary* library, Progress& progress) {
+double support_radius_for(const Mesh& mesh, const TemplateModelOptions& options, double cloud_density) {
+  const double diagonal = (mesh.vertices.colwise().maxCoeff() - mesh.vertices.colwise().minCoeff()).cast<double>().norm();
+  double delta = options.analysis.delta > 0.0 ? options.analysis.delta : options.analysis.delta_fraction * diagonal;
+  if (cloud_density > 0.0 && options.min_patch_points > 0.0) {
+    const double needed = std::sqrt(options.min_patch_points / (3.14159265358979323846 * cloud_density));
+    delta = std::max(delta, std::min(needed, options.max_delta_fraction * diagonal));
+  }
+  return delta;
+}
+
+TemplateModel prepare_template(const std::string& name, Mesh mesh, const TemplateModelOptions& options_in,
+                               PriorLibrary* library, Progress& progress, double cloud_density) {
+  TemplateModelOptions options = options_in;
   INFERMOD_CHECK(!name.empty(), "a template needs a name");
   INFERMOD_CHECK(mesh.vertices.rows() > 0 && mesh.faces.rows() > 0, "template " << name << " has no faces");
   validate_mesh(mesh, ("template " + name).c_str());
@@ -79,6 +90,7 @@ TemplateModel prepare_template(const std::string& name, Mesh mesh, const Templat
   TemplateModel m;
   m.name = name;
   m.winding_flipped = orient_mesh_outward(mesh);
+  options.analysis.delta = support_radius_for(mesh, options, cloud_density);
   Mesh filled = mesh;
   m.holes_filled = options.fill_holes ? fill_boundary_loops(filled) : 0;
   m.mesh = std::move(mesh);

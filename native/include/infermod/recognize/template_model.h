@@ -23,6 +23,12 @@ struct TemplateModelOptions {
   /// each loop's centroid and sample the caps, so that every reconstructed solid comes out
   /// closed. The caps are not analysed (their creases would count as features).
   bool fill_holes = true;
+  /// Beyond the dissertation: when the scene cloud's density is known, the support radius grows
+  /// (never shrinks) until a fully seen patch holds this many cloud points, so that sparse scans
+  /// still give patches with enough points to describe (at most max_delta_fraction of the
+  /// diagonal). 0 keeps delta as analysis gives it.
+  double min_patch_points = 0.0;  // measured on the harness scene 1 at 50% density: F1 0.50 off, 0.13 at 25, 0.42 at 40, 0.48 at 60 (BENCHMARKS.md)
+  double max_delta_fraction = 0.15;
 };
 
 struct TemplateModel {
@@ -65,7 +71,14 @@ int fill_boundary_loops(Mesh& mesh);
 /// Prepares a template: validates the mesh, orients it outward, analyses it (through library
 /// when given: an unchanged template is not analysed again) and samples it densely.
 /// Throws Error for an empty name, an invalid or empty mesh, or bad options.
+/// cloud_density (points per unit area, measure_cloud_density; 0 = unknown) sets the support
+/// radius as TemplateModelOptions::min_patch_points says.
 TemplateModel prepare_template(const std::string& name, Mesh mesh, const TemplateModelOptions& options,
-                               PriorLibrary* library = nullptr, Progress& progress = no_progress());
+                               PriorLibrary* library = nullptr, Progress& progress = no_progress(), double cloud_density = 0.0);
+
+/// The support radius prepare_template analyses with: the analysis options' delta (or
+/// delta_fraction x diagonal), raised to sqrt(min_patch_points / (pi density)) when the cloud is
+/// sparser than that, and capped at max_delta_fraction x diagonal.
+double support_radius_for(const Mesh& mesh, const TemplateModelOptions& options, double cloud_density);
 
 }  // namespace infermod
