@@ -30,7 +30,10 @@ SECTIONS = [
     ("harness", "Benchmark harness: scenes, scans, peers (issue 5)",
      "Plots of this run: ![time vs points](docs/images/harness_time_vs_points.png) "
      "![F1 vs density](docs/images/harness_f1_vs_density.png) (copied from bench/out by hand after "
-     "the full `bench/run_benchmarks.py` run below)."),
+     "the `bench/run_benchmarks.py` run below; its command line says whether it was the quick suite)."),
+    ("reconstruct_modes", "Reconstruct: the dissertation's choices vs infermod's (issue 6)",
+     "The harness above has infermod's Reconstruct against Open3D; this compares, on the same clouds, the "
+     "default pipeline with the dissertation's choices (docs/reconstruct.md lists each departure)."),
     ("generate", "Generate (issue 7)",
      "Goal: the block example in under 0.5 s end to end (the dissertation: about 16 s); side by side with "
      "Blender's Array + Curve modifiers on the same template and curve."),
@@ -51,7 +54,28 @@ def demote_headings(text):
     return "\n".join(out)
 
 
+def previous_sections():
+    """Title -> body of each section of the current BENCHMARKS.md, so that a section whose
+    script did not run on this machine keeps its last measured text (with its own machine and
+    revision lines) instead of disappearing."""
+    path = os.path.join(REPO, "BENCHMARKS.md")
+    if not os.path.exists(path):
+        return {}
+    sections, title, body = {}, None, []
+    for line in open(path).read().splitlines():
+        if line.startswith("## "):
+            if title:
+                sections[title] = "\n".join(body).strip() + "\n"
+            title, body = line[3:].strip(), []
+        elif title:
+            body.append(line)
+    if title:
+        sections[title] = "\n".join(body).strip() + "\n"
+    return sections
+
+
 def main():
+    old = previous_sections()
     parts = ["# Benchmarks\n",
              "Every table below was written by a script in `bench/` (the command is in each section), on this "
              "project's machine kind (2 cores, no GPU), with the peer run on the same data in the same process "
@@ -61,6 +85,9 @@ def main():
     for name, title, goal in SECTIONS:
         paths = sorted(glob.glob(os.path.join(OUT, name + ".md")))
         if not paths:
+            if title in old:
+                parts.append("## %s\n" % title)
+                parts.append(old[title])
             continue
         parts.append("## %s\n" % title)
         if goal:
