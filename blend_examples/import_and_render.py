@@ -10,9 +10,10 @@ import os
 import sys
 import time
 
-import addon_utils
 import bpy
 import numpy as np
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from render_common import install_addon, render  # noqa: E402
 from mathutils import Matrix, Vector
 
 
@@ -21,13 +22,6 @@ def args():
     if len(argv) != 4:
         raise SystemExit("usage: ... -- ADDON.zip CLOUD PNG BLEND")
     return argv
-
-
-def install_addon(zip_path):
-    bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
-    addon_utils.enable("infermod", default_set=True, handle_error=None)
-    if not hasattr(bpy.types, "INFERMOD_OT_import_cloud"):
-        raise SystemExit("infermod: the add-on did not register its import operator")
 
 
 def empty_scene():
@@ -86,21 +80,6 @@ def camera_at_sensor(scene, points):
     cam.matrix_world = Matrix.Translation((0, 0, 0)) @ rot.to_4x4()
     scene.collection.objects.link(cam)
     scene.camera = cam
-
-
-def render(scene, png):
-    scene.render.engine = 'CYCLES'
-    scene.cycles.device = 'CPU'
-    scene.cycles.samples = 16
-    scene.cycles.use_denoising = False  # Debian's Cycles is built without OpenImageDenoise
-    scene.render.resolution_x, scene.render.resolution_y = 640, 480
-    scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = 'PNG'
-    scene.render.filepath = png
-    if scene.world is None:
-        scene.world = bpy.data.worlds.new("World")
-    scene.world.color = (0.02, 0.02, 0.025)
-    bpy.ops.render.render(write_still=True)
 
 
 def main():

@@ -12,8 +12,9 @@ import os
 import sys
 import time
 
-import addon_utils
 import bpy
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from render_common import install_addon, render  # noqa: E402
 from mathutils import Vector
 
 COLOURS = [(0.8, 0.35, 0.1, 1), (0.15, 0.45, 0.8, 1), (0.3, 0.7, 0.3, 1), (0.75, 0.7, 0.2, 1)]
@@ -85,24 +86,9 @@ def stage(scene, objects):
     scene.collection.objects.link(sun)
 
 
-def render(scene, png):
-    scene.render.engine = 'CYCLES'
-    scene.cycles.device = 'CPU'
-    scene.cycles.samples = 16
-    scene.cycles.use_denoising = False  # Debian's Cycles is built without OpenImageDenoise
-    scene.render.resolution_x, scene.render.resolution_y = 640, 480
-    scene.render.image_settings.file_format = 'PNG'
-    scene.render.filepath = png
-    if scene.world is None:
-        scene.world = bpy.data.worlds.new("World")
-    scene.world.color = (0.25, 0.27, 0.3)
-    bpy.ops.render.render(write_still=True)
-
-
 def main():
     zip_path, cloud_path, template_dir, png, blend = args()
-    bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
-    addon_utils.enable("infermod", default_set=True, handle_error=None)
+    install_addon(zip_path)
     for ob in list(bpy.data.objects):
         bpy.data.objects.remove(ob)
     scene = bpy.context.scene
@@ -126,7 +112,7 @@ def main():
                                                                    + tuple(o.matrix_world.translation)))
     print("infermod: Reconstruct found %d objects in %.1f s (collection %s)" % (len(out.objects), seconds, out.name))
     stage(scene, list(out.objects))
-    render(scene, png)
+    render(scene, png, world=(0.25, 0.27, 0.3))
     print("infermod: rendered %s" % png)
     bpy.ops.wm.save_as_mainfile(filepath=blend)
     print("infermod: saved %s" % blend)
