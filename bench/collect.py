@@ -34,6 +34,9 @@ SECTIONS = [
     ("reconstruct_modes", "Reconstruct: the dissertation's choices vs infermod's (issue 6)",
      "The harness above has infermod's Reconstruct against Open3D; this compares, on the same clouds, the "
      "default pipeline with the dissertation's choices (docs/reconstruct.md lists each departure)."),
+    ("reconstruct_sizes", "Reconstruct at the full harness sizes (issue 6)",
+     "Targets: about 50k points / 24 objects in under 5 s, about 650k points in under 30 s (the dissertation: 662 s "
+     "and 2161 s)."),
     ("generate", "Generate (issue 7)",
      "Goal: the block example in under 0.5 s end to end (the dissertation: about 16 s); side by side with "
      "Blender's Array + Curve modifiers on the same template and curve."),

@@ -1,0 +1,63 @@
+"""infermod reconstruct at the full harness sizes (scene 1 of the full suite: 24 YCB objects,
+174k points; scene 6: 60 objects, 641k points), end to end with solids, peak memory from
+/usr/bin/time. Open3D's numbers on the same scenes (same pile and scan seeds and sizes) are
+in the harness tables of a full `bench/run_benchmarks.py` run. Writes bench/out/reconstruct_sizes.md.
+
+    .venv/bin/python bench/bench_reconstruct_sizes.py
+"""
+import json
+import os
+import re
+import subprocess
+import time
+
+from common import OUT, REPO, git_revision, machine
+
+SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
+YCB = ["CrackerBox", "MustardBottle", "PowerDrill", "TomatoSoupCan", "PottedMeatCan", "Banana", "MasterChefCan", "GelatinBox"]
+CASES = [("24 objects", 24, 5, 260), ("60 objects", 60, 6, 450)]
+
+
+def main():
+    exe = os.path.join(REPO, "build", "native", "infermod")
+    work = os.path.join(OUT, "sizes")
+    os.makedirs(work, exist_ok=True)
+    templates = sum([["--template", "%s=%s" % (n, os.path.join(SHARED, "ycb", "Ycb%s.obj" % n))] for n in YCB], [])
+    cache = os.path.join(work, "priors.bin")
+    rows = []
+    for name, count, views, res in CASES:
+        scene, cloud, out = (os.path.join(work, "%d.%s" % (count, e)) for e in ("json", "ply", "out"))
+        subprocess.run([exe, "pile", *templates, "--count", str(count), "--seed", "1", "--out", scene], check=True, capture_output=True)
+        subprocess.run([exe, "scan", scene, "--out", cloud, "--views", str(views), "--resolution", str(res), "--normals",
+                        "estimated", "--seed", "1"], check=True, capture_output=True)
+        t = time.perf_counter()
+        r = subprocess.run(["/usr/bin/time", "-v", exe, "reconstruct", cloud, *templates, "--out", out, "--priors-cache", cache],
+                           capture_output=True, text=True, check=True)
+        secs = time.perf_counter() - t
+        peak = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", r.stderr).group(1)) / 1024
+        res_json = json.load(open(os.path.join(out, "RESULT.json")))
+        ev_path = os.path.join(out, "eval.json")
+        subprocess.run([exe, "eval", "--truth", scene, "--result", os.path.join(out, "RESULT.json"), "--json", ev_path],
+                       check=True, capture_output=True)
+        ev = json.load(open(ev_path))
+        points = int(re.search(r"read +(\d+) points", r.stdout).group(1))
+        rows.append((name, points, secs, peak, res_json["timings_s"], ev))
+        print(name, points, "%.1f s" % secs, "F1 %.2f" % ev["f1"], flush=True)
+    L = ["# Reconstruct at the full harness sizes", "",
+         "Machine: %s  " % machine(), "Revision: %s; command: `.venv/bin/python bench/bench_reconstruct_sizes.py`." % git_revision(), "",
+         "The full suite's scene 1 and scene 6 (`infermod pile --seed 1`, `infermod scan --seed 1`: 5 views at 260x260 rays "
+         "and 6 views at 450x450), end to end with solids; the first case analyses the 8 templates from scratch, the second "
+         "loads the cache. Open3D FPFH+RANSAC+ICP on these same scenes (the session-1 full harness run, "
+         "BENCHMARKS.md as of commit 08b1322): scene 1 F1 0.78 in 17.4 s, scene 6 F1 0.91 in 131.4 s.", "",
+         "| scene | points | wall s | peak MB | analysis s | calibration s | search s | structure s | solids s | correct | found | F1 | wrong template | missed | duplicates |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, points, secs, peak, t, ev in rows:
+        L.append("| %s | %d | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %d/%d | %d | %.2f | %d | %d | %d |" % (
+            name, points, secs, peak, t["analysis"], t["calibration"], t["search"], t["structure"], t["solids"], ev["correct"],
+            ev["true_objects"], ev["found_objects"], ev["f1"], ev["errors"]["wrong_template"], ev["errors"]["missed"], ev["duplicates"]))
+    open(os.path.join(OUT, "reconstruct_sizes.md"), "w").write("\n".join(L) + "\n")
+    print("\n".join(L))
+
+
+if __name__ == "__main__":
+    main()
