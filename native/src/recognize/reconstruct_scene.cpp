@@ -85,10 +85,8 @@ struct SceneReconstructor::Impl {
   ReconstructTimings timings;
   std::size_t initial_active = 0;
 
-  Impl(const PointCloud& c, const std::vector<TemplateModel>& m, const ReconstructOptions& opt)
-      : models(m), o(opt), comparator(m.front().priors.options.omega, opt.kappa, opt.sign_flips, opt.normal_weight) {
-    (void)c;
-  }
+  Impl(const std::vector<TemplateModel>& m, const ReconstructOptions& opt)
+      : models(m), o(opt), comparator(m.front().priors.options.omega, opt.kappa, opt.sign_flips, opt.normal_weight) {}
 
   CloudView view() const { return {cloud.positions, cloud.normals, *tree, octree->active_mask()}; }
 
@@ -330,7 +328,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
     INFERMOD_CHECK(m.priors.options.omega == models.front().priors.options.omega,
                    "templates " << models.front().name << " and " << m.name << " were analysed with different omega");
   }
-  impl_ = std::make_unique<Impl>(input, models, options);
+  impl_ = std::make_unique<Impl>(models, options);
   Impl& s = *impl_;
   s.cloud.positions = input.positions;
   s.cloud.normals = input.normals;

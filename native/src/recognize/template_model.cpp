@@ -39,8 +39,8 @@ int fill_boundary_loops(Mesh& mesh) {
   std::vector<Eigen::Vector3i> new_faces;
   std::set<std::int32_t> used;
   int loops = 0;
-  for (const auto& [start, unused] : next) {
-    (void)unused;
+  for (const auto& entry : next) {
+    const std::int32_t start = entry.first;
     if (used.count(start)) continue;
     std::vector<std::int32_t> loop;
     std::int32_t v = start;

@@ -14,7 +14,7 @@ struct IcpOptions {
   int initial_iterations = 3;        ///< iterations that use initial_max_distance
   double normal_angle_degrees = 60.0;  ///< pairs whose normals differ by more are ignored (keeps the far side of thin objects apart)
   int min_pairs = 6;                 ///< fewer pairs than this: stop and keep the last transform
-  double tolerance = 1e-5;           ///< stop when a step moves every point less than tolerance * max_distance... relative; > 0
+  double tolerance = 1e-5;           ///< stop (after the initial iterations) when a step's translation plus rotation x gate is below tolerance x gate; > 0
 };
 
 struct IcpResult {
