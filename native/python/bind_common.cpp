@@ -29,6 +29,15 @@ Points points_from_array(const py::array& a, const char* name) {
   return out;
 }
 
+Faces faces_from_array(const py::array& a, const std::string& name) {
+  INFERMOD_CHECK(a.dtype().is(py::dtype::of<std::int32_t>()), name << " must be int32, got " << std::string(py::str(a.dtype())));
+  INFERMOD_CHECK(a.ndim() == 2 && a.shape(1) == 3, name << " must have shape (F, 3)");
+  INFERMOD_CHECK(a.flags() & py::array::c_style, name << " must be C-contiguous");
+  Faces out(a.shape(0), 3);
+  if (a.shape(0) > 0) std::memcpy(out.data(), a.data(), static_cast<std::size_t>(a.shape(0)) * 3 * sizeof(std::int32_t));
+  return out;
+}
+
 namespace {
 template <typename Matrix>
 py::array array_from_matrix(Matrix&& m) {

@@ -23,6 +23,8 @@ void bind_generate(py::module_& m);
 
 /// Copies an (N, 3) float32 C-contiguous array into Points; name is used in the error message.
 Points points_from_array(const py::array& a, const char* name);
+/// #F by 3 int32, C-contiguous triangle indices; Error naming the argument otherwise.
+Faces faces_from_array(const py::array& a, const std::string& name);
 /// Moves m into a new numpy array without copying its data.
 py::array array_from_points(Points&& m);
 py::array array_from_faces(Faces&& m);

@@ -22,15 +22,6 @@ PointsD points_d_from_array(const py::array& a, const char* name) {
   return out;
 }
 
-Faces generate_faces_from_array(const py::array& a, const char* name) {
-  INFERMOD_CHECK(a.dtype().is(py::dtype::of<std::int32_t>()), name << " must be int32, got " << std::string(py::str(a.dtype())));
-  INFERMOD_CHECK(a.ndim() == 2 && a.shape(1) == 3, name << " must have shape (F, 3)");
-  INFERMOD_CHECK(a.flags() & py::array::c_style, name << " must be C-contiguous");
-  Faces out(a.shape(0), 3);
-  if (a.shape(0) > 0) std::memcpy(out.data(), a.data(), static_cast<std::size_t>(a.shape(0)) * 3 * sizeof(std::int32_t));
-  return out;
-}
-
 py::array array_from_points_d(const PointsD& p) {
   py::array_t<double> a({static_cast<py::ssize_t>(p.rows()), static_cast<py::ssize_t>(3)});
   if (p.rows() > 0) std::memcpy(a.mutable_data(), p.data(), static_cast<std::size_t>(p.rows()) * 3 * sizeof(double));
@@ -43,7 +34,7 @@ void bind_generate(py::module_& m) {
   m.def("mesh_quality", [](const py::array& vertices, const py::array& faces, bool self_intersections) {
     Mesh mesh;
     mesh.vertices = points_from_array(vertices, "vertices");
-    mesh.faces = generate_faces_from_array(faces, "faces");
+    mesh.faces = faces_from_array(faces, "faces");
     MeshTopology t;
     std::size_t crossings = 0;
     {
@@ -102,7 +93,7 @@ void bind_generate(py::module_& m) {
                               double sample_spacing, int relax_iterations, int support_required, double strip_width,
                               float voxel_size, std::uint64_t seed, bool build_mesh, py::object progress) {
     const Points v = points_from_array(vertices, "vertices");
-    const Faces f = generate_faces_from_array(faces, "faces");
+    const Faces f = faces_from_array(faces, "faces");
     Annotations a;
     a.axis = axis;
     a.repeat = std::move(repeat);

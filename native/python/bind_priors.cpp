@@ -34,15 +34,6 @@ py::array vector_array(const Eigen::VectorXd& v) { return copy_array(v.data(), {
 template <typename T>
 py::array std_array(const std::vector<T>& v) { return copy_array(v.data(), {static_cast<py::ssize_t>(v.size())}); }
 
-Faces faces_from_array(const py::array& a, const char* name) {
-  INFERMOD_CHECK(a.dtype().is(py::dtype::of<std::int32_t>()), name << " must be int32, got " << std::string(py::str(a.dtype())));
-  INFERMOD_CHECK(a.ndim() == 2 && a.shape(1) == 3, name << " must have shape (F, 3)");
-  INFERMOD_CHECK(a.flags() & py::array::c_style, name << " must be C-contiguous");
-  Faces out(a.shape(0), 3);
-  if (a.shape(0) > 0) std::memcpy(out.data(), a.data(), static_cast<std::size_t>(a.shape(0)) * 3 * sizeof(std::int32_t));
-  return out;
-}
-
 /// The option fields by name: one table serves defaults, parsing and the result's echo.
 template <typename Fn>
 void for_each_option(TemplateAnalysisOptions& o, Fn&& fn) {

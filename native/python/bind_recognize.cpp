@@ -99,15 +99,6 @@ AllOptions options_from_dict(const py::dict& d) {
   return o;
 }
 
-Faces faces_from_array(const py::array& a, const std::string& name) {
-  INFERMOD_CHECK(a.dtype().is(py::dtype::of<std::int32_t>()), name << " must be int32, got " << std::string(py::str(a.dtype())));
-  INFERMOD_CHECK(a.ndim() == 2 && a.shape(1) == 3, name << " must have shape (F, 3)");
-  INFERMOD_CHECK(a.flags() & py::array::c_style, name << " must be C-contiguous");
-  Faces out(a.shape(0), 3);
-  if (a.shape(0) > 0) std::memcpy(out.data(), a.data(), static_cast<std::size_t>(a.shape(0)) * 3 * sizeof(std::int32_t));
-  return out;
-}
-
 py::array pose_array(const Similarity& t) {
   const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> m = t.matrix();
   py::array_t<double> a(std::vector<py::ssize_t>{4, 4}, std::vector<py::ssize_t>{4 * sizeof(double), sizeof(double)});

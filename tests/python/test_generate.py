@@ -1,37 +1,18 @@
 """Generate through the binding (issue 7): numpy in, numpy out, errors as exceptions."""
+import os
+import sys
+
 import numpy as np
 import pytest
 
 from infermod import core
 
-
-def lattice_box(size=(2.0, 1.0, 1.0), n=(8, 4, 4)):
-    """Closed box [0, size] with a lattice of n cells per axis on its faces: (vertices, faces)."""
-    ids, verts, faces = {}, [], []
-
-    def vid(c):
-        if c not in ids:
-            ids[c] = len(verts)
-            verts.append([size[k] * c[k] / n[k] for k in range(3)])
-        return ids[c]
-
-    for axis in range(3):
-        a, b = (axis + 1) % 3, (axis + 2) % 3
-        for side in (0, 1):
-            for i in range(n[a]):
-                for j in range(n[b]):
-                    def corner(di, dj):
-                        c = [0, 0, 0]
-                        c[axis] = n[axis] if side else 0
-                        c[a], c[b] = i + di, j + dj
-                        return vid(tuple(c))
-                    v00, v10, v11, v01 = corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)
-                    faces += [[v00, v10, v11], [v00, v11, v01]] if side else [[v00, v11, v10], [v00, v01, v11]]
-    return np.array(verts, np.float32), np.array(faces, np.int32)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "blend_examples"))
+from generate_templates import lattice_box  # noqa: E402
 
 
 def block():
-    v, f = lattice_box()
+    v, f = lattice_box((2.0, 1.0, 1.0), (8, 4, 4))
     repeat = np.flatnonzero((v[:, 0] >= 0.5 - 1e-5) & (v[:, 0] <= 1.5 + 1e-5))
     return v, f, core.Annotations(repeat=repeat.tolist())
 
