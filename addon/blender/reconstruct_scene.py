@@ -20,6 +20,7 @@ CANDIDATE_NAME = "infermod candidate"
 #: Custom properties on every output object.
 PROP_TEMPLATE, PROP_SCORE = "infer_template", "infer_score"
 PROP_FITTED, PROP_INFERRED, PROP_CONTRADICTED = "infer_patches_fitted", "infer_patches_inferred", "infer_patches_contradicted"
+PROP_FOUND_BY = "infer_found_by"
 
 
 @dataclass
@@ -140,6 +141,7 @@ def build_output(context, inputs: Inputs, objects, output: str):
             ob[PROP_FITTED] = int(obj.patches_fitted)
             ob[PROP_INFERRED] = int(obj.patches_inferred)
             ob[PROP_CONTRADICTED] = int(obj.patches_contradicted)
+            ob[PROP_FOUND_BY] = obj.found_by
             coll.objects.link(ob)
             out.append(ob)
         context.scene.collection.children.link(coll)

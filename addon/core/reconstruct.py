@@ -33,8 +33,9 @@ class ReconstructOptions:
     scales: Sequence[float] = (1.0,)  #: instance scales searched (concentric spheres, Example 13)
     estimate_scale: bool = False  #: refine each object's scale (else the matched sphere's)
     removal: str = "surface"  #: points an object explains: "surface" (near its posed surface) or "box" (its oriented box, the fast mode)
-    ground: str = "auto"  #: remove the dominant plane first: "auto" (when it holds >= 15% of the points), "on", "off"
+    ground: str = "auto"  #: remove the dominant plane first: "auto" (when it holds >= 30% of the points), "on", "off"
     max_objects: int = 0  #: stop after this many objects; 0 = no limit
+    sweep: bool = True  #: after the patch search, search leftover clusters by point-pair voting (finds sparsely scanned objects)
     seed: int = 1  #: seeds the analysis, seed rounds and RANSAC: the same inputs give the same result on any thread count
     build_solids: bool = True  #: reconstruct(): build each object's closed mesh (MLS + contouring)
 
@@ -60,6 +61,7 @@ class FoundObject:
     patches_fitted: int = 0  #: priors matched to cloud data and fitted by ICP
     patches_inferred: int = 0  #: occluded priors placed by the propagated transform
     patches_contradicted: int = 0
+    found_by: str = "patches"  #: "patches" (the dissertation's seed search) or "point pairs" (the leftover sweep)
     coverage: float = 0.0  #: fraction of the template surface explained by cloud points
     removed_points: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))  #: cloud indices it explains
     scale: float = 1.0  #: the pose's uniform scale
@@ -86,7 +88,7 @@ class ReconstructResult:
     ground: np.ndarray  #: int32 indices of the removed dominant plane
     templates: list  #: per template: name, tol_root/tol_ring in force, calibration counts, priors, delta, ...
     stats: dict  #: seeds, hypotheses, structure/verification failures, duplicates, rejected, stop_reason, ...
-    timings: dict  #: wall seconds: analysis, calibration, setup, search, structure, solids, total
+    timings: dict  #: wall seconds: analysis, calibration, setup, search, structure, sweep, solids, total
     cloud_density: float = 0.0  #: points per unit area measured on the cloud
     normals_estimated: bool = False  #: the cloud had no normals; they were estimated (see estimate_oriented_normals)
     cache_problem: str = ""  #: why an existing prior cache file was not used ("" when fine or absent)

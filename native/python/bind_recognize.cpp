@@ -66,6 +66,7 @@ void for_each_option(AllOptions& o, Fn&& fn) {
        s.ground = g == "off" ? GroundRemoval::Off : g == "on" ? GroundRemoval::On : GroundRemoval::Auto;
      });
   num("max_objects", s.max_objects);
+  num("sweep", s.sweep);
   // One seed for the analysis and the search, as the CLI does.
   fn("seed", [&]() { return py::cast(s.seed); }, [&](py::handle v) { s.seed = an.seed = v.cast<std::uint64_t>(); });
   num("build_solids", s.build_solids);
@@ -236,13 +237,14 @@ class Reconstructor {
     stats["rejected"] = s.rejected, stats["tolerance_steps"] = s.tolerance_steps;
     stats["final_tolerance_factor"] = s.final_tolerance_factor, stats["ground_points"] = s.ground_points;
     stats["stop_reason"] = s.stop_reason;
+    stats["sweep_clusters"] = s.sweep_clusters, stats["sweep_objects"] = s.sweep_objects;
     d["stats"] = stats;
     const ReconstructTimings& t = r.timings;
     py::dict timings;
     timings["analysis"] = analysis_s_, timings["calibration"] = calibration_s_, timings["setup"] = setup_s_;
     timings["prepare"] = t.prepare, timings["ground"] = t.ground, timings["search"] = t.search;
-    timings["structure"] = t.structure, timings["solids"] = solids_s_;
-    timings["total"] = setup_s_ + t.search + t.structure + solids_s_;
+    timings["structure"] = t.structure, timings["sweep"] = t.sweep, timings["solids"] = solids_s_;
+    timings["total"] = setup_s_ + t.search + t.structure + t.sweep + solids_s_;
     d["timings"] = timings;
     py::list templates;
     for (std::size_t i = 0; i < models_.size(); ++i) {
@@ -320,6 +322,7 @@ class Reconstructor {
     py::dict d;
     d["handle"] = handle;
     d["template"] = o.template_name;
+    d["found_by"] = o.found_by;
     d["pose"] = pose_array(o.pose);
     d["scale"] = o.pose.scale;
     d["score"] = o.score, d["root_score"] = o.root_score, d["ring_score"] = o.ring_score;

@@ -95,6 +95,7 @@ def test_reconstruct_solids_at_the_true_poses(addon, setup):
     for o in obs:
         assert 0.0 < o["infer_score"] <= 1.0 and o["infer_patches_fitted"] >= 3
         assert "infer_patches_inferred" in o and "infer_patches_contradicted" in o
+        assert o["infer_found_by"] in ("patches", "point pairs")
         assert o.data.name not in before[2] and len(o.data.polygons) > 0
         # the solid in the pose's local frame: its vertices lie around the template's own box
         v = np.empty(len(o.data.vertices) * 3, np.float32)

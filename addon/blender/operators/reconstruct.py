@@ -88,6 +88,8 @@ class INFERMOD_OT_reconstruct(bpy.types.Operator):
     ground: EnumProperty(name="Ground", items=GROUNDS, default='auto')
     estimate_scale: BoolProperty(name="Estimate Scale", default=False, description="Refine each object's scale")
     max_objects: IntProperty(name="Max Objects", default=0, min=0, description="Stop after this many (0 = no limit)")
+    sweep: BoolProperty(name="Point-Pair Sweep", default=True,
+                        description="After the patch search, look for sparsely scanned objects in the leftover clusters")
     seed: IntProperty(name="Seed", default=1, min=0)
     use_cache: BoolProperty(name="Use Cache", default=True,
                             description="Reuse stored template analyses when the mesh and parameters are unchanged")
@@ -100,7 +102,7 @@ class INFERMOD_OT_reconstruct(bpy.types.Operator):
     def _options(self):
         return core.ReconstructOptions(delta_fraction=self.delta_fraction, ring=self.ring, tol_root=self.tol_root,
                                        tol_ring=self.tol_ring, removal=self.removal, ground=self.ground,
-                                       estimate_scale=self.estimate_scale, max_objects=self.max_objects,
+                                       estimate_scale=self.estimate_scale, max_objects=self.max_objects, sweep=self.sweep,
                                        seed=self.seed, build_solids=self.output == 'SOLID')
 
     def _run_all(self, progress):
@@ -279,7 +281,9 @@ class INFERMOD_PG_reconstruct(bpy.types.PropertyGroup):
     removal: EnumProperty(name="Removal", items=REMOVALS, default='surface')
     ground: EnumProperty(name="Ground", items=GROUNDS, default='auto')
     max_objects: IntProperty(name="Max Objects", default=0, min=0, description="Stop after this many (0 = no limit)")
+    sweep: BoolProperty(name="Point-Pair Sweep", default=True,
+                        description="After the patch search, look for sparsely scanned objects in the leftover clusters")
 
 
 #: The panel's settings copied onto the operator it draws.
-PANEL_FIELDS = ("output", "step", "ring", "removal", "ground", "max_objects")
+PANEL_FIELDS = ("output", "step", "ring", "removal", "ground", "max_objects", "sweep")

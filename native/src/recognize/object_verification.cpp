@@ -66,6 +66,9 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
         ++v.explained;
         v.explained_in_box += inside_box;
         supported[static_cast<std::size_t>(s)] = 1;
+        if (o.cover_radius > 0.0)
+          for (const std::int32_t j : model.dense_tree->radius(q.cast<float>(), static_cast<float>(o.cover_radius / pose.scale)))
+            supported[static_cast<std::size_t>(j)] = 1;
       }
     } else if (diff.dot(n) * pose.scale < -o.inside_depth) {
       ++v.violations;

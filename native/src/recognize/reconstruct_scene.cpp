@@ -84,6 +84,10 @@ struct SceneReconstructor::Impl {
   ReconstructStats stats;
   ReconstructTimings timings;
   std::size_t initial_active = 0;
+  // The sweep (after the patch search): pair tables per template, clusters still to search.
+  bool sweep_started = false;
+  std::vector<PointPairModel> pair_models;
+  std::deque<Indices> sweep_clusters;
 
   Impl(const std::vector<TemplateModel>& m, const ReconstructOptions& opt)
       : models(m), o(opt), comparator(m.front().priors.options.omega, opt.kappa, opt.sign_flips, opt.normal_weight) {}
@@ -209,6 +213,8 @@ struct SceneReconstructor::Impl {
     VerificationOptions vo;
     vo.fit_distance = o.verify_distance_fraction * delta;
     vo.inside_depth = o.inside_depth_fraction * delta;
+    // A point stands for 1 / density of surface: a disc of radius 0.56 / sqrt(density).
+    vo.cover_radius = density > 0.0 ? 0.56 / std::sqrt(density) : 0.0;
     const Verification v = verify_object(cv, model, pose.pose, vo);
     if (v.coverage < o.min_coverage || v.purity() < o.min_purity || v.violations > o.max_violation_ratio * v.explained) return at;
     ReconstructedObject obj;
@@ -276,6 +282,99 @@ struct SceneReconstructor::Impl {
         best = std::move(*a.object);
     }
     return best;
+  }
+
+  /// The prior whose patch centre lies nearest to a template-coordinate point: the root the
+  /// structure walk starts from for a voted pose.
+  static std::int32_t nearest_prior(const TemplateModel& model, const Eigen::Vector3d& x) {
+    std::int32_t best = 0;
+    double best_d = 1e300;
+    for (std::size_t i = 0; i < model.priors.frames.size(); ++i) {
+      const double d = (model.priors.frames[i].centre - x).squaredNorm();
+      if (d < best_d) best_d = d, best = static_cast<std::int32_t>(i);
+    }
+    return best;
+  }
+
+  /// Clusters of active points, linked when closer than sweep_link_spacings mean spacings,
+  /// largest first; clusters smaller than min_active are dropped.
+  std::deque<Indices> active_clusters() const {
+    const auto& mask = octree->active_mask();
+    const double spacing = density > 0.0 ? 1.0 / std::sqrt(density) : 0.25 * min_delta;
+    const auto link = static_cast<float>(o.sweep_link_spacings * spacing);
+    std::vector<std::uint8_t> seen(mask.size(), 0);
+    std::vector<Indices> found;
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+      if (!mask[i] || seen[i]) continue;
+      Indices members{static_cast<std::int32_t>(i)};
+      seen[i] = 1;
+      for (std::size_t k = 0; k < members.size(); ++k)
+        for (const std::int32_t j : tree->radius(cloud.positions.row(members[k]).transpose(), link))
+          if (mask[static_cast<std::size_t>(j)] && !seen[static_cast<std::size_t>(j)]) seen[static_cast<std::size_t>(j)] = 1, members.push_back(j);
+      if (static_cast<std::int32_t>(members.size()) >= min_active) found.push_back(std::move(members));
+    }
+    std::stable_sort(found.begin(), found.end(), [](const Indices& a, const Indices& b) { return a.size() > b.size(); });
+    return {std::make_move_iterator(found.begin()), std::make_move_iterator(found.end())};
+  }
+
+  void start_sweep() {
+    sweep_started = true;
+    pair_models.resize(models.size());
+    tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t m) {
+      pair_models[m] = build_point_pair_model(models[m].dense, models[m].dense_normals, models[m].diameter, o.point_pairs);
+    });
+    sweep_clusters = active_clusters();
+  }
+
+  /// The sweep: every template votes for poses among the first cluster's active points; each
+  /// voted pose is tried as a hypothesis rooted at the prior nearest its winning reference
+  /// point, and the candidate whose verification scores best is returned. A cluster that
+  /// yields nothing leaves the queue; one that yields an object is searched again for more.
+  std::optional<ReconstructedObject> sweep_next(Progress& progress) {
+    while (!sweep_clusters.empty()) {
+      Indices pts;
+      for (const std::int32_t i : sweep_clusters.front())
+        if (octree->is_active(i)) pts.push_back(i);
+      if (static_cast<std::int32_t>(pts.size()) < min_active) {
+        sweep_clusters.pop_front();
+        continue;
+      }
+      ++stats.sweep_clusters;
+      progress.step(0.99, "point-pair sweep: " + std::to_string(kept.size()) + " objects, cluster of " + std::to_string(pts.size()) +
+                              " points, " + std::to_string(sweep_clusters.size() - 1) + " more clusters");
+      std::vector<std::vector<PoseVote>> votes(models.size());
+      tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t m) {
+        votes[m] = vote_poses(pair_models[m], cloud.positions, cloud.normals, pts, o.point_pairs);
+      });
+      std::vector<Hypothesis> tries;
+      for (std::size_t m = 0; m < models.size(); ++m)
+        for (const PoseVote& v : votes[m]) {
+          Hypothesis h;
+          h.seed = v.reference, h.model = static_cast<std::int32_t>(m), h.scale = 1.0, h.root_to_cloud = v.pose;
+          h.root = nearest_prior(models[m], v.pose.unapply(cloud.positions.row(v.reference).cast<double>().transpose()));
+          tries.push_back(h);
+        }
+      std::vector<Attempt> attempts(tries.size());
+      tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k]); });
+      std::optional<ReconstructedObject> best;
+      for (auto& a : attempts) {
+        switch (a.outcome) {
+          case Outcome::StructureFailed: ++stats.structure_failures; break;
+          case Outcome::VerificationFailed: ++stats.verification_failures; break;
+          case Outcome::Duplicate: ++stats.duplicates; break;
+          case Outcome::Kept:
+            if (!best || a.object->verification.quality() > best->verification.quality()) best = std::move(a.object);
+            break;
+        }
+      }
+      if (best) {
+        best->found_by = "point pairs";
+        ++stats.sweep_objects;
+        return best;
+      }
+      sweep_clusters.pop_front();
+    }
+    return std::nullopt;
   }
 
   /// Tries the pending hypotheses in order, a batch at a time in parallel on the current cloud,
@@ -450,6 +549,14 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
     msg << "searching: " << s.kept.size() << " objects, " << s.octree->active_count() << " points left, tolerance x"
         << s.factor;
     progress.step(std::clamp(0.5 * explained + 0.5 * (1.0 - s.factor) / (1.0 - s.o.tolerance_floor + 1e-12), 0.0, 0.99), msg.str());
+  }
+  const bool at_limit = s.o.max_objects > 0 && static_cast<std::int32_t>(s.kept.size()) >= s.o.max_objects;
+  if (s.o.sweep && !at_limit) {
+    const auto ts = Clock::now();
+    if (!s.sweep_started) s.start_sweep();
+    auto obj = s.sweep_next(progress);
+    s.timings.sweep += since(ts);
+    if (obj) return obj;
   }
   return std::nullopt;
 }

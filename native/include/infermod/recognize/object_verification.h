@@ -15,6 +15,11 @@ struct VerificationOptions {
   double fit_distance = 0.0;       ///< a cloud point is explained within this distance of the posed surface (length); > 0
   double normal_angle_degrees = 60.0;  ///< ... and with normals agreeing this well
   double inside_depth = 0.0;       ///< a point deeper than this inside the posed solid is a violation (length); > 0
+  /// An explained point covers the template's dense samples within this distance of it
+  /// (length, cloud units), so that coverage measures seen area rather than point count: in a
+  /// sparse scan one point stands for more surface than one dense sample. 0 = only the
+  /// nearest dense sample.
+  double cover_radius = 0.0;
 };
 
 struct Verification {

@@ -14,6 +14,7 @@
 #include "infermod/recognize/object_pose.h"
 #include "infermod/recognize/object_solid.h"
 #include "infermod/recognize/object_verification.h"
+#include "infermod/recognize/point_pair_voting.h"
 #include "infermod/recognize/point_removal.h"
 #include "infermod/recognize/structure_recognition.h"
 
@@ -62,6 +63,14 @@ struct ReconstructOptions {
   double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
   int challenge_seeds = 24;          ///< seeds over a candidate's points for the rival templates (0 = no local competition, the dissertation)
   double max_overlap_fraction = 0.1; ///< a candidate with more of its surface inside a kept object is skipped
+  /// Beyond the dissertation: once the patch search has run out (tolerance floor or too few
+  /// points), each remaining cluster of active points is searched for every template by
+  /// point-pair voting (point_pair_voting.h); the voted poses go through the same refinement,
+  /// structure walk and verification as patch hypotheses, and the best-verified one is kept.
+  /// This finds objects scanned too sparsely for the patch signatures. false = the dissertation.
+  bool sweep = true;
+  PointPairOptions point_pairs;      ///< the sweep's voting
+  double sweep_link_spacings = 3.0;  ///< a cluster links points closer than this many mean point spacings (1 / sqrt(density))
   RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
   double removal_fraction = 0.5;
   GroundRemoval ground = GroundRemoval::Auto;
@@ -74,13 +83,14 @@ struct ReconstructOptions {
 
 /// Stage wall times (seconds) of a run.
 struct ReconstructTimings {
-  double prepare = 0, ground = 0, search = 0, structure = 0, solids = 0, total = 0;
+  double prepare = 0, ground = 0, search = 0, structure = 0, sweep = 0, solids = 0, total = 0;
 };
 
 /// One recognised object.
 struct ReconstructedObject {
   std::int32_t model = -1;          ///< template index
   std::string template_name;
+  std::string found_by = "patches"; ///< "patches" (Algorithm 2's seed search) or "point pairs" (the sweep)
   Similarity pose;                  ///< template -> cloud
   double score = 0.0;               ///< mean s(p, c) of the fitted patches times (1 - contradicted share); in [0, 1]
   double root_score = 0.0, ring_score = 0.0;
@@ -98,6 +108,8 @@ struct ReconstructStats {
   std::size_t verification_failures = 0;
   std::size_t duplicates = 0;
   std::size_t rejected = 0;            ///< rejected by the caller (step mode)
+  std::size_t sweep_clusters = 0;      ///< clusters of leftover points the sweep searched
+  std::size_t sweep_objects = 0;       ///< objects the sweep found
   int tolerance_steps = 0;
   double final_tolerance_factor = 1.0;
   std::size_t ground_points = 0;       ///< removed as the dominant plane
