@@ -100,6 +100,7 @@ int run_reconstruct(ReconstructArgs& a) {
               r.stats.seeds, r.timings.search, r.stats.hypotheses, r.stats.structure_failures, r.stats.verification_failures,
               r.stats.tolerance_steps, r.stats.stop_reason.c_str());
   std::printf("structure                     %7.3f s\n", r.timings.structure);
+  std::printf("competition                   %7.3f s\n", r.timings.challenge);
   std::printf("sweep       %9zu objects %7.3f s  (%zu clusters searched by point-pair voting)\n", r.stats.sweep_objects,
               r.timings.sweep, r.stats.sweep_clusters);
   std::printf("solids      %9zu objects %7.3f s\n", r.objects.size(), r.timings.solids);
@@ -143,7 +144,7 @@ int run_reconstruct(ReconstructArgs& a) {
   const double secs = total.seconds();
   j["timings_s"] = {{"normals", normals_s}, {"analysis", analysis_s}, {"calibration", calibration_s},
                     {"prepare", r.timings.prepare}, {"ground", r.timings.ground}, {"search", r.timings.search},
-                    {"structure", r.timings.structure}, {"sweep", r.timings.sweep}, {"solids", r.timings.solids}, {"total", secs}};
+                    {"structure", r.timings.structure}, {"challenge", r.timings.challenge}, {"sweep", r.timings.sweep}, {"solids", r.timings.solids}, {"total", secs}};
   j["seconds"] = secs;
   const std::string report = a.report.empty() ? (std::filesystem::path(a.out) / "RESULT.json").string() : a.report;
   std::ofstream(report) << j.dump(1) << "\n";
@@ -185,13 +186,15 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_flag("--no-alignment-search", [a](std::int64_t) { a->options.hypothesis.search_alignments = false; }, "Use Eq. 3.10's single alignment per root match");
   sub->add_option("--coarse-icp", a->options.coarse_icp_iterations, "Whole-template ICP iterations before structure recognition (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--challenge", a->options.challenge_seeds, "Seeds for rival templates at each candidate's place (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-polish", [a](std::int64_t) { a->options.polish_steps.clear(); }, "Skip the pose polish (slides along the template's axes that explain more points)");
   sub->add_flag("--no-sweep", [a](std::int64_t) { a->options.sweep = false; }, "Skip the point-pair sweep over leftover clusters after the patch search");
   sub->add_flag("--dissertation", [a](std::int64_t) {
     a->options.normal_weight = 0.0, a->options.sign_flips = false, a->options.hypothesis.search_alignments = false;
     a->options.coarse_icp_iterations = 0, a->options.challenge_seeds = 0, a->options.ground = GroundRemoval::Off;
-    a->options.sweep = false;
+    a->options.sweep = false, a->options.polish_steps.clear(), a->options.precheck_fraction = 0.0;
+    a->options.challenge_point_pairs = 0, a->options.tolerance_floor = 0.5;
     a->options.min_purity = 0.0, a->options.removal.mode = RemovalMode::BoundingBox;
-  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
+  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, tolerances down to 50%, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
   sub->add_option("--min-patch-points", a->model.min_patch_points, "Grow delta until a fully seen patch holds this many cloud points (0 = keep delta)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--min-support", a->options.min_object_support, "Pose support a coarse pose needs before structure recognition")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--node-quantile", a->options.node_quantile, "Calibration quantile of the node match threshold")->capture_default_str()->check(CLI::Range(0.0, 1.0));

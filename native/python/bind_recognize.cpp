@@ -243,8 +243,9 @@ class Reconstructor {
     py::dict timings;
     timings["analysis"] = analysis_s_, timings["calibration"] = calibration_s_, timings["setup"] = setup_s_;
     timings["prepare"] = t.prepare, timings["ground"] = t.ground, timings["search"] = t.search;
-    timings["structure"] = t.structure, timings["sweep"] = t.sweep, timings["solids"] = solids_s_;
-    timings["total"] = setup_s_ + t.search + t.structure + t.sweep + solids_s_;
+    timings["structure"] = t.structure, timings["challenge"] = t.challenge, timings["sweep"] = t.sweep;
+    timings["solids"] = solids_s_;
+    timings["total"] = setup_s_ + t.search + t.structure + t.challenge + t.sweep + solids_s_;
     d["timings"] = timings;
     py::list templates;
     for (std::size_t i = 0; i < models_.size(); ++i) {

@@ -75,7 +75,8 @@ void validate(const PointPairOptions& o) {
                  "point pairs: distance_step_fraction must be in (0, 0.5], got " << o.distance_step_fraction);
   INFERMOD_CHECK(o.angle_step_degrees >= 2.0 && o.angle_step_degrees <= 90.0,
                  "point pairs: angle_step_degrees must be in [2, 90], got " << o.angle_step_degrees);
-  INFERMOD_CHECK(o.max_reference_points >= 1 && o.max_poses >= 1, "point pairs: max_reference_points and max_poses must be >= 1");
+  INFERMOD_CHECK(o.max_reference_points >= 1 && o.max_poses >= 1 && o.max_votes_per_pair >= 1,
+                 "point pairs: max_reference_points, max_poses and max_votes_per_pair must be >= 1");
 }
 
 }  // namespace
@@ -173,7 +174,12 @@ std::vector<PoseVote> vote_poses(const PointPairModel& model, const Points& posi
         const auto range = std::equal_range(model.keys.begin(), model.keys.end(), key);
         if (range.first == range.second) continue;
         const double a_s = spin_of(f, pr, sp[static_cast<std::size_t>(j)]);
-        for (auto it = range.first; it != range.second; ++it) {
+        // A feature shared by very many template pairs (two points on one flat face) says
+        // little about where the pair sits; it casts at most max_votes_per_pair votes, taken
+        // evenly from its entries.
+        const auto count = static_cast<std::size_t>(range.second - range.first);
+        const std::size_t stride = std::max<std::size_t>(1, count / static_cast<std::size_t>(o.max_votes_per_pair));
+        for (auto it = range.first; it < range.second; it += static_cast<std::ptrdiff_t>(stride)) {
           const auto e = static_cast<std::size_t>(it - model.keys.begin());
           double alpha = a_s - model.spin[e];
           alpha -= 2.0 * kPi * std::floor(alpha / (2.0 * kPi));

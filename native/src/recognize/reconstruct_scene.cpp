@@ -10,6 +10,7 @@
 
 #include "../sampling/detail/random.h"
 #include "infermod/core/error.h"
+#include "infermod/recognize/pose_polish.h"
 #include "infermod/recognize/seed_octree.h"
 
 namespace infermod {
@@ -158,7 +159,46 @@ struct SceneReconstructor::Impl {
     std::optional<ReconstructedObject> object;
   };
 
-  Attempt try_hypothesis(const Hypothesis& h) const {
+  VerificationOptions verification_options(double delta) const {
+    VerificationOptions vo;
+    vo.fit_distance = o.verify_distance_fraction * delta;
+    vo.inside_depth = o.inside_depth_fraction * delta;
+    // A point stands for 1 / density of surface: a disc of radius 0.56 / sqrt(density).
+    vo.cover_radius = density > 0.0 ? 0.56 / std::sqrt(density) : 0.0;
+    return vo;
+  }
+
+  bool passes(const Verification& v) const {
+    return v.coverage >= o.min_coverage && v.purity() >= o.min_purity && v.violations <= o.max_violation_ratio * v.explained;
+  }
+
+  Indices removed_points(const TemplateModel& model, const Similarity& pose, double delta) const {
+    RemovalOptions ro = o.removal;
+    if (ro.margin <= 0.0) ro.margin = o.removal_fraction * delta;
+    if (ro.distance <= 0.0) ro.distance = o.removal_fraction * delta;
+    return points_to_remove(view(), model, pose, ro);
+  }
+
+  /// The object about to be proposed, slid along its axes while that accounts for its region
+  /// better (pose_polish.h); its verification and points follow the new pose.
+  ReconstructedObject polished(ReconstructedObject obj) const {
+    if (o.polish_steps.empty()) return obj;
+    const TemplateModel& model = models[static_cast<std::size_t>(obj.model)];
+    const double delta = model.priors.delta * obj.pose.scale;
+    PosePolishOptions pp;
+    for (const double f : o.polish_steps) pp.steps.push_back(f * delta);
+    const PolishedPose p = polish_pose(view(), model, obj.pose, verification_options(delta), pp);
+    if (p.moves == 0 || !passes(p.verification)) return obj;
+    // The walk's patches move with the object (the solid is built from them).
+    Similarity move = p.pose.compose(obj.pose.inverse());
+    for (auto& t : obj.structure.transforms) t = move.compose(t);
+    obj.pose = p.pose;
+    obj.verification = p.verification;
+    obj.removed_points = removed_points(model, p.pose, delta);
+    return obj;
+  }
+
+  Attempt try_hypothesis(const Hypothesis& h, double beat_quality = -1e301) const {
     Attempt at;
     const TemplateModel& model = models[static_cast<std::size_t>(h.model)];
     const TemplatePriors& p = model.priors;
@@ -190,6 +230,15 @@ struct SceneReconstructor::Impl {
     }
     const double support = pose_support(cv, model, start, o.hypothesis.support_distance_fraction * delta).fraction();
     if (support < o.min_object_support) return at;
+    const VerificationOptions vo = verification_options(delta);
+    // Beyond the dissertation: the coarse pose is verified before the walk is paid for. A pose
+    // far below the acceptance tests, or (in the competition) one that cannot beat the
+    // incumbent, is dropped here.
+    if (o.precheck_fraction > 0.0 || beat_quality > -1e300) {
+      const Verification pre = verify_object(cv, model, start, vo);
+      if (pre.coverage < o.precheck_fraction * o.min_coverage || pre.purity() < o.precheck_fraction * o.min_purity) return at;
+      if (beat_quality > -1e300 && pre.quality() < beat_quality - (1.0 - o.precheck_fraction) * std::abs(beat_quality)) return at;
+    }
     so.icp.iterations = o.patch_icp_iterations;
     so.icp.initial_max_distance = 0.0;
     StructureResult s = recognize_structure(cv, model, h.root, start, q,
@@ -210,13 +259,8 @@ struct SceneReconstructor::Impl {
     const Eigen::Vector3d centre = pose.pose.apply(0.5 * (model.box_min + model.box_max));
     if (near_known(h.model, centre, model.diameter * pose.pose.scale)) { at.outcome = Outcome::Duplicate; return at; }
     if (overlaps_kept(model, pose.pose)) { at.outcome = Outcome::Duplicate; return at; }
-    VerificationOptions vo;
-    vo.fit_distance = o.verify_distance_fraction * delta;
-    vo.inside_depth = o.inside_depth_fraction * delta;
-    // A point stands for 1 / density of surface: a disc of radius 0.56 / sqrt(density).
-    vo.cover_radius = density > 0.0 ? 0.56 / std::sqrt(density) : 0.0;
     const Verification v = verify_object(cv, model, pose.pose, vo);
-    if (v.coverage < o.min_coverage || v.purity() < o.min_purity || v.violations > o.max_violation_ratio * v.explained) return at;
+    if (!passes(v)) return at;
     ReconstructedObject obj;
     obj.model = h.model;
     obj.template_name = model.name;
@@ -229,10 +273,7 @@ struct SceneReconstructor::Impl {
     obj.patches_inferred = s.inferred + static_cast<std::int32_t>(std::count(s.state.begin(), s.state.end(), NodeState::Unvisited));
     obj.patches_contradicted = s.contradicted;
     obj.verification = v;
-    RemovalOptions ro = o.removal;
-    if (ro.margin <= 0.0) ro.margin = o.removal_fraction * delta;
-    if (ro.distance <= 0.0) ro.distance = o.removal_fraction * delta;
-    obj.removed_points = points_to_remove(cv, model, pose.pose, ro);
+    obj.removed_points = removed_points(model, pose.pose, delta);
     obj.structure = std::move(s);
     at.outcome = Outcome::Kept;
     at.object = std::move(obj);
@@ -268,8 +309,26 @@ struct SceneReconstructor::Impl {
     std::vector<Hypothesis> tries;
     for (const auto* h : rival)
       if (h) tries.push_back(*h);
+    // Point-pair rivals too: each other template votes among the active points around the
+    // candidate (its best poses do not depend on a seed patch holding enough points).
+    if (o.challenge_point_pairs > 0 && !pair_models.empty()) {
+      const TemplateModel& cm = models[static_cast<std::size_t>(best.model)];
+      const Eigen::Vector3d c = best.pose.apply(0.5 * (cm.box_min + cm.box_max));
+      Indices around;
+      for (const std::int32_t i : tree->radius(c.cast<float>(), static_cast<float>(0.5 * cm.diameter * best.pose.scale)))
+        if (octree->is_active(i)) around.push_back(i);
+      std::vector<std::vector<PoseVote>> votes(models.size());
+      PointPairOptions pp = o.point_pairs;
+      pp.max_poses = o.challenge_point_pairs;
+      tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t m) {
+        if (static_cast<std::int32_t>(m) != best.model) votes[m] = vote_poses(pair_models[m], cloud.positions, cloud.normals, around, pp);
+      });
+      for (std::size_t m = 0; m < models.size(); ++m)
+        for (const PoseVote& v : votes[m]) tries.push_back(voted_hypothesis(static_cast<std::int32_t>(m), v));
+    }
     std::vector<Attempt> attempts(tries.size());
-    tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k]); });
+    const double incumbent = 1.1 * best.verification.quality();
+    tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k], incumbent); });
     const TemplateModel& bm = models[static_cast<std::size_t>(best.model)];
     const Eigen::Vector3d centre = best.pose.apply(0.5 * (bm.box_min + bm.box_max));
     for (auto& a : attempts) {
@@ -296,6 +355,14 @@ struct SceneReconstructor::Impl {
     return best;
   }
 
+  /// A voted pose as a hypothesis, rooted at the prior nearest its winning reference point.
+  Hypothesis voted_hypothesis(std::int32_t m, const PoseVote& v) const {
+    Hypothesis h;
+    h.seed = v.reference, h.model = m, h.scale = 1.0, h.root_to_cloud = v.pose;
+    h.root = nearest_prior(models[static_cast<std::size_t>(m)], v.pose.unapply(cloud.positions.row(v.reference).cast<double>().transpose()));
+    return h;
+  }
+
   /// Clusters of active points, linked when closer than sweep_link_spacings mean spacings,
   /// largest first; clusters smaller than min_active are dropped.
   std::deque<Indices> active_clusters() const {
@@ -317,12 +384,16 @@ struct SceneReconstructor::Impl {
     return {std::make_move_iterator(found.begin()), std::make_move_iterator(found.end())};
   }
 
-  void start_sweep() {
-    sweep_started = true;
+  void build_pair_models() {
     pair_models.resize(models.size());
     tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t m) {
       pair_models[m] = build_point_pair_model(models[m].dense, models[m].dense_normals, models[m].diameter, o.point_pairs);
     });
+  }
+
+  void start_sweep() {
+    sweep_started = true;
+    if (pair_models.empty()) build_pair_models();
     sweep_clusters = active_clusters();
   }
 
@@ -348,12 +419,7 @@ struct SceneReconstructor::Impl {
       });
       std::vector<Hypothesis> tries;
       for (std::size_t m = 0; m < models.size(); ++m)
-        for (const PoseVote& v : votes[m]) {
-          Hypothesis h;
-          h.seed = v.reference, h.model = static_cast<std::int32_t>(m), h.scale = 1.0, h.root_to_cloud = v.pose;
-          h.root = nearest_prior(models[m], v.pose.unapply(cloud.positions.row(v.reference).cast<double>().transpose()));
-          tries.push_back(h);
-        }
+        for (const PoseVote& v : votes[m]) tries.push_back(voted_hypothesis(static_cast<std::int32_t>(m), v));
       std::vector<Attempt> attempts(tries.size());
       tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k]); });
       std::optional<ReconstructedObject> best;
@@ -368,6 +434,7 @@ struct SceneReconstructor::Impl {
         }
       }
       if (best) {
+        best = polished(std::move(*best));
         best->found_by = "point pairs";
         ++stats.sweep_objects;
         return best;
@@ -407,7 +474,10 @@ struct SceneReconstructor::Impl {
       if (best < batch.size()) {
         for (std::size_t r = batch.size(); r-- > 0;)
           if (r != best && attempts[r].outcome == Outcome::Kept) pending.push_front(batch[r]);
-        return challenge(std::move(*attempts[best].object));
+        const auto tc = Clock::now();
+        ReconstructedObject winner = polished(challenge(std::move(*attempts[best].object)));
+        timings.challenge += since(tc);
+        return winner;
       }
     }
     return std::nullopt;
@@ -489,6 +559,8 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   s.min_active = options.min_active_points > 0
                      ? options.min_active_points
                      : std::max<std::int32_t>(8, static_cast<std::int32_t>(std::max(0.5 * smallest, 0.1 * smallest_surface)));
+  if (options.challenge_point_pairs > 0 && options.challenge_seeds > 0 && models.size() > 1) s.build_pair_models();
+  s.timings.prepare = since(t0) - s.timings.ground;
   s.timings.total = since(t0);
 }
 

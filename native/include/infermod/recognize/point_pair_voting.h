@@ -23,6 +23,10 @@ struct PointPairOptions {
   double angle_step_degrees = 12.0;
   /// Cloud reference points that cast votes, spread evenly over the sampled points; >= 1.
   std::int32_t max_reference_points = 200;
+  /// A cloud pair votes for at most this many of the template pairs that share its feature
+  /// (evenly spaced among them); common features, such as two points on one flat face, say
+  /// little and would otherwise dominate the cost. >= 1.
+  std::int32_t max_votes_per_pair = 256;
   /// Poses returned, the most voted first, after pooling; >= 1.
   std::int32_t max_poses = 6;
   /// Poses pool their votes when their rotations differ by less than this (degrees) ...

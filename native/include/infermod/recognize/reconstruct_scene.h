@@ -38,7 +38,7 @@ struct ReconstructOptions {
   double tolerance_step = 0.05;      ///< tolerances drop by this fraction per step (the dissertation: 5%)
   double tried_fraction = 0.5;       ///< a step happens when this fraction of the active points was tried without a match
   double tried_radius_fraction = 0.5;  ///< points within this fraction of the smallest delta of a seed count as tried with it
-  double tolerance_floor = 0.5;      ///< stop when the tolerances fall below this fraction of their start
+  double tolerance_floor = 0.8;      ///< stop when the tolerances fall below this fraction of their start (the point-pair sweep finds the rest; measured on the quick harness: 0.5 gave no more objects and took 1.4-1.8x longer)
   /// Calibration of structure recognition's node test: the match threshold is this quantile of
   /// the similarities of the template's own patches on its synthetic scan at the true pose (so
   /// that fraction of true nodes would count as contradicting), the skew limit the (1 - q) quantile.
@@ -53,6 +53,9 @@ struct ReconstructOptions {
   int object_icp_iterations = 15;    ///< whole-template ICP after the patch-centre fit; 0 = none
   int coarse_icp_iterations = 12;    ///< whole-template ICP from the root alignment before the walk; 0 = none (the dissertation)
   double min_object_support = 0.15;  ///< pose_support the coarse pose needs before the walk
+  /// The coarse pose must reach this fraction of min_coverage and min_purity (and, for a rival
+  /// in the competition, of the incumbent's quality) before the walk; 0 = no check (the dissertation).
+  double precheck_fraction = 0.8;
   int patch_icp_iterations = 3;      ///< ICP iterations per fitted patch during the walk
   int min_fitted_patches = 3;        ///< an object needs at least this many fitted patches
   double min_coverage = 0.08;        ///< ... this fraction of its template surface explained by cloud points
@@ -60,8 +63,12 @@ struct ReconstructOptions {
   double max_violation_ratio = 0.15; ///< ... and at most this many points inside it per explained point
   double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
   double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
+  /// Beyond the dissertation: slide each verified object along its template's axes by these
+  /// fractions of delta while it accounts for its region better (pose_polish.h). Empty = no polish.
+  std::vector<double> polish_steps = {0.5, 0.25};
   double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
   int challenge_seeds = 24;          ///< seeds over a candidate's points for the rival templates (0 = no local competition, the dissertation)
+  int challenge_point_pairs = 3;     ///< ... and voted poses per rival template among the points around it (point_pair_voting.h; 0 = none)
   double max_overlap_fraction = 0.1; ///< a candidate with more of its surface inside a kept object is skipped
   /// Beyond the dissertation: once the patch search has run out (tolerance floor or too few
   /// points), each remaining cluster of active points is searched for every template by
@@ -83,7 +90,7 @@ struct ReconstructOptions {
 
 /// Stage wall times (seconds) of a run.
 struct ReconstructTimings {
-  double prepare = 0, ground = 0, search = 0, structure = 0, sweep = 0, solids = 0, total = 0;
+  double prepare = 0, ground = 0, search = 0, structure = 0, challenge = 0, sweep = 0, solids = 0, total = 0;
 };
 
 /// One recognised object.
