@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <iterator>
 #include <sstream>
 
 #include "../sampling/detail/random.h"
@@ -18,6 +19,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// How many indices two index lists share.
+std::size_t shared_points(Indices a, Indices b) {
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  Indices both;
+  std::set_intersection(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(both));
+  return both.size();
+}
 
 PointsD prior_rows(const PointsD& all, const TemplatePriors& p, std::int32_t i) {
   const auto a = p.subsample_offsets[static_cast<std::size_t>(i)], b = p.subsample_offsets[static_cast<std::size_t>(i) + 1];
@@ -228,7 +238,8 @@ struct SceneReconstructor::Impl {
       for (Eigen::Index k = 0; k < sub.rows(); ++k) sub.row(k) = model.dense.row(k * step), subn.row(k) = model.dense_normals.row(k * step);
       start = icp_refine(cv, sub, subn, start, coarse).transform;
     }
-    const double support = pose_support(cv, model, start, o.hypothesis.support_distance_fraction * delta).fraction();
+    const double support_radius = std::max(o.hypothesis.support_distance_fraction * delta, o.hypothesis.min_support_distance);
+    const double support = pose_support(cv, model, start, support_radius).fraction();
     if (support < o.min_object_support) return at;
     const VerificationOptions vo = verification_options(delta);
     // Beyond the dissertation: the coarse pose is verified before the walk is paid for. A pose
@@ -244,7 +255,7 @@ struct SceneReconstructor::Impl {
     StructureResult s = recognize_structure(cv, model, h.root, start, q,
                                             expected[static_cast<std::size_t>(h.model)] * h.scale * h.scale, comparator, so);
     if (s.failed) { at.outcome = Outcome::StructureFailed; return at; }
-    if (s.fitted < o.min_fitted_patches) return at;
+    if (!h.voted && s.fitted < o.min_fitted_patches) return at;
     ObjectPoseOptions po;
     po.estimate_scale = o.estimate_scale;
     po.icp = so.icp;
@@ -254,7 +265,6 @@ struct SceneReconstructor::Impl {
     ObjectPose pose = estimate_object_pose(cv, model, s, h.scale, po);
     // The walk's patch centres can pull the pose off when few patches had data; keep the
     // coarse pose when the cloud supports it better.
-    const double support_radius = o.hypothesis.support_distance_fraction * delta;
     if (pose_support(cv, model, pose.pose, support_radius).fraction() < support) pose.pose = start;
     const Eigen::Vector3d centre = pose.pose.apply(0.5 * (model.box_min + model.box_max));
     if (near_known(h.model, centre, model.diameter * pose.pose.scale)) { at.outcome = Outcome::Duplicate; return at; }
@@ -334,8 +344,12 @@ struct SceneReconstructor::Impl {
     for (auto& a : attempts) {
       if (a.outcome != Outcome::Kept) continue;
       const TemplateModel& am = models[static_cast<std::size_t>(a.object->model)];
+      // Another place, unless the rival takes most of the incumbent's points (a small
+      // template laid over part of a larger object sits far from that object's centre).
       const Eigen::Vector3d c = a.object->pose.apply(0.5 * (am.box_min + am.box_max));
-      if ((c - centre).norm() > 0.2 * std::max(bm.diameter, am.diameter)) continue;  // another place
+      if ((c - centre).norm() > 0.2 * std::max(bm.diameter, am.diameter) &&
+          shared_points(best.removed_points, a.object->removed_points) < 0.5 * static_cast<double>(best.removed_points.size()))
+        continue;
       if (a.object->verification.quality() > 1.1 * best.verification.quality() &&
           a.object->verification.explained_in_box > best.verification.explained_in_box)
         best = std::move(*a.object);
@@ -358,7 +372,7 @@ struct SceneReconstructor::Impl {
   /// A voted pose as a hypothesis, rooted at the prior nearest its winning reference point.
   Hypothesis voted_hypothesis(std::int32_t m, const PoseVote& v) const {
     Hypothesis h;
-    h.seed = v.reference, h.model = m, h.scale = 1.0, h.root_to_cloud = v.pose;
+    h.seed = v.reference, h.model = m, h.scale = 1.0, h.root_to_cloud = v.pose, h.voted = true;
     h.root = nearest_prior(models[static_cast<std::size_t>(m)], v.pose.unapply(cloud.positions.row(v.reference).cast<double>().transpose()));
     return h;
   }
@@ -541,6 +555,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   s.octree->remove(s.ground);
   s.initial_active = s.octree->active_count();
   s.density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
+  if (s.o.hypothesis.min_support_distance <= 0.0 && s.density > 0.0) s.o.hypothesis.min_support_distance = 1.0 / std::sqrt(s.density);
   double smallest = 1e300;
   for (const auto& m : models) {
     const double e = s.density * 3.14159265358979323846 * m.priors.delta * m.priors.delta;

@@ -25,6 +25,10 @@ struct HypothesisOptions {
   double spin_ratio = 0.6;
   int spin_steps = 8;
   double support_distance_fraction = 0.3;  ///< pose support distance, fraction of delta
+  /// ... but at least this (length): in a sparse cloud the nearest point to a right pose's
+  /// surface sample is about a point spacing away. SceneReconstructor sets it to the cloud's
+  /// mean spacing 1 / sqrt(density) when it is 0.
+  double min_support_distance = 0.0;
   int coarse_support_samples = 40;  ///< template samples scoring each alignment while choosing (the chosen one is re-scored with 120)
   double min_support = 0.1;     ///< a hypothesis needs at least this pose support fraction
   /// Relative support radii tried at each seed (Example 13's concentric spheres, delta_step):
@@ -41,6 +45,10 @@ struct Hypothesis {
   double root_score = 0.0;       ///< Eq. 3.7
   double ring_score = 0.0;       ///< Eq. 3.9
   double support = 0.0;          ///< pose_support fraction of the chosen alignment
+  /// A whole-object pose from point-pair voting (point_pair_voting.h) rather than a root patch
+  /// match: the walk need not fit any patch (a sparse scan gives patches too few points), the
+  /// object-level verification decides.
+  bool voted = false;
 };
 
 /// Per template, the tolerances in force (already multiplied by the scene loop's factor).

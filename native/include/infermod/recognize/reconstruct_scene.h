@@ -67,7 +67,7 @@ struct ReconstructOptions {
   /// fractions of delta while it accounts for its region better (pose_polish.h). Empty = no polish.
   std::vector<double> polish_steps = {0.5, 0.25};
   double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
-  int challenge_seeds = 24;          ///< seeds over a candidate's points for the rival templates (0 = no local competition, the dissertation)
+  int challenge_seeds = 8;           ///< seeds over a candidate's points for the rival templates (0 = no local competition, the dissertation)
   int challenge_point_pairs = 3;     ///< ... and voted poses per rival template among the points around it (point_pair_voting.h; 0 = none)
   double max_overlap_fraction = 0.1; ///< a candidate with more of its surface inside a kept object is skipped
   /// Beyond the dissertation: once the patch search has run out (tolerance floor or too few
