@@ -3,7 +3,7 @@ the same clouds: the harness's scenes (bench/run_benchmarks.py must have run fir
 bunny scan. Recognition only (no solids), scored by `infermod eval`. Writes
 bench/out/reconstruct_modes.md.
 
-    .venv/bin/python bench/bench_reconstruct_modes.py [--scenes 1 2 5]
+    .venv/bin/python bench/bench_reconstruct_modes.py [--scenes 1 2 4 5]
 """
 import argparse
 import json
@@ -14,7 +14,9 @@ import time
 from common import OUT, REPO, git_revision, machine
 
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
-MODES = [("default", []), ("--dissertation", ["--dissertation"]), ("default, normal weight 0", ["--normal-weight", "0"])]
+MODES = [("default", []), ("--dissertation", ["--dissertation"]), ("default, --no-sweep", ["--no-sweep"]),
+         ("default, --no-polish", ["--no-polish"]), ("default, --challenge-pairs 0", ["--challenge-pairs", "0"]),
+         ("default, normal weight 0", ["--normal-weight", "0"])]
 
 
 def run(exe, cloud, templates, out, extra):
@@ -36,7 +38,7 @@ def evaluate(exe, truth, result):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--scenes", nargs="*", default=["1", "2", "5"])
+    ap.add_argument("--scenes", nargs="*", default=["1", "2", "4", "5"])
     args = ap.parse_args()
     exe = os.path.join(REPO, "build", "native", "infermod")
     cases = []
@@ -67,9 +69,11 @@ def main():
          "Same clouds as the harness above; recognition only (`--no-solids`); seconds are the whole CLI run with "
          "cached template analysis. `--dissertation` = moment signatures only, no sign flips, one alignment per "
          "root (Eq. 3.10), no whole-template ICP before the walk, no competition between templates, no floor "
-         "removal, no purity test, box removal; its tolerances are still calibrated (the dissertation set them by "
-         "hand). `normal weight 0` keeps everything else of the default and drops only the normal moments from "
-         "the descriptor (docs/reconstruct.md).", "",
+         "removal, no purity test, box removal, no point-pair sweep, no pose polish, no coarse-pose check, tolerances "
+         "down to 50%; its tolerances are still calibrated (the dissertation set them by hand). The other rows keep "
+         "everything else of the default and drop one thing: `--no-sweep` the point-pair search of leftover clusters, "
+         "`--no-polish` the pose polish, `--challenge-pairs 0` the voted rivals in the competition, `normal weight 0` "
+         "the normal moments of the descriptor (docs/reconstruct.md).", "",
          "| cloud | mode | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed | duplicates |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, mode, secs, ev in rows:

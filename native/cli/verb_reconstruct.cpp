@@ -186,6 +186,8 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_flag("--no-alignment-search", [a](std::int64_t) { a->options.hypothesis.search_alignments = false; }, "Use Eq. 3.10's single alignment per root match");
   sub->add_option("--coarse-icp", a->options.coarse_icp_iterations, "Whole-template ICP iterations before structure recognition (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--challenge", a->options.challenge_seeds, "Seeds for rival templates at each candidate's place (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--challenge-pairs", a->options.challenge_point_pairs, "Voted poses per rival template at each candidate's place (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--precheck", a->options.precheck_fraction, "Verify the coarse pose before the walk at this fraction of the acceptance tests (0 = no check)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_flag("--no-polish", [a](std::int64_t) { a->options.polish_steps.clear(); }, "Skip the pose polish (slides along the template's axes that explain more points)");
   sub->add_flag("--no-sweep", [a](std::int64_t) { a->options.sweep = false; }, "Skip the point-pair sweep over leftover clusters after the patch search");
   sub->add_flag("--dissertation", [a](std::int64_t) {

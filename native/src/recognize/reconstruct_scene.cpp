@@ -218,8 +218,10 @@ struct SceneReconstructor::Impl {
     so.icp.max_distance = o.icp_distance_fraction * delta;
     so.icp.initial_max_distance = o.icp_initial_fraction * delta;
     // Algorithm 2, lines 20-21: fit the root (Eq. 3.10) and refine it.
-    const IcpResult root_fit = icp_refine(cv, prior_rows(p.subsamples, p, h.root), prior_rows(p.subsample_normals, p, h.root),
-                                          h.root_to_cloud, so.icp);
+    // A voted pose is already a whole-object pose: fitting one patch first would only let it drift.
+    const Similarity root_fit = h.voted ? h.root_to_cloud
+                                        : icp_refine(cv, prior_rows(p.subsamples, p, h.root), prior_rows(p.subsample_normals, p, h.root),
+                                                     h.root_to_cloud, so.icp).transform;
     PatchQuery q;
     q.radius = delta;
     q.alpha_degrees = o.hypothesis.alpha_degrees;
@@ -231,7 +233,7 @@ struct SceneReconstructor::Impl {
     IcpOptions coarse = so.icp;
     coarse.iterations = o.coarse_icp_iterations;
     coarse.initial_iterations = o.coarse_icp_iterations / 2;
-    Similarity start = root_fit.transform;
+    Similarity start = root_fit;
     if (o.coarse_icp_iterations > 0) {
       const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / 600);
       PointsD sub(model.dense.rows() / step, 3), subn(model.dense.rows() / step, 3);
@@ -254,7 +256,7 @@ struct SceneReconstructor::Impl {
     so.icp.initial_max_distance = 0.0;
     StructureResult s = recognize_structure(cv, model, h.root, start, q,
                                             expected[static_cast<std::size_t>(h.model)] * h.scale * h.scale, comparator, so);
-    if (s.failed) { at.outcome = Outcome::StructureFailed; return at; }
+    if (s.failed && !h.voted) { at.outcome = Outcome::StructureFailed; return at; }
     if (!h.voted && s.fitted < o.min_fitted_patches) return at;
     ObjectPoseOptions po;
     po.estimate_scale = o.estimate_scale;
@@ -319,19 +321,24 @@ struct SceneReconstructor::Impl {
     std::vector<Hypothesis> tries;
     for (const auto* h : rival)
       if (h) tries.push_back(*h);
-    // Point-pair rivals too: each other template votes among the active points around the
-    // candidate (its best poses do not depend on a seed patch holding enough points).
+    // Point-pair rivals too: every template votes among the active points around the
+    // candidate (its best poses do not depend on a seed patch holding enough points). The
+    // candidate's own template takes part: a box matched to the wrong one of its faces, or
+    // turned a quarter about its normal, is replaced by its own better pose.
     if (o.challenge_point_pairs > 0 && !pair_models.empty()) {
       const TemplateModel& cm = models[static_cast<std::size_t>(best.model)];
       const Eigen::Vector3d c = best.pose.apply(0.5 * (cm.box_min + cm.box_max));
-      Indices around;
-      for (const std::int32_t i : tree->radius(c.cast<float>(), static_cast<float>(0.5 * cm.diameter * best.pose.scale)))
-        if (octree->is_active(i)) around.push_back(i);
       std::vector<std::vector<PoseVote>> votes(models.size());
       PointPairOptions pp = o.point_pairs;
       pp.max_poses = o.challenge_point_pairs;
       tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t m) {
-        if (static_cast<std::int32_t>(m) != best.model) votes[m] = vote_poses(pair_models[m], cloud.positions, cloud.normals, around, pp);
+        // A larger rival votes among the points its own size would cover: a small candidate
+        // on a big box's face sees only a flat patch, which fits the box anywhere on that face.
+        const double radius = 0.5 * std::max(cm.diameter * best.pose.scale, models[m].diameter);
+        Indices around;
+        for (const std::int32_t i : tree->radius(c.cast<float>(), static_cast<float>(radius)))
+          if (octree->is_active(i)) around.push_back(i);
+        votes[m] = vote_poses(pair_models[m], cloud.positions, cloud.normals, around, pp);
       });
       for (std::size_t m = 0; m < models.size(); ++m)
         for (const PoseVote& v : votes[m]) tries.push_back(voted_hypothesis(static_cast<std::int32_t>(m), v));

@@ -122,6 +122,27 @@ TEST(ReconstructScene, FindsEachObjectWithItsTemplateAndBuildsClosedSolids) {
   EXPECT_LT(left_on_objects, object_points / 20);
 }
 
+TEST(ReconstructScene, PointPairSweepFindsSparselyScannedObjects) {
+  // 60x60 rays per view: a few points per support sphere, too few for the patch signatures.
+  const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 60);
+  ReconstructOptions o;
+  o.build_solids = false;
+  const auto models = prepare(s, o);
+  ReconstructOptions without = o;
+  without.sweep = false;
+  const ReconstructResult patches_only = reconstruct_scene(s.scan.cloud, models, without);
+  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  EXPECT_LT(patches_only.objects.size(), 3u);
+  ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;
+  EXPECT_GE(r.stats.sweep_objects, 1u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto [k, d] = nearest_found(s, models, r, i);
+    ASSERT_GE(k, 0);
+    EXPECT_EQ(r.objects[static_cast<std::size_t>(k)].template_name, s.names[static_cast<std::size_t>(s.object_template[i])]) << "object " << i;
+    EXPECT_LT(d, 0.015) << "object " << i << " centre is " << d << " m off";
+  }
+}
+
 TEST(ReconstructScene, TellsSimilarButDifferentObjectsApart) {
   // Example 2 of the dissertation: a box and the same box with a notch; only the notch differs.
   const TestScene s = scan_scene({"box", "notched"}, {box_template(), notched_template()}, {0, 1, 1, 0}, 5, 200);

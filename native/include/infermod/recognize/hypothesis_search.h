@@ -46,8 +46,10 @@ struct Hypothesis {
   double ring_score = 0.0;       ///< Eq. 3.9
   double support = 0.0;          ///< pose_support fraction of the chosen alignment
   /// A whole-object pose from point-pair voting (point_pair_voting.h) rather than a root patch
-  /// match: the walk need not fit any patch (a sparse scan gives patches too few points), the
-  /// object-level verification decides.
+  /// match. The walk still places the patches (the solid is built from them), but neither too
+  /// few fitted patches (a sparse scan gives patches too few points) nor contradicting ones
+  /// (measured: a partly seen box's voted pose contradicts at 25-40% of its data-backed
+  /// patches) reject it; the object-level verification and the competition decide.
   bool voted = false;
 };
 
