@@ -12,12 +12,14 @@ namespace {
 /// neither on the surface nor inside.
 template <class F>
 void for_points_in_posed_box(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, double margin, F&& f,
-                             bool all_points = false) {
+                             bool all_points = false, int stride = 1) {
   const Eigen::Vector3d centre = pose.apply(0.5 * (model.box_min + model.box_max));
   const double radius = 0.5 * model.diameter * pose.scale + margin;
   const Similarity inv = pose.inverse();
   const Eigen::Array3d lo = model.box_min.array() - margin / pose.scale, hi = model.box_max.array() + margin / pose.scale;
-  for (const std::int32_t i : cloud.tree.radius(centre.cast<float>(), static_cast<float>(radius))) {
+  const Indices near = cloud.tree.radius(centre.cast<float>(), static_cast<float>(radius));
+  for (std::size_t k = 0; k < near.size(); k += static_cast<std::size_t>(stride)) {
+    const std::int32_t i = near[k];
     if (!all_points && !cloud.active[static_cast<std::size_t>(i)]) continue;
     const Eigen::Vector3d q = inv.apply(cloud.positions.row(i).cast<double>().transpose());
     if ((q.array() < lo).any() || (q.array() > hi).any()) continue;
@@ -40,6 +42,8 @@ double surface_distance(const TemplateModel& model, const Eigen::Vector3d& diff,
 Verification verify_object(const CloudView& cloud, const TemplateModel& model, const Similarity& pose,
                            const VerificationOptions& o) {
   INFERMOD_CHECK(o.fit_distance > 0.0 && o.inside_depth > 0.0, "verification distances must be > 0");
+  INFERMOD_CHECK(o.stride >= 1, "verification stride must be >= 1, got " << o.stride);
+  const double cover_radius = o.cover_radius * std::sqrt(static_cast<double>(o.stride));
   const double cos_n = std::cos(o.normal_angle_degrees * 3.14159265358979323846 / 180.0);
   const Similarity inv = pose.inverse();
   Verification v;
@@ -66,14 +70,15 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
         ++v.explained;
         v.explained_in_box += inside_box;
         supported[static_cast<std::size_t>(s)] = 1;
-        if (o.cover_radius > 0.0)
-          for (const std::int32_t j : model.dense_tree->radius(q.cast<float>(), static_cast<float>(o.cover_radius / pose.scale)))
+        if (cover_radius > 0.0)
+          for (const std::int32_t j : model.dense_tree->radius(q.cast<float>(), static_cast<float>(cover_radius / pose.scale)))
             supported[static_cast<std::size_t>(j)] = 1;
       }
     } else if (diff.dot(n) * pose.scale < -o.inside_depth) {
       ++v.violations;
     }
-  }, true);
+  }, true, o.stride);
+  v.explained *= o.stride, v.violations *= o.stride, v.in_box *= o.stride, v.explained_in_box *= o.stride;
   std::size_t covered = 0;
   for (const auto c : supported) covered += c;
   v.coverage = model.dense.rows() ? static_cast<double>(covered) / static_cast<double>(model.dense.rows()) : 0.0;

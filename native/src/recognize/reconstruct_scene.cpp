@@ -248,7 +248,9 @@ struct SceneReconstructor::Impl {
     // far below the acceptance tests, or (in the competition) one that cannot beat the
     // incumbent, is dropped here.
     if (o.precheck_fraction > 0.0 || beat_quality > -1e300) {
-      const Verification pre = verify_object(cv, model, start, vo);
+      VerificationOptions quick = vo;
+      quick.stride = o.precheck_stride;
+      const Verification pre = verify_object(cv, model, start, quick);
       if (pre.coverage < o.precheck_fraction * o.min_coverage || pre.purity() < o.precheck_fraction * o.min_purity) return at;
       if (beat_quality > -1e300 && pre.quality() < beat_quality - (1.0 - o.precheck_fraction) * std::abs(beat_quality)) return at;
     }
@@ -298,12 +300,14 @@ struct SceneReconstructor::Impl {
   /// (a box and a notched box) are told apart by which explains the data there, not by which
   /// seed happened to come first.
   ReconstructedObject challenge(ReconstructedObject best) const {
-    if (o.challenge_seeds <= 0 || models.size() < 2) return best;
+    if (o.challenge_seeds <= 0 && o.challenge_point_pairs <= 0) return best;
     const Indices& pts = best.removed_points;
     if (pts.empty()) return best;
     Indices seeds;
-    const std::size_t step = std::max<std::size_t>(1, pts.size() / static_cast<std::size_t>(o.challenge_seeds));
-    for (std::size_t k = 0; k < pts.size(); k += step) seeds.push_back(pts[k]);
+    if (o.challenge_seeds > 0) {
+      const std::size_t step = std::max<std::size_t>(1, pts.size() / static_cast<std::size_t>(o.challenge_seeds));
+      for (std::size_t k = 0; k < pts.size(); k += step) seeds.push_back(pts[k]);
+    }
     const CloudView cv = view();
     std::vector<Tolerances> loose(models.size(), Tolerances{1e-12, 0.0});
     std::vector<std::vector<Hypothesis>> found(seeds.size());
@@ -331,6 +335,7 @@ struct SceneReconstructor::Impl {
       std::vector<std::vector<PoseVote>> votes(models.size());
       PointPairOptions pp = o.point_pairs;
       pp.max_poses = o.challenge_point_pairs;
+      pp.max_reference_points = o.challenge_reference_points;
       tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t m) {
         // A larger rival votes among the points its own size would cover: a small candidate
         // on a big box's face sees only a flat patch, which fits the box anywhere on that face.
@@ -581,7 +586,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   s.min_active = options.min_active_points > 0
                      ? options.min_active_points
                      : std::max<std::int32_t>(8, static_cast<std::int32_t>(std::max(0.5 * smallest, 0.1 * smallest_surface)));
-  if (options.challenge_point_pairs > 0 && options.challenge_seeds > 0 && models.size() > 1) s.build_pair_models();
+  if (options.challenge_point_pairs > 0) s.build_pair_models();
   s.timings.prepare = since(t0) - s.timings.ground;
   s.timings.total = since(t0);
 }

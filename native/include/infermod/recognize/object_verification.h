@@ -20,6 +20,9 @@ struct VerificationOptions {
   /// sparse scan one point stands for more surface than one dense sample. 0 = only the
   /// nearest dense sample.
   double cover_radius = 0.0;
+  /// Look at every stride-th cloud point only and scale the counts back up (an estimate, for
+  /// quick checks of many poses); >= 1.
+  int stride = 1;
 };
 
 struct Verification {

@@ -56,6 +56,7 @@ struct ReconstructOptions {
   /// The coarse pose must reach this fraction of min_coverage and min_purity (and, for a rival
   /// in the competition, of the incumbent's quality) before the walk; 0 = no check (the dissertation).
   double precheck_fraction = 0.8;
+  int precheck_stride = 4;           ///< the check looks at every this-th cloud point near the pose (VerificationOptions::stride)
   int patch_icp_iterations = 3;      ///< ICP iterations per fitted patch during the walk
   int min_fitted_patches = 3;        ///< an object needs at least this many fitted patches
   double min_coverage = 0.08;        ///< ... this fraction of its template surface explained by cloud points
@@ -68,6 +69,7 @@ struct ReconstructOptions {
   std::vector<double> polish_steps = {0.5, 0.25};
   double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
   int challenge_seeds = 8;           ///< seeds over a candidate's points for the rival templates (0 = no local competition, the dissertation)
+  int challenge_reference_points = 100;  ///< cloud points that vote for each rival (PointPairOptions::max_reference_points)
   int challenge_point_pairs = 3;     ///< ... and voted poses per rival template among the points around it (point_pair_voting.h; 0 = none)
   double max_overlap_fraction = 0.1; ///< a candidate with more of its surface inside a kept object is skipped
   /// Beyond the dissertation: once the patch search has run out (tolerance floor or too few
