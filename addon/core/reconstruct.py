@@ -36,6 +36,7 @@ class ReconstructOptions:
     ground: str = "auto"  #: remove the dominant plane first: "auto" (when it holds >= 30% of the points), "on", "off"
     max_objects: int = 0  #: stop after this many objects; 0 = no limit
     sweep: bool = True  #: after the patch search, search leftover clusters by point-pair voting (finds sparsely scanned objects)
+    max_patch_points: float = 6.0  #: thin a denser cloud to about this many points per support sphere of the smallest template (0 = every point)
     seed: int = 1  #: seeds the analysis, seed rounds and RANSAC: the same inputs give the same result on any thread count
     build_solids: bool = True  #: reconstruct(): build each object's closed mesh (MLS + contouring)
 

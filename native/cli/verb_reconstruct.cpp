@@ -87,7 +87,7 @@ int run_reconstruct(ReconstructArgs& a) {
 
   // Calibration needs the scene's density; measure it on the cloud.
   t = Stopwatch();
-  calibrate_tolerances(models, density, a.options, progress);
+  calibrate_tolerances(models, recognition_density(density, models, a.options), a.options, progress);
   const double calibration_s = t.seconds();
   for (const auto& m : models)
     std::printf("tolerance   %-16s root %.4f ring %.4f  (%d correct of %d seeds on its own scan)\n", m.name.c_str(), m.tol_root,
@@ -140,7 +140,8 @@ int run_reconstruct(ReconstructArgs& a) {
   j["stats"] = {{"seeds", r.stats.seeds}, {"hypotheses", r.stats.hypotheses}, {"structure_failures", r.stats.structure_failures},
                 {"verification_failures", r.stats.verification_failures}, {"duplicates", r.stats.duplicates},
                 {"tolerance_steps", r.stats.tolerance_steps}, {"stop_reason", r.stats.stop_reason},
-                {"sweep_clusters", r.stats.sweep_clusters}, {"sweep_objects", r.stats.sweep_objects}};
+                {"sweep_clusters", r.stats.sweep_clusters}, {"sweep_objects", r.stats.sweep_objects},
+                {"recognition_points", r.stats.recognition_points}};
   const double secs = total.seconds();
   j["timings_s"] = {{"normals", normals_s}, {"analysis", analysis_s}, {"calibration", calibration_s},
                     {"prepare", r.timings.prepare}, {"ground", r.timings.ground}, {"search", r.timings.search},
@@ -188,15 +189,16 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--challenge", a->options.challenge_seeds, "Seeds for rival templates at each candidate's place (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--challenge-pairs", a->options.challenge_point_pairs, "Voted poses per rival template at each candidate's place (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--precheck", a->options.precheck_fraction, "Verify the coarse pose before the walk at this fraction of the acceptance tests (0 = no check)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--max-patch-points", a->options.max_patch_points, "Thin a denser cloud on a voxel grid to about this many points per support sphere of the smallest template (0 = use every point)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-polish", [a](std::int64_t) { a->options.polish_steps.clear(); }, "Skip the pose polish (slides along the template's axes that explain more points)");
   sub->add_flag("--no-sweep", [a](std::int64_t) { a->options.sweep = false; }, "Skip the point-pair sweep over leftover clusters after the patch search");
   sub->add_flag("--dissertation", [a](std::int64_t) {
     a->options.normal_weight = 0.0, a->options.sign_flips = false, a->options.hypothesis.search_alignments = false;
     a->options.coarse_icp_iterations = 0, a->options.challenge_seeds = 0, a->options.ground = GroundRemoval::Off;
     a->options.sweep = false, a->options.polish_steps.clear(), a->options.precheck_fraction = 0.0;
-    a->options.challenge_point_pairs = 0, a->options.tolerance_floor = 0.5;
+    a->options.challenge_point_pairs = 0, a->options.tolerance_floor = 0.5, a->options.max_patch_points = 0.0;
     a->options.min_purity = 0.0, a->options.removal.mode = RemovalMode::BoundingBox;
-  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, tolerances down to 50%, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
+  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, tolerances down to 50%, every point of the cloud, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
   sub->add_option("--min-patch-points", a->model.min_patch_points, "Grow delta until a fully seen patch holds this many cloud points (0 = keep delta)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--min-support", a->options.min_object_support, "Pose support a coarse pose needs before structure recognition")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--node-quantile", a->options.node_quantile, "Calibration quantile of the node match threshold")->capture_default_str()->check(CLI::Range(0.0, 1.0));

@@ -99,12 +99,13 @@ Eigen::Vector3f average_normal(const Points& normals, const std::vector<KeyedPoi
 
 }  // namespace
 
-PointCloud voxel_downsample(const PointCloud& cloud, float voxel_size) {
+PointCloud voxel_downsample(const PointCloud& cloud, float voxel_size, Indices* voxel_of) {
   INFERMOD_CHECK(std::isfinite(voxel_size) && voxel_size > 0.0f,
                  "voxel_downsample: voxel_size must be positive and finite, got " << voxel_size);
   validate_point_cloud(cloud, "voxel_downsample");
   PointCloud out;
   out.viewpoint = cloud.viewpoint;
+  if (voxel_of) voxel_of->assign(cloud.size(), -1);
   if (cloud.empty()) return out;
   const Grid grid = make_grid(cloud.positions, voxel_size);
   const auto n = static_cast<std::int32_t>(cloud.size());
@@ -127,6 +128,8 @@ PointCloud voxel_downsample(const PointCloud& cloud, float voxel_size) {
       out.positions.row(v) = average_rows(cloud.positions, keyed, voxel).transpose();
       if (cloud.has_normals()) out.normals.row(v) = average_normal(cloud.normals, keyed, voxel).transpose();
       if (cloud.has_colors()) out.colors.row(v) = average_rows(cloud.colors, keyed, voxel).transpose();
+      if (voxel_of)
+        for (std::size_t k = voxel.begin; k < voxel.end; ++k) (*voxel_of)[static_cast<std::size_t>(keyed[k].index)] = static_cast<std::int32_t>(v);
     }
   });
   return out;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "../sampling/detail/random.h"
+#include "infermod/cloud/voxel_downsample.h"
 #include "infermod/core/error.h"
 #include "infermod/recognize/pose_polish.h"
 #include "infermod/recognize/seed_octree.h"
@@ -71,6 +72,23 @@ double measure_cloud_density(const Points& positions, const KdTree& tree, std::u
   return d[d.size() / 2];
 }
 
+namespace {
+
+/// Points per unit area above which max_patch_points thins a cloud (0 = never).
+double thinning_target(const std::vector<TemplateModel>& models, const ReconstructOptions& o) {
+  if (o.max_patch_points <= 0.0 || models.empty()) return 0.0;
+  double min_delta = models.front().priors.delta;
+  for (const auto& m : models) min_delta = std::min(min_delta, m.priors.delta);
+  return o.max_patch_points / (3.14159265358979323846 * min_delta * min_delta);
+}
+
+}  // namespace
+
+double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const ReconstructOptions& options) {
+  const double target = thinning_target(models, options);
+  return target > 0.0 && cloud_density > 1.5 * target ? target : cloud_density;
+}
+
 struct SceneReconstructor::Impl {
   const std::vector<TemplateModel>& models;
   ReconstructOptions o;
@@ -95,6 +113,38 @@ struct SceneReconstructor::Impl {
   ReconstructStats stats;
   ReconstructTimings timings;
   std::size_t initial_active = 0;
+  // Thinning: per input point its recognition point, and per recognition point its input
+  // points (member_offsets into members); empty when the cloud was used as given.
+  Indices voxel_of, members;
+  std::vector<std::int32_t> member_offsets;
+
+  Indices to_input(const Indices& internal) const {
+    if (voxel_of.empty()) return internal;
+    Indices out;
+    for (const std::int32_t r : internal)
+      for (auto k = member_offsets[static_cast<std::size_t>(r)]; k < member_offsets[static_cast<std::size_t>(r) + 1]; ++k)
+        out.push_back(members[static_cast<std::size_t>(k)]);
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  Indices to_internal(const Indices& input) const {
+    if (voxel_of.empty()) return input;
+    Indices out;
+    for (const std::int32_t i : input) {
+      INFERMOD_CHECK(i >= 0 && static_cast<std::size_t>(i) < voxel_of.size(), "reconstruct: point index " << i << " is out of range");
+      out.push_back(voxel_of[static_cast<std::size_t>(i)]);
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+
+  std::optional<ReconstructedObject> handed_out(std::optional<ReconstructedObject> obj) const {
+    if (obj) obj->removed_points = to_input(obj->removed_points);
+    return obj;
+  }
+
   // The sweep (after the patch search): pair tables per template, clusters still to search.
   bool sweep_started = false;
   std::vector<PointPairModel> pair_models;
@@ -543,21 +593,38 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   }
   progress.step(0.0, "indexing the cloud");
   s.tree = std::make_unique<KdTree>(s.cloud.positions);
+  // Beyond the dissertation: a cloud far denser than recognition needs is thinned on a voxel
+  // grid first (every query then costs less); the indices handed out stay the input's.
+  if (options.max_patch_points > 0.0 && s.cloud.size() > 1000) {
+    const double full_density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
+    const double target = thinning_target(models, options);
+    if (recognition_density(full_density, models, options) < full_density) {
+      progress.step(0.0, "thinning the cloud");
+      s.cloud = voxel_downsample(s.cloud, static_cast<float>(1.0 / std::sqrt(target)), &s.voxel_of);
+      s.member_offsets.assign(s.cloud.size() + 1, 0);
+      for (const std::int32_t v : s.voxel_of) ++s.member_offsets[static_cast<std::size_t>(v) + 1];
+      for (std::size_t k = 1; k < s.member_offsets.size(); ++k) s.member_offsets[k] += s.member_offsets[k - 1];
+      s.members.resize(s.voxel_of.size());
+      std::vector<std::int32_t> fill(s.member_offsets.begin(), s.member_offsets.end() - 1);
+      for (std::size_t i = 0; i < s.voxel_of.size(); ++i) s.members[static_cast<std::size_t>(fill[static_cast<std::size_t>(s.voxel_of[i])]++)] = static_cast<std::int32_t>(i);
+      s.tree = std::make_unique<KdTree>(s.cloud.positions);
+    }
+  }
+  s.stats.recognition_points = s.cloud.size();
   s.timings.prepare = since(t0);
 
   // Ground: the dominant plane (beyond the dissertation; see dominant_plane.h).
   const auto tg = Clock::now();
-  std::vector<std::uint8_t> keep(input.size(), 1);
   if (options.ground != GroundRemoval::Off && input.size() >= 100) {
     DominantPlaneOptions dp;
     dp.distance = options.ground_distance_fraction * min_delta;
     dp.seed = options.seed;
     const DominantPlane plane = find_dominant_plane(s.cloud, dp);
     if (options.ground == GroundRemoval::On ||
-        static_cast<double>(plane.inliers.size()) >= options.ground_min_fraction * static_cast<double>(input.size()))
+        static_cast<double>(plane.inliers.size()) >= options.ground_min_fraction * static_cast<double>(s.cloud.size()))
       s.ground = plane.inliers;
   }
-  s.stats.ground_points = s.ground.size();
+  s.stats.ground_points = s.to_input(s.ground).size();
   s.timings.ground = since(tg);
 
   s.min_delta = min_delta;
@@ -610,7 +677,7 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
       s.done = true, s.stats.stop_reason = "too few points left";
       break;
     }
-    if (auto obj = s.try_pending()) return obj;
+    if (auto obj = s.try_pending()) return s.handed_out(std::move(obj));
     if (static_cast<double>(s.octree->tried_active_count()) > s.o.tried_fraction * static_cast<double>(s.octree->active_count())) {
       s.step_tolerance();
       continue;
@@ -655,13 +722,13 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
     if (!s.sweep_started) s.start_sweep();
     auto obj = s.sweep_next(progress);
     s.timings.sweep += since(ts);
-    if (obj) return obj;
+    if (obj) return s.handed_out(std::move(obj));
   }
   return std::nullopt;
 }
 
 void SceneReconstructor::accept(ReconstructedObject object) {
-  impl_->octree->remove(object.removed_points);
+  impl_->octree->remove(impl_->to_internal(object.removed_points));
   impl_->kept.push_back(std::move(object));
 }
 
@@ -682,10 +749,12 @@ ReconstructResult SceneReconstructor::result() const {
   const Impl& s = *impl_;
   ReconstructResult r;
   r.objects = s.kept;
-  r.ground = s.ground;
+  r.ground = s.to_input(s.ground);
   const auto& mask = s.octree->active_mask();
+  Indices left;
   for (std::size_t i = 0; i < mask.size(); ++i)
-    if (mask[i]) r.leftover.push_back(static_cast<std::int32_t>(i));
+    if (mask[i]) left.push_back(static_cast<std::int32_t>(i));
+  r.leftover = s.to_input(left);
   r.start_tolerances = s.start;
   r.cloud_density = s.density;
   r.stats = s.stats;

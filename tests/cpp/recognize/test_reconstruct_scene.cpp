@@ -77,7 +77,7 @@ std::vector<TemplateModel> prepare(const TestScene& s, const ReconstructOptions&
   std::vector<TemplateModel> models;
   for (std::size_t t = 0; t < s.templates.size(); ++t) models.push_back(prepare_template(s.names[t], s.templates[t], {}));
   const KdTree tree(s.scan.cloud.positions);
-  calibrate_tolerances(models, measure_cloud_density(s.scan.cloud.positions, tree), o);
+  calibrate_tolerances(models, recognition_density(measure_cloud_density(s.scan.cloud.positions, tree), models, o), o);
   return models;
 }
 

@@ -43,6 +43,11 @@ struct ReconstructOptions {
   /// the similarities of the template's own patches on its synthetic scan at the true pose (so
   /// that fraction of true nodes would count as contradicting), the skew limit the (1 - q) quantile.
   double node_quantile = 0.1;
+  /// Beyond the dissertation: a cloud denser than this many points per support sphere of the
+  /// smallest template (times 1.5) is thinned on a voxel grid before recognition; the indices
+  /// in the result are still the input's. Measured on the quick harness: 1.5-3 points per
+  /// sphere still found every object. 0 = use every point.
+  double max_patch_points = 6.0;
   std::int32_t min_active_points = 0;  ///< stop when fewer points remain; 0 = a tenth of the smallest template's surface at the cloud's density
   std::int32_t max_objects = 0;      ///< stop after this many objects; 0 = no limit
   std::int32_t seeds_per_batch = 128; ///< seeds searched in parallel before their hypotheses are tried in order
@@ -122,6 +127,7 @@ struct ReconstructStats {
   int tolerance_steps = 0;
   double final_tolerance_factor = 1.0;
   std::size_t ground_points = 0;       ///< removed as the dominant plane
+  std::size_t recognition_points = 0;  ///< points recognition ran on (fewer than the input's when max_patch_points thinned it)
   std::string stop_reason;
 };
 
@@ -177,6 +183,9 @@ ReconstructResult reconstruct_scene(const PointCloud& cloud, const std::vector<T
 void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_density, const ReconstructOptions& options,
                           Progress& progress = no_progress());
 
+/// The density recognition works at: cloud_density, or the thinning target when
+/// ReconstructOptions::max_patch_points thins the cloud (calibrate_tolerances should use this).
+double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const ReconstructOptions& options);
 /// Points per unit area of a cloud: the median over up to 2000 points of k / (pi r_k^2), r_k
 /// the distance to the k-th neighbour (k = 8).
 double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed = 1);
