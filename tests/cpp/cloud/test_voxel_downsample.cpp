@@ -63,6 +63,25 @@ TEST(Voxel, KnownLatticeGivesExactCountsCentroidsAndOrder) {
   }
 }
 
+TEST(Voxel, EveryInputPointIsMappedToTheVoxelItFellIn) {
+  const Eigen::Vector3f offset(10.0f, -3.0f, 0.5f);
+  const PointCloud c = shuffled_lattice(offset);
+  Indices voxel_of;
+  const PointCloud d = voxel_downsample(c, 1.0f, &voxel_of);
+  ASSERT_EQ(voxel_of.size(), c.size());
+  std::vector<int> members(d.size(), 0);
+  for (std::size_t i = 0; i < voxel_of.size(); ++i) {
+    ASSERT_GE(voxel_of[i], 0);
+    ASSERT_LT(static_cast<std::size_t>(voxel_of[i]), d.size());
+    ++members[static_cast<std::size_t>(voxel_of[i])];
+    // Same unit cube as its centroid.
+    const Eigen::Vector3f cell = ((c.positions.row(static_cast<Eigen::Index>(i)).transpose() - offset)).array().floor();
+    const Eigen::Vector3f centroid_cell = ((d.positions.row(voxel_of[i]).transpose() - offset)).array().floor();
+    EXPECT_EQ(cell, centroid_cell) << "point " << i;
+  }
+  for (const int m : members) EXPECT_EQ(m, 64);
+}
+
 TEST(Voxel, SmallVoxelsKeepEveryPointAndLargeOnesMergeAll) {
   const PointCloud c = shuffled_lattice(Eigen::Vector3f::Zero());
   const PointCloud same = voxel_downsample(c, 0.2f);

@@ -143,6 +143,31 @@ TEST(ReconstructScene, PointPairSweepFindsSparselyScannedObjects) {
   }
 }
 
+TEST(ReconstructScene, ThinnedCloudStillReportsEveryInputPointOnce) {
+  const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 200);
+  ReconstructOptions o;
+  o.build_solids = false;
+  o.max_patch_points = 4.0;  // forces thinning of this scan
+  const auto models = prepare(s, o);
+  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  ASSERT_LT(r.stats.recognition_points, s.scan.cloud.size() * 3 / 4) << "the cloud was not thinned";
+  ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;
+  // Ground, leftover and the objects' points partition the input's indices.
+  std::vector<int> seen(s.scan.cloud.size(), 0);
+  for (const auto i : r.ground) ++seen[static_cast<std::size_t>(i)];
+  for (const auto i : r.leftover) ++seen[static_cast<std::size_t>(i)];
+  std::size_t on_objects = 0;
+  for (const auto& obj : r.objects)
+    for (const auto i : obj.removed_points) {
+      ++seen[static_cast<std::size_t>(i)];
+      on_objects += s.scan.instance[static_cast<std::size_t>(i)] >= 0;
+    }
+  for (std::size_t i = 0; i < seen.size(); ++i) ASSERT_EQ(seen[i], 1) << "input point " << i;
+  std::size_t object_points = 0;
+  for (const auto inst : s.scan.instance) object_points += inst >= 0;
+  EXPECT_GT(on_objects, object_points * 9 / 10);
+}
+
 TEST(ReconstructScene, TellsSimilarButDifferentObjectsApart) {
   // Example 2 of the dissertation: a box and the same box with a notch; only the notch differs.
   const TestScene s = scan_scene({"box", "notched"}, {box_template(), notched_template()}, {0, 1, 1, 0}, 5, 200);
