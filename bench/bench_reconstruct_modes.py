@@ -15,7 +15,7 @@ from common import OUT, REPO, git_revision, machine
 
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
 MODES = [("default", []), ("--dissertation", ["--dissertation"]), ("default, --no-sweep", ["--no-sweep"]),
-         ("default, --no-polish", ["--no-polish"]), ("default, --challenge-pairs 0", ["--challenge-pairs", "0"]),
+         ("default, --max-patch-points 0", ["--max-patch-points", "0"]), ("default, --no-polish", ["--no-polish"]), ("default, --challenge-pairs 0", ["--challenge-pairs", "0"]),
          ("default, normal weight 0", ["--normal-weight", "0"])]
 
 
@@ -72,6 +72,8 @@ def main():
          "removal, no purity test, box removal, no point-pair sweep, no pose polish, no coarse-pose check, tolerances "
          "down to 50%; its tolerances are still calibrated (the dissertation set them by hand). The other rows keep "
          "everything else of the default and drop one thing: `--no-sweep` the point-pair search of leftover clusters, "
+         "`--max-patch-points 0` the thinning of dense clouds (a thinned cloud gives seed patches too few points for "
+         "the patch search, so there the sweep finds most objects), "
          "`--no-polish` the pose polish, `--challenge-pairs 0` the voted rivals in the competition, `normal weight 0` "
          "the normal moments of the descriptor (docs/reconstruct.md).", "",
          "| cloud | mode | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed | duplicates |",

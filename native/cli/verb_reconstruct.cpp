@@ -129,6 +129,7 @@ int run_reconstruct(ReconstructArgs& a) {
       v.positions = o.solid->mesh.vertices;
       write_ply((std::filesystem::path(a.out) / name.str()).string(), v, o.solid->mesh.faces, PlyEncoding::BinaryLittleEndian);
       jo["mesh"] = name.str();
+      jo["solid_source"] = o.solid->from_template ? "template" : "patches";
     }
     j["objects"].push_back(jo);
     std::printf("object %3zu  %-16s score %.3f  patches %d fitted, %d inferred, %d contradicted\n", i, o.template_name.c_str(),

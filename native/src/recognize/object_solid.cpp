@@ -2,6 +2,7 @@
 
 #include "infermod/cloud/voxel_downsample.h"
 #include "infermod/core/error.h"
+#include "infermod/eval/mesh_quality.h"
 
 namespace infermod {
 
@@ -38,6 +39,13 @@ ObjectSolid build_object_solid(const TemplateModel& model, const StructureResult
   if (mo.grid.voxel_size <= 0.0f) mo.grid.voxel_size = static_cast<float>(o.voxel_fraction * radius);
   out.surface = mesh_from_samples(merged.positions, merged.normals, mo, progress);
   out.mesh = out.surface.mesh;
+  if (o.template_fallback && model.closed_mesh.faces.rows() > 0 && !mesh_topology(out.mesh).watertight &&
+      mesh_topology(model.closed_mesh).watertight) {
+    out.mesh = model.closed_mesh;
+    for (Eigen::Index v = 0; v < out.mesh.vertices.rows(); ++v)
+      out.mesh.vertices.row(v) = pose.apply(out.mesh.vertices.row(v).cast<double>().transpose()).cast<float>().transpose();
+    out.from_template = true;
+  }
   return out;
 }
 

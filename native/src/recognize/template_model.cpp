@@ -94,6 +94,7 @@ TemplateModel prepare_template(const std::string& name, Mesh mesh, const Templat
   Mesh filled = mesh;
   m.holes_filled = options.fill_holes ? fill_boundary_loops(filled) : 0;
   m.mesh = std::move(mesh);
+  m.closed_mesh = filled;
   const auto start = std::chrono::steady_clock::now();
   if (library) {
     m.priors = library->ensure(name, m.mesh.vertices, m.mesh.faces, options.analysis, progress, &m.priors_reused);

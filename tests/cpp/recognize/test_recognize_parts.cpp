@@ -9,11 +9,15 @@
 #include "infermod/priors/canonical_frame.h"
 #include "infermod/priors/moment_signature.h"
 #include "infermod/recognize/dominant_plane.h"
+#include "infermod/eval/mesh_quality.h"
+#include "infermod/io/read_file.h"
 #include "infermod/recognize/icp_refine.h"
+#include "infermod/recognize/object_solid.h"
 #include "infermod/recognize/patch_similarity.h"
 #include "infermod/recognize/seed_octree.h"
 #include "infermod/recognize/similarity.h"
 #include "infermod/scan/simulate_scan.h"
+#include "../test_helpers.h"
 
 namespace infermod {
 namespace {
@@ -145,6 +149,28 @@ TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {
   EXPECT_TRUE(r.moved);
   EXPECT_LT(rotation_angle_degrees(r.transform.rotation, Eigen::Matrix3d::Identity()), 0.5);
   EXPECT_LT(r.transform.translation.norm(), 1e-3);
+}
+
+TEST(ObjectSolid, EveryYcbCanSolidIsClosed) {
+  // The YCB cans' thin rims gave open patch-built surfaces; the solid must still be closed.
+  for (const char* name : {"YcbTomatoSoupCan", "YcbMasterChefCan", "YcbPottedMeatCan"}) {
+    INFERMOD_REQUIRE_SHARED(path, std::string("ycb/") + name + ".obj");
+    const TemplateModel model = prepare_template(name, read_mesh(path), {});
+    StructureResult s;
+    s.state.assign(static_cast<std::size_t>(model.priors.size()), NodeState::Inferred);
+    Similarity pose;
+    pose.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    pose.translation = Eigen::Vector3d(0.5, -0.2, 0.1);
+    s.transforms.assign(s.state.size(), pose);
+    const ObjectSolid solid = build_object_solid(model, s, pose, {});
+    const MeshTopology topo = mesh_topology(solid.mesh);
+    EXPECT_TRUE(topo.watertight) << name << (solid.from_template ? " (template fallback)" : " (patches)");
+    EXPECT_EQ(topo.components, 1u) << name;
+    // Where the template was, at the pose: the centre of its box moves with it.
+    const Eigen::Vector3d centre = 0.5 * (solid.mesh.vertices.colwise().minCoeff() + solid.mesh.vertices.colwise().maxCoeff()).cast<double>().transpose();
+    const Eigen::Vector3d expected = pose.apply(0.5 * (model.box_min + model.box_max));
+    EXPECT_LT((centre - expected).norm(), 0.05 * model.diameter) << name;
+  }
 }
 
 }  // namespace

@@ -18,12 +18,18 @@ struct ObjectSolidOptions {
   /// the support radius of where the object's pose puts it; otherwise (a patch that slid) and
   /// for inferred patches, the object's pose places it. >= 0.
   double max_patch_offset_fraction = 0.25;
+  /// Beyond the dissertation: when the patch-built surface comes out open (measured: the YCB
+  /// cans, whose thin rims the sub-samples resolve too coarsely for MLS), the template's own
+  /// closed mesh (holes capped) at the object's pose is the solid instead, so every object
+  /// gets a closed mesh. false = keep the patch-built surface as it is.
+  bool template_fallback = true;
 };
 
 struct ObjectSolid {
   Mesh mesh;                    ///< closed, outward, in cloud coordinates
   std::size_t samples = 0;      ///< merged sub-samples after thinning
   MeshFromSamplesResult surface;
+  bool from_template = false;   ///< the patch-built surface was open: mesh is the posed template (template_fallback)
 };
 
 /// Builds the solid of a recognised object. delta is the template's support radius (template

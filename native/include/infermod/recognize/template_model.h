@@ -36,6 +36,7 @@ struct TemplateModel {
   Mesh mesh;                    ///< counter-clockwise seen from outside (flipped when the file was wound inward)
   bool winding_flipped = false; ///< true when the file's faces were wound inward (negative signed volume)
   int holes_filled = 0;         ///< boundary loops of the template closed for its solids (fill_boundary_loops)
+  Mesh closed_mesh;             ///< mesh with those loops closed (the solids' fallback, object_solid.h)
   PointsD cap_samples;          ///< oriented samples on those caps (template coordinates), added to every solid
   PointsD cap_normals;
   TemplatePriors priors;
