@@ -46,14 +46,16 @@ def main():
     L = ["# Reconstruct at the full harness sizes", "",
          "Machine: %s  " % machine(), "Revision: %s; command: `.venv/bin/python bench/bench_reconstruct_sizes.py`." % git_revision(), "",
          "The full suite's scene 1 and scene 6 (`infermod pile --seed 1`, `infermod scan --seed 1`: 5 views at 260x260 rays "
-         "and 6 views at 450x450), end to end with solids; the first case analyses the 8 templates from scratch, the second "
-         "loads the cache. Open3D FPFH+RANSAC+ICP on these same scenes (the session-1 full harness run, "
-         "BENCHMARKS.md as of commit 08b1322): scene 1 F1 0.78 in 17.4 s, scene 6 F1 0.91 in 131.4 s.", "",
-         "| scene | points | wall s | peak MB | analysis s | calibration s | search s | structure s | solids s | correct | found | F1 | wrong template | missed | duplicates |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "and 6 views at 450x450), end to end with solids; the analysis column is the 8 templates' analysis, from scratch "
+         "when bench/out/sizes/priors.bin was absent and loaded from it otherwise. Open3D FPFH+RANSAC+ICP on these same scenes (the session-1 full harness run, "
+         "BENCHMARKS.md as of commit 08b1322): scene 1 F1 0.78 in 17.4 s, scene 6 F1 0.91 in 131.4 s. Competition is the "
+         "rival search at each candidate, sweep the point-pair search of leftover clusters (docs/reconstruct.md).", "",
+         "| scene | points | wall s | peak MB | analysis s | calibration s | search s | structure s | competition s | sweep s | solids s | correct | found | F1 | wrong template | missed | duplicates |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, points, secs, peak, t, ev in rows:
-        L.append("| %s | %d | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %d/%d | %d | %.2f | %d | %d | %d |" % (
-            name, points, secs, peak, t["analysis"], t["calibration"], t["search"], t["structure"], t["solids"], ev["correct"],
+        L.append("| %s | %d | %.1f | %.0f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d/%d | %d | %.2f | %d | %d | %d |" % (
+            name, points, secs, peak, t["analysis"], t["calibration"], t["search"], t["structure"], t.get("challenge", 0.0),
+            t.get("sweep", 0.0), t["solids"], ev["correct"],
             ev["true_objects"], ev["found_objects"], ev["f1"], ev["errors"]["wrong_template"], ev["errors"]["missed"], ev["duplicates"]))
     open(os.path.join(OUT, "reconstruct_sizes.md"), "w").write("\n".join(L) + "\n")
     print("\n".join(L))

@@ -456,7 +456,20 @@ def run_infermod(cli, scene, cloud, templates, folder, work, solids=True):
     out = folder
     secs, res = cli.reconstruct(cloud, templates, out, os.path.join(work, "priors.bin"), solids=solids)
     ev = cli.eval(scene, os.path.join(out, "RESULT.json"), os.path.join(out, "eval.json"))
-    return {"infermod": ev, "infermod_s": secs, "infermod_timings": res["timings_s"], "infermod_stats": res["stats"]}
+    found_by = [o.get("found_by", "patches") for o in res["objects"]]
+    return {"infermod": ev, "infermod_s": secs, "infermod_timings": res["timings_s"], "infermod_stats": res["stats"],
+            "infermod_found_by": "%d / %d" % (found_by.count("patches"), found_by.count("point pairs"))}
+
+
+def found_by_counts(out, r):
+    """'patches / point pairs': how many of infermod's objects on a scene each search found."""
+    if "infermod_found_by" in r:
+        return r["infermod_found_by"]
+    path = os.path.join(out, "harness", "scene" + r["scene"].split()[0], "infermod", "RESULT.json")
+    if not os.path.exists(path):
+        return "-"
+    found_by = [o.get("found_by", "patches") for o in json.load(open(path))["objects"]]
+    return "%d / %d" % (found_by.count("patches"), found_by.count("point pairs"))
 
 
 def skip_reason(points, objects, limit, results):
@@ -532,13 +545,13 @@ def write_report(args, exe, results, dens, surf, real, peers):
         L.append("| %s | infermod | %.1f | %s |" % (r["scene"], r["infermod_s"], fmt_rec(r["infermod"])))
     L += ["", "infermod's seconds are the whole `infermod reconstruct` run (read, template analysis or cache load, "
           "tolerance calibration, recognition, solids, writing). Stages:", "",
-          "| scene | analysis s | calibration s | search s | structure s | solids s | total s | seeds | hypotheses | stop |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
+          "| scene | analysis s | calibration s | search s | structure s | competition s | sweep s | solids s | total s | seeds | hypotheses | found by patches / point pairs | stop |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         t, st = r["infermod_timings"], r["infermod_stats"]
-        L.append("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d | %d | %s |" % (
-            r["scene"], t["analysis"], t["calibration"], t["search"], t["structure"], t["solids"], t["total"], st["seeds"],
-            st["hypotheses"], st["stop_reason"]))
+        L.append("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d | %d | %s | %s |" % (
+            r["scene"], t["analysis"], t["calibration"], t["search"], t["structure"], t.get("challenge", 0.0), t.get("sweep", 0.0),
+            t["solids"], t["total"], st["seeds"], st["hypotheses"], found_by_counts(args.out, r), st["stop_reason"]))
     L += ["", "The first scene's analysis column is template analysis from scratch; later scenes load the cache.", ""]
     L += ["", "## Density series (Table 2 model; scene 1 thinned at random)", "",
           "| kept | points | method | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed |",

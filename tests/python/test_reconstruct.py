@@ -50,7 +50,9 @@ def test_reconstruct_finds_every_box_at_its_pose(result, cloud):
     assert_matches_truth([(o.template, o.pose) for o in result.objects])
     for o in result.objects:
         assert o.pose.shape == (4, 4) and o.pose.dtype == np.float64
-        assert 0.0 < o.score <= 1.0 and o.patches_fitted >= 3
+        assert 0.0 < o.score <= 1.0
+        assert o.found_by in ("patches", "point pairs")
+        assert o.patches_fitted >= 3 or o.found_by == "point pairs"
         assert o.removed_points.dtype == np.int32 and len(o.removed_points) > 0
         assert o.removed_points.max() < len(cloud)
         # the solid: a closed mesh around the posed box
@@ -172,3 +174,10 @@ def test_the_gil_is_released_while_it_runs(cloud, templates):
     # with the GIL held for the whole run there would be a tick or two; released, about one per 10 ms
     assert len(ticks) > 0.3 * seconds / 0.01
     assert progress_threads == {t.ident}  # the callback runs in the calling thread only
+
+
+def test_without_the_sweep_only_the_patch_search_runs(cloud, templates):
+    r = core.reconstruct(cloud, templates, core.ReconstructOptions(sweep=False, build_solids=False))
+    assert r.stats["sweep_clusters"] == 0 and r.stats["sweep_objects"] == 0
+    assert all(o.found_by == "patches" for o in r.objects)
+    assert r.timings["sweep"] == 0.0
