@@ -11,7 +11,8 @@ import re
 import subprocess
 import time
 
-from common import OUT, REPO, git_revision, machine
+from common import OUT, REPO, git_revision, machine, open3d_or_none
+from run_benchmarks import peer_recognition, write_result
 
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
 YCB = ["CrackerBox", "MustardBottle", "PowerDrill", "TomatoSoupCan", "PottedMeatCan", "Banana", "MasterChefCan", "GelatinBox"]
@@ -24,7 +25,8 @@ def main():
     os.makedirs(work, exist_ok=True)
     templates = sum([["--template", "%s=%s" % (n, os.path.join(SHARED, "ycb", "Ycb%s.obj" % n))] for n in YCB], [])
     cache = os.path.join(work, "priors.bin")
-    rows = []
+    rows, peers = [], []
+    o3d = open3d_or_none()
     for name, count, views, res in CASES:
         scene, cloud, out = (os.path.join(work, "%d.%s" % (count, e)) for e in ("json", "ply", "out"))
         subprocess.run([exe, "pile", *templates, "--count", str(count), "--seed", "1", "--out", scene], check=True, capture_output=True)
@@ -43,12 +45,21 @@ def main():
         points = int(re.search(r"read +(\d+) points", r.stdout).group(1))
         rows.append((name, points, secs, peak, res_json["timings_s"], ev))
         print(name, points, "%.1f s" % secs, "F1 %.2f" % ev["f1"], flush=True)
+        if o3d:
+            # The harness's peer, same settings, on the same cloud in the same run.
+            found, psecs = peer_recognition(o3d, cloud, {n: os.path.join(SHARED, "ycb", "Ycb%s.obj" % n) for n in YCB}, 0.006)
+            rp = os.path.join(work, "%d_open3d.json" % count)
+            write_result(rp, "Open3D FPFH+RANSAC+ICP", found, psecs)
+            pev_path = os.path.join(work, "%d_open3d_eval.json" % count)
+            subprocess.run([exe, "eval", "--truth", scene, "--result", rp, "--json", pev_path], check=True, capture_output=True)
+            peers.append((name, psecs, json.load(open(pev_path)), secs, ev))
+            print(name, "Open3D %.1f s" % psecs, flush=True)
     L = ["# Reconstruct at the full harness sizes", "",
          "Machine: %s  " % machine(), "Revision: %s; command: `.venv/bin/python bench/bench_reconstruct_sizes.py`." % git_revision(), "",
          "The full suite's scene 1 and scene 6 (`infermod pile --seed 1`, `infermod scan --seed 1`: 5 views at 260x260 rays "
          "and 6 views at 450x450), end to end with solids; the analysis column is the 8 templates' analysis, from scratch "
          "when bench/out/sizes/priors.bin was absent and loaded from it otherwise. Open3D FPFH+RANSAC+ICP on these same scenes (the session-1 full harness run, "
-         "BENCHMARKS.md as of commit 08b1322): scene 1 F1 0.78 in 17.4 s, scene 6 F1 0.91 in 131.4 s. Competition is the "
+         "BENCHMARKS.md as of commit 08b1322): scene 1 F1 0.78 in 17.4 s, scene 6 F1 0.91 in 131.4 s; this run's are below. Competition is the "
          "rival search at each candidate, sweep the point-pair search of leftover clusters (docs/reconstruct.md).", "",
          "| scene | points | wall s | peak MB | analysis s | calibration s | search s | structure s | competition s | sweep s | solids s | correct | found | F1 | wrong template | missed | duplicates |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -57,6 +68,16 @@ def main():
             name, points, secs, peak, t["analysis"], t["calibration"], t["search"], t["structure"], t.get("challenge", 0.0),
             t.get("sweep", 0.0), t["solids"], ev["correct"],
             ev["true_objects"], ev["found_objects"], ev["f1"], ev["errors"]["wrong_template"], ev["errors"]["missed"], ev["duplicates"]))
+    if peers:
+        L += ["", "Open3D FPFH+RANSAC+ICP (the harness's peer and settings) on the same clouds in this run; infermod's seconds "
+              "are its whole run above (with solids), Open3D's its recognition alone.", "",
+              "| scene | method | seconds | correct | found | F1 | wrong template | missed | time ratio infermod / Open3D |",
+              "|---|---|---|---|---|---|---|---|---|"]
+        for name, psecs, pev, secs, ev in peers:
+            for method, t, e in (("Open3D FPFH+RANSAC+ICP", psecs, pev), ("infermod", secs, ev)):
+                L.append("| %s | %s | %.1f | %d/%d | %d | %.2f | %d | %d | %s |" % (
+                    name, method, t, e["correct"], e["true_objects"], e["found_objects"], e["f1"], e["errors"]["wrong_template"],
+                    e["errors"]["missed"], "%.2f" % (secs / psecs) if method == "infermod" else ""))
     open(os.path.join(OUT, "reconstruct_sizes.md"), "w").write("\n".join(L) + "\n")
     print("\n".join(L))
 

@@ -56,13 +56,14 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
   // as explained.
   for_points_in_posed_box(cloud, model, pose, o.fit_distance, [&](std::int32_t i, const Eigen::Vector3d& q) {
     const bool active = cloud.active[static_cast<std::size_t>(i)] != 0;
-    const bool inside_box = (q.array() >= lo).all() && (q.array() <= hi).all();
-    if (active && inside_box) ++v.in_box;
     model.dense_tree->knn(q.cast<float>(), 1, nn, d2);
     const std::int32_t s = nn[0];
     const Eigen::Vector3d diff = q - model.dense.row(s).transpose();
     const Eigen::Vector3d n = model.dense_normals.row(s).transpose();
     const double dist = surface_distance(model, diff, n) * pose.scale;
+    const bool in_shell = o.shell_distance <= 0.0 || dist <= o.shell_distance || diff.dot(n) < 0.0;
+    const bool inside_box = (q.array() >= lo).all() && (q.array() <= hi).all() && in_shell;
+    if (active && inside_box) ++v.in_box;
     if (dist <= o.fit_distance) {
       if (!active) return;
       const Eigen::Vector3d cn = inv.apply_normal(cloud.normals.row(i).cast<double>().transpose());

@@ -223,6 +223,7 @@ struct SceneReconstructor::Impl {
     VerificationOptions vo;
     vo.fit_distance = o.verify_distance_fraction * delta;
     vo.inside_depth = o.inside_depth_fraction * delta;
+    vo.shell_distance = o.purity_shell_fraction * delta;
     // A point stands for 1 / density of surface: a disc of radius 0.56 / sqrt(density).
     vo.cover_radius = density > 0.0 ? 0.56 / std::sqrt(density) : 0.0;
     return vo;

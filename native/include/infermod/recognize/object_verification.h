@@ -20,6 +20,10 @@ struct VerificationOptions {
   /// sparse scan one point stands for more surface than one dense sample. 0 = only the
   /// nearest dense sample.
   double cover_radius = 0.0;
+  /// Points in the posed box count against purity only within this distance of the posed
+  /// surface, or inside it (length); farther ones are other objects sitting in the box's empty
+  /// corners (an L-shaped drill's box holds a banana). 0 = every point in the box.
+  double shell_distance = 0.0;
   /// Look at every stride-th cloud point only and scale the counts back up (an estimate, for
   /// quick checks of many poses); >= 1.
   int stride = 1;

@@ -69,6 +69,7 @@ struct ReconstructOptions {
   double max_violation_ratio = 0.15; ///< ... and at most this many points inside it per explained point
   double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
   double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
+  double purity_shell_fraction = 1.0;      ///< purity counts the box's points within this fraction of delta of the surface, or inside (0 = the whole box)
   /// Beyond the dissertation: slide each verified object along its template's axes by these
   /// fractions of delta while it accounts for its region better (pose_polish.h). Empty = no polish.
   std::vector<double> polish_steps = {0.5, 0.25};
