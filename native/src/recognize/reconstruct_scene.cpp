@@ -259,6 +259,16 @@ struct SceneReconstructor::Impl {
     return obj;
   }
 
+  /// Counts a failed attempt in the stats by why it failed.
+  void tally(Outcome outcome) {
+    switch (outcome) {
+      case Outcome::StructureFailed: ++stats.structure_failures; break;
+      case Outcome::VerificationFailed: ++stats.verification_failures; break;
+      case Outcome::Duplicate: ++stats.duplicates; break;
+      case Outcome::Kept: break;
+    }
+  }
+
   Attempt try_hypothesis(const Hypothesis& h, double beat_quality = -1e301) const {
     Attempt at;
     const TemplateModel& model = models[static_cast<std::size_t>(h.model)];
@@ -501,14 +511,9 @@ struct SceneReconstructor::Impl {
       tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k]); });
       std::optional<ReconstructedObject> best;
       for (auto& a : attempts) {
-        switch (a.outcome) {
-          case Outcome::StructureFailed: ++stats.structure_failures; break;
-          case Outcome::VerificationFailed: ++stats.verification_failures; break;
-          case Outcome::Duplicate: ++stats.duplicates; break;
-          case Outcome::Kept:
-            if (!best || a.object->verification.quality() > best->verification.quality()) best = std::move(a.object);
-            break;
-        }
+        tally(a.outcome);
+        if (a.outcome == Outcome::Kept && (!best || a.object->verification.quality() > best->verification.quality()))
+          best = std::move(a.object);
       }
       if (best) {
         best = polished(std::move(*best));
@@ -539,14 +544,10 @@ struct SceneReconstructor::Impl {
       // (deterministic: ties go to the earlier seed); the other candidates go back to the queue.
       std::size_t best = batch.size();
       for (std::size_t k = 0; k < batch.size(); ++k) {
-        switch (attempts[k].outcome) {
-          case Outcome::StructureFailed: ++stats.structure_failures; break;
-          case Outcome::VerificationFailed: ++stats.verification_failures; break;
-          case Outcome::Duplicate: ++stats.duplicates; break;
-          case Outcome::Kept:
-            if (best == batch.size() || attempts[k].object->verification.explained > attempts[best].object->verification.explained) best = k;
-            break;
-        }
+        tally(attempts[k].outcome);
+        if (attempts[k].outcome == Outcome::Kept &&
+            (best == batch.size() || attempts[k].object->verification.explained > attempts[best].object->verification.explained))
+          best = k;
       }
       if (best < batch.size()) {
         for (std::size_t r = batch.size(); r-- > 0;)
