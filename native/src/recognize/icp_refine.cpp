@@ -9,14 +9,6 @@
 namespace infermod {
 namespace {
 
-/// The nearest active cloud point among the first k neighbours of q, or -1.
-std::int32_t nearest_active(const CloudView& cloud, const Eigen::Vector3f& q, float gate, Indices& idx, std::vector<float>& d2) {
-  cloud.tree.knn_within(q, 8, gate, idx, d2);
-  for (const std::int32_t i : idx)
-    if (cloud.active[static_cast<std::size_t>(i)]) return i;
-  return -1;
-}
-
 Eigen::Matrix3d small_rotation(const Eigen::Vector3d& w) {
   const double angle = w.norm();
   if (angle < 1e-15) return Eigen::Matrix3d::Identity();
@@ -33,8 +25,6 @@ IcpResult icp_refine(const CloudView& cloud, const PointsD& source, const Points
   const double cos_normal = std::cos(o.normal_angle_degrees * 3.14159265358979323846 / 180.0);
   IcpResult result;
   result.transform = initial;
-  Indices idx;
-  std::vector<float> d2;
   for (int it = 0; it < o.iterations; ++it) {
     const double gate = (it < o.initial_iterations && o.initial_max_distance > 0.0) ? o.initial_max_distance : o.max_distance;
     const Similarity& t = result.transform;
@@ -43,7 +33,8 @@ IcpResult icp_refine(const CloudView& cloud, const PointsD& source, const Points
     std::vector<double> ws;
     for (Eigen::Index i = 0; i < source.rows(); ++i) {
       const Eigen::Vector3d y = t.apply(source.row(i).transpose());
-      const std::int32_t j = nearest_active(cloud, y.cast<float>(), static_cast<float>(gate), idx, d2);
+      float d2 = 0.0f;
+      const std::int32_t j = cloud.nearest_active(y.cast<float>(), static_cast<float>(gate), d2);
       if (j < 0) continue;
       const Eigen::Vector3d q = cloud.positions.row(j).cast<double>().transpose();
       if ((q - y).norm() > gate) continue;

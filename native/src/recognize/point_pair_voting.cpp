@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "infermod/core/error.h"
+#include "infermod/spatial/kd_tree.h"
 
 namespace infermod {
 namespace {
@@ -45,14 +46,21 @@ double spin_of(const Eigen::Matrix3d& frame, const Eigen::Vector3d& reference, c
 struct Quantizer {
   double distance_step, angle_step;
   std::uint32_t distance_bins, angle_bins;
+  std::vector<double> cos_edges;  ///< cos(k angle_step), k = angle_bins - 1 .. 1 (ascending)
 
   Quantizer(double dstep, double astep, double diameter)
       : distance_step(dstep), angle_step(astep),
         distance_bins(static_cast<std::uint32_t>(diameter / dstep) + 2),
-        angle_bins(static_cast<std::uint32_t>(kPi / astep) + 1) {}
+        angle_bins(static_cast<std::uint32_t>(kPi / astep) + 1) {
+    for (std::uint32_t k = angle_bins - 1; k >= 1; --k) cos_edges.push_back(std::cos(k * astep));
+  }
 
+  std::uint32_t features() const { return distance_bins * angle_bins * angle_bins * angle_bins; }
+
+  /// floor(acos(c) / angle_step) without the arc cosine: the number of bin edges at or above c.
   std::uint32_t angle_bin(double c) const {
-    return std::min(angle_bins - 1, static_cast<std::uint32_t>(std::acos(std::clamp(c, -1.0, 1.0)) / angle_step));
+    const auto below = static_cast<std::uint32_t>(std::lower_bound(cos_edges.begin(), cos_edges.end(), c) - cos_edges.begin());
+    return static_cast<std::uint32_t>(cos_edges.size()) - below;
   }
 
   /// The quantized feature of an ordered pair, or false when the points coincide or lie
@@ -131,6 +139,10 @@ PointPairModel build_point_pair_model(const PointsD& points, const PointsD& norm
   m.reference.reserve(entries.size());
   m.spin.reserve(entries.size());
   for (const Entry& e : entries) m.keys.push_back(e.key), m.reference.push_back(e.reference), m.spin.push_back(e.spin);
+  // A table over every feature value: a cloud pair finds its template pairs in one lookup.
+  m.key_start.assign(static_cast<std::size_t>(qz.features()) + 1, 0);
+  for (const std::uint32_t k : m.keys) ++m.key_start[static_cast<std::size_t>(k) + 1];
+  for (std::size_t f = 1; f < m.key_start.size(); ++f) m.key_start[f] += m.key_start[f - 1];
   return m;
 }
 
@@ -154,6 +166,12 @@ std::vector<PoseVote> vote_poses(const PointPairModel& model, const Points& posi
     sn[static_cast<std::size_t>(k)] = normals.row(i).cast<double>().transpose().normalized();
   }
   const Quantizer qz(model.distance_step, model.angle_step, model.diameter);
+  INFERMOD_CHECK(model.key_start.size() == static_cast<std::size_t>(qz.features()) + 1, "point pairs: the model's feature table does not match its quanta");
+  // A reference pairs only with the points its template's size can reach.
+  Points sampled_positions(n, 3);
+  for (std::int32_t k = 0; k < n; ++k) sampled_positions.row(k) = sp[static_cast<std::size_t>(k)].cast<float>().transpose();
+  const KdTree reach_tree(sampled_positions);
+  const auto reach = static_cast<float>(qz.distance_bins * model.distance_step);
   const auto spin_bins = static_cast<std::int32_t>(std::ceil(2.0 * kPi / model.angle_step));
   const auto model_points = static_cast<std::int32_t>(model.points.rows());
   const std::int32_t refs = std::min(n, o.max_reference_points);
@@ -167,11 +185,11 @@ std::vector<PoseVote> vote_poses(const PointPairModel& model, const Points& posi
       const Eigen::Vector3d& nr = sn[ref];
       const Eigen::Matrix3d f = frame_of(nr);
       std::fill(acc.begin(), acc.end(), 0);
-      for (std::int32_t j = 0; j < n; ++j) {
+      for (const std::int32_t j : reach_tree.radius(pr.cast<float>(), reach)) {
         if (static_cast<std::size_t>(j) == ref) continue;
         std::uint32_t key = 0;
         if (!qz.key(pr, nr, sp[static_cast<std::size_t>(j)], sn[static_cast<std::size_t>(j)], key)) continue;
-        const auto range = std::equal_range(model.keys.begin(), model.keys.end(), key);
+        const auto range = std::make_pair(model.keys.begin() + model.key_start[key], model.keys.begin() + model.key_start[key + 1]);
         if (range.first == range.second) continue;
         const double a_s = spin_of(f, pr, sp[static_cast<std::size_t>(j)]);
         // A feature shared by very many template pairs (two points on one flat face) says

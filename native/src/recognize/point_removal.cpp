@@ -17,7 +17,7 @@ Indices points_to_remove(const CloudView& cloud, const TemplateModel& model, con
   const double radius = 0.5 * model.diameter * pose.scale + o.margin * std::sqrt(3.0);
   Indices out, nn;
   std::vector<float> d2;
-  for (const std::int32_t i : cloud.tree.radius(centre.cast<float>(), static_cast<float>(radius))) {
+  for (const std::int32_t i : cloud.candidates_within(centre.cast<float>(), static_cast<float>(radius))) {
     if (!cloud.active[static_cast<std::size_t>(i)]) continue;
     const Eigen::Vector3d q = inv.apply(cloud.positions.row(i).cast<double>().transpose());
     if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any()) continue;

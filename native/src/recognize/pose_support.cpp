@@ -14,7 +14,7 @@ PoseSupport pose_support(const CloudView& cloud, const TemplateModel& model, con
   for (Eigen::Index i = 0; i < model.dense.rows(); i += step) {
     ++s.tested;
     const Eigen::Vector3d y = pose.apply(model.dense.row(i).transpose());
-    cloud.tree.knn_within(y.cast<float>(), 4, static_cast<float>(distance), idx, d2);
+    cloud.knn_candidates(y.cast<float>(), 4, static_cast<float>(distance), idx, d2);
     const Eigen::Vector3f n = pose.apply_normal(model.dense_normals.row(i).transpose()).cast<float>();
     for (std::size_t k = 0; k < idx.size(); ++k) {
       if (d2[k] > d2max) break;

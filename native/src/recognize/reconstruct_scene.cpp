@@ -95,6 +95,24 @@ struct SceneReconstructor::Impl {
   PointCloud cloud;
   std::unique_ptr<KdTree> tree;
   std::unique_ptr<SeedOctree> octree;
+  // Beyond the dissertation: a second tree over the active points only, so that ICP and patch
+  // queries do not wade through the removed ground and objects. Rebuilt when a tenth of its
+  // points have left (stale entries are skipped by the active test).
+  std::unique_ptr<KdTree> active_tree;
+  Indices active_ids;
+
+  void refresh_active_tree() {
+    const std::size_t now = octree->active_count();
+    if (active_tree && static_cast<double>(now) > 0.9 * static_cast<double>(active_ids.size())) return;
+    active_ids.clear();
+    const auto& mask = octree->active_mask();
+    for (std::size_t i = 0; i < mask.size(); ++i)
+      if (mask[i]) active_ids.push_back(static_cast<std::int32_t>(i));
+    if (active_ids.empty()) return active_tree.reset();
+    Points p(static_cast<Eigen::Index>(active_ids.size()), 3);
+    for (std::size_t k = 0; k < active_ids.size(); ++k) p.row(static_cast<Eigen::Index>(k)) = cloud.positions.row(active_ids[k]);
+    active_tree = std::make_unique<KdTree>(p);
+  }
   SignatureComparator comparator;
   std::vector<Tolerances> start;
   double factor = 1.0;
@@ -149,11 +167,16 @@ struct SceneReconstructor::Impl {
   bool sweep_started = false;
   std::vector<PointPairModel> pair_models;
   std::deque<Indices> sweep_clusters;
+  std::vector<Hypothesis> sweep_runners_up;  ///< voted poses that also passed in the last pass, best first
 
   Impl(const std::vector<TemplateModel>& m, const ReconstructOptions& opt)
       : models(m), o(opt), comparator(m.front().priors.options.omega, opt.kappa, opt.sign_flips, opt.normal_weight) {}
 
-  CloudView view() const { return {cloud.positions, cloud.normals, *tree, octree->active_mask()}; }
+  CloudView view() const {
+    CloudView v{cloud.positions, cloud.normals, *tree, octree->active_mask()};
+    if (active_tree) v.active_tree = active_tree.get(), v.active_ids = &active_ids;
+    return v;
+  }
 
   std::vector<Tolerances> current() const {
     std::vector<Tolerances> t = start;
@@ -402,7 +425,7 @@ struct SceneReconstructor::Impl {
         // on a big box's face sees only a flat patch, which fits the box anywhere on that face.
         const double radius = 0.5 * std::max(cm.diameter * best.pose.scale, models[m].diameter);
         Indices around;
-        for (const std::int32_t i : tree->radius(c.cast<float>(), static_cast<float>(radius)))
+        for (const std::int32_t i : cv.candidates_within(c.cast<float>(), static_cast<float>(radius)))
           if (octree->is_active(i)) around.push_back(i);
         votes[m] = vote_poses(pair_models[m], cloud.positions, cloud.normals, around, pp);
       });
@@ -456,6 +479,7 @@ struct SceneReconstructor::Impl {
     const auto& mask = octree->active_mask();
     const double spacing = density > 0.0 ? 1.0 / std::sqrt(density) : 0.25 * min_delta;
     const auto link = static_cast<float>(o.sweep_link_spacings * spacing);
+    const CloudView cv = view();
     std::vector<std::uint8_t> seen(mask.size(), 0);
     std::vector<Indices> found;
     for (std::size_t i = 0; i < mask.size(); ++i) {
@@ -463,7 +487,7 @@ struct SceneReconstructor::Impl {
       Indices members{static_cast<std::int32_t>(i)};
       seen[i] = 1;
       for (std::size_t k = 0; k < members.size(); ++k)
-        for (const std::int32_t j : tree->radius(cloud.positions.row(members[k]).transpose(), link))
+        for (const std::int32_t j : cv.candidates_within(cloud.positions.row(members[k]).transpose(), link))
           if (mask[static_cast<std::size_t>(j)] && !seen[static_cast<std::size_t>(j)]) seen[static_cast<std::size_t>(j)] = 1, members.push_back(j);
       if (static_cast<std::int32_t>(members.size()) >= min_active) found.push_back(std::move(members));
     }
@@ -489,6 +513,13 @@ struct SceneReconstructor::Impl {
   /// point, and the candidate whose verification scores best is returned. A cluster that
   /// yields nothing leaves the queue; one that yields an object is searched again for more.
   std::optional<ReconstructedObject> sweep_next(Progress& progress) {
+    // A pass over a cluster that holds several objects yields several; the runners-up are
+    // tried again on the changed cloud first, before the cluster is voted on again.
+    if (!sweep_runners_up.empty()) {
+      std::vector<Hypothesis> tries = std::move(sweep_runners_up);
+      sweep_runners_up.clear();
+      if (auto best = best_voted(tries)) return best;
+    }
     while (!sweep_clusters.empty()) {
       Indices pts;
       for (const std::int32_t i : sweep_clusters.front())
@@ -507,23 +538,32 @@ struct SceneReconstructor::Impl {
       std::vector<Hypothesis> tries;
       for (std::size_t m = 0; m < models.size(); ++m)
         for (const PoseVote& v : votes[m]) tries.push_back(voted_hypothesis(static_cast<std::int32_t>(m), v));
-      std::vector<Attempt> attempts(tries.size());
-      tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k]); });
-      std::optional<ReconstructedObject> best;
-      for (auto& a : attempts) {
-        tally(a.outcome);
-        if (a.outcome == Outcome::Kept && (!best || a.object->verification.quality() > best->verification.quality()))
-          best = std::move(a.object);
-      }
-      if (best) {
-        best = polished(std::move(*best));
-        best->found_by = "point pairs";
-        ++stats.sweep_objects;
-        return best;
-      }
+      if (auto best = best_voted(tries)) return best;
       sweep_clusters.pop_front();
     }
     return std::nullopt;
+  }
+
+  /// Tries voted hypotheses on the current cloud and returns the candidate whose verification
+  /// scores best (polished); the other hypotheses that passed become sweep_runners_up.
+  std::optional<ReconstructedObject> best_voted(const std::vector<Hypothesis>& tries) {
+    std::vector<Attempt> attempts(tries.size());
+    tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k]); });
+    std::vector<std::size_t> passed;
+    for (std::size_t k = 0; k < attempts.size(); ++k) {
+      tally(attempts[k].outcome);
+      if (attempts[k].outcome == Outcome::Kept) passed.push_back(k);
+    }
+    if (passed.empty()) return std::nullopt;
+    // Best quality first; ties go to the earlier hypothesis (deterministic).
+    std::stable_sort(passed.begin(), passed.end(), [&](std::size_t a, std::size_t b) {
+      return attempts[a].object->verification.quality() > attempts[b].object->verification.quality();
+    });
+    for (std::size_t r = 1; r < passed.size(); ++r) sweep_runners_up.push_back(tries[passed[r]]);
+    ReconstructedObject best = polished(std::move(*attempts[passed.front()].object));
+    best.found_by = "point pairs";
+    ++stats.sweep_objects;
+    return best;
   }
 
   /// Tries the pending hypotheses in order, a batch at a time in parallel on the current cloud,
@@ -634,6 +674,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   oo.leaf_size = 2.0 * min_delta;
   s.octree = std::make_unique<SeedOctree>(s.cloud.positions, oo);
   s.octree->remove(s.ground);
+  s.refresh_active_tree();
   s.initial_active = s.octree->active_count();
   s.density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
   if (s.o.hypothesis.min_support_distance <= 0.0 && s.density > 0.0) s.o.hypothesis.min_support_distance = 1.0 / std::sqrt(s.density);
@@ -731,6 +772,7 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
 
 void SceneReconstructor::accept(ReconstructedObject object) {
   impl_->octree->remove(impl_->to_internal(object.removed_points));
+  impl_->refresh_active_tree();
   impl_->kept.push_back(std::move(object));
 }
 

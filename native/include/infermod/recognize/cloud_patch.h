@@ -18,6 +18,21 @@ struct CloudView {
   const Points& normals;
   const KdTree& tree;
   const std::vector<std::uint8_t>& active;  ///< 1 = active
+  /// Optional: a tree over the points that were active when it was built (a superset of the
+  /// active ones), active_ids[k] = cloud index of its k-th point. Queries that only want active
+  /// points read it and so skip the removed ground and objects (most of a scan near an object).
+  const KdTree* active_tree = nullptr;
+  const Indices* active_ids = nullptr;
+
+  /// Cloud indices of the points within radius of centre, nearest first: every active one,
+  /// and possibly some inactive ones (callers test active).
+  Indices candidates_within(const Eigen::Vector3f& centre, float radius) const;
+  /// Cloud indices (and squared distances) of the up to k nearest candidates within
+  /// max_distance of q, nearest first (callers test active).
+  void knn_candidates(const Eigen::Vector3f& q, int k, float max_distance, Indices& indices, std::vector<float>& d2) const;
+  /// The nearest active point within max_distance of q (its squared distance in d2), or -1
+  /// when none of the k nearest candidates is active.
+  std::int32_t nearest_active(const Eigen::Vector3f& q, float max_distance, float& d2, int k = 8) const;
 };
 
 struct CloudPatch {

@@ -43,6 +43,7 @@ struct PointPairModel {
   double distance_step = 0.0;
   double angle_step = 0.0;            ///< radians
   std::vector<std::uint32_t> keys;    ///< sorted quantized features of all ordered pairs
+  std::vector<std::uint32_t> key_start;  ///< pairs with feature f are rows key_start[f] .. key_start[f + 1] - 1 (every feature value has an entry)
   std::vector<std::int32_t> reference;  ///< per pair (same order), its first point
   std::vector<float> spin;            ///< per pair, the first point's spin angle of the second (radians)
 };
