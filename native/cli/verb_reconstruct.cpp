@@ -96,12 +96,12 @@ int run_reconstruct(ReconstructArgs& a) {
 
   const ReconstructResult r = reconstruct_scene(cloud, models, a.options, progress);
   std::printf("ground      %9zu points\n", r.stats.ground_points);
-  std::printf("search      %9zu seeds   %7.3f s  (%zu hypotheses, %zu failed structure, %zu failed verification, %d tolerance steps: %s)\n",
+  std::printf("search      %9zu seeds   %7.3f s  (%zu hypotheses, %zu failed structure, %zu failed verification, %zu repeats skipped, %d tolerance steps: %s)\n",
               r.stats.seeds, r.timings.search, r.stats.hypotheses, r.stats.structure_failures, r.stats.verification_failures,
-              r.stats.tolerance_steps, r.stats.stop_reason.c_str());
+              r.stats.repeats, r.stats.tolerance_steps, r.stats.stop_reason.c_str());
   std::printf("structure                     %7.3f s\n", r.timings.structure);
   std::printf("competition                   %7.3f s\n", r.timings.challenge);
-  std::printf("sweep       %9zu objects %7.3f s  (%zu clusters searched by point-pair voting)\n", r.stats.sweep_objects,
+  std::printf("sweep       %9zu objects %7.3f s  (%zu point-pair voting passes over leftover clusters)\n", r.stats.sweep_objects,
               r.timings.sweep, r.stats.sweep_clusters);
   std::printf("solids      %9zu objects %7.3f s\n", r.objects.size(), r.timings.solids);
 
@@ -139,7 +139,7 @@ int run_reconstruct(ReconstructArgs& a) {
   j["ground_points"] = r.ground.size();
   j["cloud_density"] = r.cloud_density;
   j["stats"] = {{"seeds", r.stats.seeds}, {"hypotheses", r.stats.hypotheses}, {"structure_failures", r.stats.structure_failures},
-                {"verification_failures", r.stats.verification_failures}, {"duplicates", r.stats.duplicates},
+                {"verification_failures", r.stats.verification_failures}, {"duplicates", r.stats.duplicates}, {"repeats", r.stats.repeats},
                 {"tolerance_steps", r.stats.tolerance_steps}, {"stop_reason", r.stats.stop_reason},
                 {"sweep_clusters", r.stats.sweep_clusters}, {"sweep_objects", r.stats.sweep_objects},
                 {"recognition_points", r.stats.recognition_points}};
@@ -198,8 +198,8 @@ Verb add_reconstruct_verb(CLI::App& app) {
     a->options.coarse_icp_iterations = 0, a->options.challenge_seeds = 0, a->options.ground = GroundRemoval::Off;
     a->options.sweep = false, a->options.polish_steps.clear(), a->options.precheck_fraction = 0.0;
     a->options.challenge_point_pairs = 0, a->options.tolerance_floor = 0.5, a->options.max_patch_points = 0.0;
-    a->options.min_purity = 0.0, a->options.removal.mode = RemovalMode::BoundingBox;
-  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, tolerances down to 50%, every point of the cloud, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
+    a->options.min_purity = 0.0, a->options.removal.mode = RemovalMode::BoundingBox, a->options.repeat_distance_fraction = 0.0;
+  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, every hypothesis tried (also repeats of failed ones), tolerances down to 50%, every point of the cloud, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
   sub->add_option("--min-patch-points", a->model.min_patch_points, "Grow delta until a fully seen patch holds this many cloud points (0 = keep delta)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--min-support", a->options.min_object_support, "Pose support a coarse pose needs before structure recognition")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--node-quantile", a->options.node_quantile, "Calibration quantile of the node match threshold")->capture_default_str()->check(CLI::Range(0.0, 1.0));

@@ -234,7 +234,7 @@ class Reconstructor {
     const ReconstructStats& s = r.stats;
     py::dict stats;
     stats["seeds"] = s.seeds, stats["hypotheses"] = s.hypotheses, stats["structure_failures"] = s.structure_failures;
-    stats["verification_failures"] = s.verification_failures, stats["duplicates"] = s.duplicates;
+    stats["verification_failures"] = s.verification_failures, stats["duplicates"] = s.duplicates, stats["repeats"] = s.repeats;
     stats["rejected"] = s.rejected, stats["tolerance_steps"] = s.tolerance_steps;
     stats["final_tolerance_factor"] = s.final_tolerance_factor, stats["ground_points"] = s.ground_points;
     stats["stop_reason"] = s.stop_reason;

@@ -167,7 +167,22 @@ struct SceneReconstructor::Impl {
   bool sweep_started = false;
   std::vector<PointPairModel> pair_models;
   std::deque<Indices> sweep_clusters;
-  std::vector<Hypothesis> sweep_runners_up;  ///< voted poses that also passed in the last pass, best first
+  std::vector<Hypothesis> sweep_runners_up;
+  // Starting poses of patch hypotheses that failed since the last object was kept, per template.
+  std::vector<std::vector<Hypothesis>> failed_starts;
+
+  bool repeats_failure(const Hypothesis& h) const {
+    if (o.repeat_distance_fraction <= 0.0 || h.voted) return false;
+    const TemplateModel& m = models[static_cast<std::size_t>(h.model)];
+    const Eigen::Vector3d box_centre = 0.5 * (m.box_min + m.box_max);
+    const Eigen::Vector3d c = h.root_to_cloud.apply(box_centre);
+    const double reach = o.repeat_distance_fraction * m.diameter * h.scale;
+    for (const Hypothesis& f : failed_starts[static_cast<std::size_t>(h.model)])
+      if (f.scale == h.scale && (f.root_to_cloud.apply(box_centre) - c).norm() < reach &&
+          rotation_angle_degrees(f.root_to_cloud.rotation, h.root_to_cloud.rotation) < o.repeat_angle_degrees)
+        return true;
+    return false;
+  }  ///< voted poses that also passed in the last pass, best first
 
   Impl(const std::vector<TemplateModel>& m, const ReconstructOptions& opt)
       : models(m), o(opt), comparator(m.front().priors.options.omega, opt.kappa, opt.sign_flips, opt.normal_weight) {}
@@ -318,13 +333,18 @@ struct SceneReconstructor::Impl {
     coarse.iterations = o.coarse_icp_iterations;
     coarse.initial_iterations = o.coarse_icp_iterations / 2;
     Similarity start = root_fit;
+    const double support_radius = std::max(o.hypothesis.support_distance_fraction * delta, o.hypothesis.min_support_distance);
+    // The root's alignment must already be near something the cloud holds (a loose test: twice
+    // the radius, few samples) before the whole-template ICP is paid for.
+    if (o.coarse_icp_iterations > 0 && o.root_support_fraction > 0.0 && !h.voted &&
+        pose_support(cv, model, root_fit, 2.0 * support_radius, 60).fraction() < o.root_support_fraction * o.min_object_support)
+      return at;
     if (o.coarse_icp_iterations > 0) {
       const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / 600);
       PointsD sub(model.dense.rows() / step, 3), subn(model.dense.rows() / step, 3);
       for (Eigen::Index k = 0; k < sub.rows(); ++k) sub.row(k) = model.dense.row(k * step), subn.row(k) = model.dense_normals.row(k * step);
       start = icp_refine(cv, sub, subn, start, coarse).transform;
     }
-    const double support_radius = std::max(o.hypothesis.support_distance_fraction * delta, o.hypothesis.min_support_distance);
     const double support = pose_support(cv, model, start, support_radius).fraction();
     if (support < o.min_object_support) return at;
     const VerificationOptions vo = verification_options(delta);
@@ -573,7 +593,12 @@ struct SceneReconstructor::Impl {
     while (!pending.empty()) {
       std::vector<Hypothesis> batch;
       while (!pending.empty() && static_cast<std::int32_t>(batch.size()) < o.seeds_per_batch) {
-        if (octree->is_active(pending.front().seed)) batch.push_back(pending.front());
+        if (!octree->is_active(pending.front().seed)) {
+        } else if (repeats_failure(pending.front())) {
+          ++stats.repeats;
+        } else {
+          batch.push_back(pending.front());
+        }
         pending.pop_front();
       }
       const auto t0 = Clock::now();
@@ -585,6 +610,8 @@ struct SceneReconstructor::Impl {
       std::size_t best = batch.size();
       for (std::size_t k = 0; k < batch.size(); ++k) {
         tally(attempts[k].outcome);
+        if (attempts[k].outcome != Outcome::Kept && o.repeat_distance_fraction > 0.0)
+          failed_starts[static_cast<std::size_t>(batch[k].model)].push_back(batch[k]);
         if (attempts[k].outcome == Outcome::Kept &&
             (best == batch.size() || attempts[k].object->verification.explained > attempts[best].object->verification.explained))
           best = k;
@@ -675,6 +702,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   s.octree = std::make_unique<SeedOctree>(s.cloud.positions, oo);
   s.octree->remove(s.ground);
   s.refresh_active_tree();
+  s.failed_starts.resize(models.size());
   s.initial_active = s.octree->active_count();
   s.density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
   if (s.o.hypothesis.min_support_distance <= 0.0 && s.density > 0.0) s.o.hypothesis.min_support_distance = 1.0 / std::sqrt(s.density);
@@ -773,6 +801,7 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
 void SceneReconstructor::accept(ReconstructedObject object) {
   impl_->octree->remove(impl_->to_internal(object.removed_points));
   impl_->refresh_active_tree();
+  for (auto& f : impl_->failed_starts) f.clear();  // the cloud changed: a failed start may pass now
   impl_->kept.push_back(std::move(object));
 }
 

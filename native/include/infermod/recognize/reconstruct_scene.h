@@ -58,10 +58,20 @@ struct ReconstructOptions {
   int object_icp_iterations = 15;    ///< whole-template ICP after the patch-centre fit; 0 = none
   int coarse_icp_iterations = 12;    ///< whole-template ICP from the root alignment before the walk; 0 = none (the dissertation)
   double min_object_support = 0.15;  ///< pose_support the coarse pose needs before the walk
+  /// ... and this fraction of it the root's alignment needs (60 samples, twice the support
+  /// distance) before the whole-template ICP runs; 0 = no test. Measured on the quick harness:
+  /// 10-15% less CPU, the same objects.
+  double root_support_fraction = 1.0;
   /// The coarse pose must reach this fraction of min_coverage and min_purity (and, for a rival
   /// in the competition, of the incumbent's quality) before the walk; 0 = no check (the dissertation).
   double precheck_fraction = 0.8;
-  int precheck_stride = 4;           ///< the check looks at every this-th cloud point near the pose (VerificationOptions::stride)
+  int precheck_stride = 4;
+  /// Beyond the dissertation: a patch hypothesis whose starting pose lies within this fraction
+  /// of its template's diameter (and repeat_angle_degrees) of one that already failed since the
+  /// last object was kept is not tried again: the seeds of later rounds and tolerance steps
+  /// find the same matches. 0 = try every hypothesis (the dissertation).
+  double repeat_distance_fraction = 0.05;
+  double repeat_angle_degrees = 10.0;           ///< the check looks at every this-th cloud point near the pose (VerificationOptions::stride)
   int patch_icp_iterations = 3;      ///< ICP iterations per fitted patch during the walk
   int min_fitted_patches = 3;        ///< an object needs at least this many fitted patches
   double min_coverage = 0.08;        ///< ... this fraction of its template surface explained by cloud points
@@ -122,8 +132,9 @@ struct ReconstructStats {
   std::size_t structure_failures = 0;  ///< objects rejected by contradicting data (Algorithm 3)
   std::size_t verification_failures = 0;
   std::size_t duplicates = 0;
+  std::size_t repeats = 0;             ///< hypotheses skipped because one starting at the same pose had failed (repeat_distance_fraction)
   std::size_t rejected = 0;            ///< rejected by the caller (step mode)
-  std::size_t sweep_clusters = 0;      ///< clusters of leftover points the sweep searched
+  std::size_t sweep_clusters = 0;      ///< voting passes of the sweep over clusters of leftover points (a cluster that yields objects is voted on again)
   std::size_t sweep_objects = 0;       ///< objects the sweep found
   int tolerance_steps = 0;
   double final_tolerance_factor = 1.0;
