@@ -1,5 +1,6 @@
 // `infermod reconstruct CLOUD --template NAME=PATH ... --out DIR`: recognise the templates in a
 // scene cloud and write one closed mesh per object found, with RESULT.json (docs/formats.md).
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -83,7 +84,8 @@ int run_reconstruct(ReconstructArgs& a) {
     if (m.holes_filled) std::printf("            %-16s %d holes closed\n", "", m.holes_filled);
   }
   const double analysis_s = t.seconds();
-  if (!a.priors_cache.empty()) library.save(a.priors_cache);
+  const bool analysed_any = std::any_of(models.begin(), models.end(), [](const TemplateModel& m) { return !m.priors_reused; });
+  if (!a.priors_cache.empty() && analysed_any) library.save(a.priors_cache);
 
   // Calibration needs the scene's density; measure it on the cloud.
   t = Stopwatch();
@@ -187,11 +189,13 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--normal-weight", a->options.normal_weight, "Weight of the normal moments in the descriptor (0 = the dissertation's moment signature)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-alignment-search", [a](std::int64_t) { a->options.hypothesis.search_alignments = false; }, "Use Eq. 3.10's single alignment per root match");
   sub->add_option("--coarse-icp", a->options.coarse_icp_iterations, "Whole-template ICP iterations before structure recognition (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--coarse-icp-samples", a->options.coarse_icp_samples, "Template samples the whole-template ICP of a patch hypothesis uses")->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--challenge", a->options.challenge_seeds, "Seeds for rival templates at each candidate's place (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--challenge-pairs", a->options.challenge_point_pairs, "Voted poses per rival template at each candidate's place (0 = none)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--precheck", a->options.precheck_fraction, "Verify the coarse pose before the walk at this fraction of the acceptance tests (0 = no check)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--max-patch-points", a->options.max_patch_points, "Thin a denser cloud on a voxel grid to about this many points per support sphere of the smallest template (0 = use every point)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-polish", [a](std::int64_t) { a->options.polish_steps.clear(); }, "Skip the pose polish (slides along the template's axes that explain more points)");
+  sub->add_flag("--solid-mls", [a](std::int64_t) { a->options.solid.surface.project = true; }, "Project the merged sub-samples onto their MLS surface before contouring (Algorithm 4; off by default: they lie on the template's surface already)");
   sub->add_flag("--no-sweep", [a](std::int64_t) { a->options.sweep = false; }, "Skip the point-pair sweep over leftover clusters after the patch search");
   sub->add_flag("--dissertation", [a](std::int64_t) {
     a->options.normal_weight = 0.0, a->options.sign_flips = false, a->options.hypothesis.search_alignments = false;
@@ -199,7 +203,8 @@ Verb add_reconstruct_verb(CLI::App& app) {
     a->options.sweep = false, a->options.polish_steps.clear(), a->options.precheck_fraction = 0.0;
     a->options.challenge_point_pairs = 0, a->options.tolerance_floor = 0.5, a->options.max_patch_points = 0.0;
     a->options.min_purity = 0.0, a->options.removal.mode = RemovalMode::BoundingBox, a->options.repeat_distance_fraction = 0.0;
-  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, every hypothesis tried (also repeats of failed ones), tolerances down to 50%, every point of the cloud, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
+    a->options.solid.surface.project = true, a->options.solid.thin_fraction = 0.1;
+  }, "The dissertation's choices everywhere it made one: moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, every hypothesis tried (also repeats of failed ones), MLS projection of the solids' samples, tolerances down to 50%, every point of the cloud, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
   sub->add_option("--min-patch-points", a->model.min_patch_points, "Grow delta until a fully seen patch holds this many cloud points (0 = keep delta)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--min-support", a->options.min_object_support, "Pose support a coarse pose needs before structure recognition")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--node-quantile", a->options.node_quantile, "Calibration quantile of the node match threshold")->capture_default_str()->check(CLI::Range(0.0, 1.0));

@@ -49,6 +49,9 @@ void validate_options(const ReconstructOptions& o) {
   INFERMOD_CHECK(o.icp_distance_fraction > 0.0 && o.icp_initial_fraction > 0.0, "ICP distance fractions must be > 0");
   INFERMOD_CHECK(o.structure.min_sample_fraction > 0.0 && o.structure.min_sample_fraction <= 1.0, "min_sample_fraction must be in (0, 1]");
   INFERMOD_CHECK(o.min_coverage >= 0.0 && o.min_coverage <= 1.0, "min_coverage must be in [0, 1]");
+  INFERMOD_CHECK(o.coarse_icp_samples >= 1 && o.voted_icp_samples >= 1, "coarse_icp_samples and voted_icp_samples must be >= 1");
+  INFERMOD_CHECK(o.repeat_distance_fraction >= 0.0 && o.repeat_angle_degrees >= 0.0, "repeat_distance_fraction and repeat_angle_degrees must be >= 0");
+  INFERMOD_CHECK(o.root_support_fraction >= 0.0, "root_support_fraction must be >= 0");
 }
 
 }  // namespace
@@ -340,7 +343,8 @@ struct SceneReconstructor::Impl {
         pose_support(cv, model, root_fit, 2.0 * support_radius, 60).fraction() < o.root_support_fraction * o.min_object_support)
       return at;
     if (o.coarse_icp_iterations > 0) {
-      const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / 600);
+      const int samples = h.voted ? o.voted_icp_samples : o.coarse_icp_samples;
+      const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / std::max(1, samples));
       PointsD sub(model.dense.rows() / step, 3), subn(model.dense.rows() / step, 3);
       for (Eigen::Index k = 0; k < sub.rows(); ++k) sub.row(k) = model.dense.row(k * step), subn.row(k) = model.dense_normals.row(k * step);
       start = icp_refine(cv, sub, subn, start, coarse).transform;

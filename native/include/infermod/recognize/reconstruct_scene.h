@@ -57,6 +57,12 @@ struct ReconstructOptions {
   bool estimate_scale = false;       ///< refine each object's scale (else it is the matched sphere's)
   int object_icp_iterations = 15;    ///< whole-template ICP after the patch-centre fit; 0 = none
   int coarse_icp_iterations = 12;    ///< whole-template ICP from the root alignment before the walk; 0 = none (the dissertation)
+  /// ... on about this many of the template's dense samples for a patch hypothesis, and
+  /// voted_icp_samples for a voted pose (coarser: 12-degree quanta). Measured: 300 for patch
+  /// hypotheses found the same objects as 600 on the quick harness with 10-25% less CPU; 300
+  /// for voted poses lost an object on each 24-object scene. >= 1.
+  int coarse_icp_samples = 300;
+  int voted_icp_samples = 600;
   double min_object_support = 0.15;  ///< pose_support the coarse pose needs before the walk
   /// ... and this fraction of it the root's alignment needs (60 samples, twice the support
   /// distance) before the whole-template ICP runs; 0 = no test. Measured on the quick harness:
