@@ -91,7 +91,7 @@ struct ReconstructOptions {
   std::vector<double> polish_steps = {0.5, 0.25};
   double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
   int challenge_seeds = 8;           ///< seeds over a candidate's points for the rival templates (0 = no local competition, the dissertation)
-  int challenge_reference_points = 100;  ///< cloud points that vote for each rival (PointPairOptions::max_reference_points)
+  int challenge_reference_points = 50;  ///< cloud points that vote for each rival (PointPairOptions::max_reference_points; measured: 100 found the same objects on the quick harness and both sizes scenes, competition took about 25% longer)
   int challenge_point_pairs = 3;     ///< ... and voted poses per rival template among the points around it (point_pair_voting.h; 0 = none)
   double max_overlap_fraction = 0.1; ///< a candidate with more of its surface inside a kept object is skipped
   /// Beyond the dissertation: once the patch search has run out (tolerance floor or too few
