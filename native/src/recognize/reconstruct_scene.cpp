@@ -846,10 +846,10 @@ ReconstructResult reconstruct_scene(const PointCloud& cloud, const std::vector<T
   ReconstructResult r = rec.result();
   if (options.build_solids) {
     const auto t0 = Clock::now();
-    for (std::size_t k = 0; k < r.objects.size(); ++k) {
-      progress.step(0.99, "solid " + std::to_string(k + 1) + " of " + std::to_string(r.objects.size()));
-      r.objects[k].solid = rec.build_solid(r.objects[k]);
-    }
+    // Objects in parallel (each solid's stages are only partly threaded); progress is reported
+    // from this thread only, so the solids report once, before they start.
+    progress.step(0.99, "building " + std::to_string(r.objects.size()) + " solids");
+    tbb::parallel_for(std::size_t{0}, r.objects.size(), [&](std::size_t k) { r.objects[k].solid = rec.build_solid(r.objects[k]); });
     r.timings.solids = since(t0);
     r.timings.total += r.timings.solids;
   }
