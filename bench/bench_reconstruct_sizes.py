@@ -1,7 +1,7 @@
 """infermod reconstruct at the full harness sizes (scene 1 of the full suite: 24 YCB objects,
-174k points; scene 6: 60 objects, 641k points), end to end with solids, peak memory from
-/usr/bin/time. Open3D's numbers on the same scenes (same pile and scan seeds and sizes) are
-in the harness tables of a full `bench/run_benchmarks.py` run. Writes bench/out/reconstruct_sizes.md.
+174k points; the same pile scanned to about 50k points, the issue's speed target; scene 6: 60
+objects, 641k points), end to end with solids, peak memory from /usr/bin/time, and Open3D's
+FPFH+RANSAC+ICP on the same clouds in the same run. Writes bench/out/reconstruct_sizes.md.
 
     .venv/bin/python bench/bench_reconstruct_sizes.py
 """
@@ -16,7 +16,9 @@ from run_benchmarks import peer_recognition, write_result
 
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
 YCB = ["CrackerBox", "MustardBottle", "PowerDrill", "TomatoSoupCan", "PottedMeatCan", "Banana", "MasterChefCan", "GelatinBox"]
-CASES = [("24 objects", 24, 5, 260), ("60 objects", 60, 6, 450)]
+# (name, file stem, objects, views, rays per side). The middle case is the issue's speed
+# target size: about 50k points and 24 objects (the same pile as the first, scanned coarser).
+CASES = [("24 objects", "24", 24, 5, 260), ("24 objects, 50k points", "24s", 24, 5, 140), ("60 objects", "60", 60, 6, 450)]
 
 
 def main():
@@ -27,8 +29,8 @@ def main():
     cache = os.path.join(work, "priors.bin")
     rows, peers = [], []
     o3d = open3d_or_none()
-    for name, count, views, res in CASES:
-        scene, cloud, out = (os.path.join(work, "%d.%s" % (count, e)) for e in ("json", "ply", "out"))
+    for name, stem, count, views, res in CASES:
+        scene, cloud, out = (os.path.join(work, "%s.%s" % (stem, e)) for e in ("json", "ply", "out"))
         subprocess.run([exe, "pile", *templates, "--count", str(count), "--seed", "1", "--out", scene], check=True, capture_output=True)
         subprocess.run([exe, "scan", scene, "--out", cloud, "--views", str(views), "--resolution", str(res), "--normals",
                         "estimated", "--seed", "1"], check=True, capture_output=True)
@@ -48,18 +50,18 @@ def main():
         if o3d:
             # The harness's peer, same settings, on the same cloud in the same run.
             found, psecs = peer_recognition(o3d, cloud, {n: os.path.join(SHARED, "ycb", "Ycb%s.obj" % n) for n in YCB}, 0.006)
-            rp = os.path.join(work, "%d_open3d.json" % count)
+            rp = os.path.join(work, "%s_open3d.json" % stem)
             write_result(rp, "Open3D FPFH+RANSAC+ICP", found, psecs)
-            pev_path = os.path.join(work, "%d_open3d_eval.json" % count)
+            pev_path = os.path.join(work, "%s_open3d_eval.json" % stem)
             subprocess.run([exe, "eval", "--truth", scene, "--result", rp, "--json", pev_path], check=True, capture_output=True)
             peers.append((name, psecs, json.load(open(pev_path)), secs, ev))
             print(name, "Open3D %.1f s" % psecs, flush=True)
     L = ["# Reconstruct at the full harness sizes", "",
          "Machine: %s  " % machine(), "Revision: %s; command: `.venv/bin/python bench/bench_reconstruct_sizes.py`." % git_revision(), "",
          "The full suite's scene 1 and scene 6 (`infermod pile --seed 1`, `infermod scan --seed 1`: 5 views at 260x260 rays "
-         "and 6 views at 450x450), end to end with solids; the analysis column is the 8 templates' analysis, from scratch "
-         "when bench/out/sizes/priors.bin was absent and loaded from it otherwise. Open3D FPFH+RANSAC+ICP on these same scenes (the session-1 full harness run, "
-         "BENCHMARKS.md as of commit 08b1322): scene 1 F1 0.78 in 17.4 s, scene 6 F1 0.91 in 131.4 s; this run's are below. Competition is the "
+         "and 6 views at 450x450), and scene 1's pile scanned with 5 views at 140x140 rays (about 50k points: the issue's "
+         "target is under 5 s end to end at that size), end to end with solids; the analysis column is the 8 templates' analysis, "
+         "from scratch when bench/out/sizes/priors.bin was absent and loaded from it otherwise. Competition is the "
          "rival search at each candidate, sweep the point-pair search of leftover clusters (docs/reconstruct.md).", "",
          "| scene | points | wall s | peak MB | analysis s | calibration s | search s | structure s | competition s | sweep s | solids s | correct | found | F1 | wrong template | missed | duplicates |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
