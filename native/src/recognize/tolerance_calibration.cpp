@@ -44,10 +44,12 @@ double symmetric_alignment_error(const TemplateModel& m, const Similarity& t) {
 
 void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_density, const ReconstructOptions& o, Progress& progress) {
   const SignatureComparator comparator(models.empty() ? 5 : models.front().priors.options.omega, o.kappa, o.sign_flips, o.normal_weight);
-  for (std::size_t mi = 0; mi < models.size(); ++mi) {
+  // Templates in parallel (each one's scan and seeds are only partly threaded); progress is
+  // reported from this thread only, so once, before they start.
+  progress.step(0.0, "calibrating the tolerances of " + std::to_string(models.size()) + " templates");
+  tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t mi) {
     TemplateModel& m = models[mi];
-    if (m.tol_root > 0.0 && m.tol_ring > 0.0) continue;
-    progress.step(static_cast<double>(mi) / static_cast<double>(models.size()), "calibrating tolerances of " + m.name);
+    if (m.tol_root > 0.0 && m.tol_ring > 0.0) return;
     ScanOptions so;
     so.views = 5;
     so.resolution = 160;
@@ -131,7 +133,7 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
       m.tol_root = 1e-3;
       m.tol_ring = 1e-3;
     }
-  }
+  });
   progress.step(1.0, "tolerances calibrated");
 }
 
