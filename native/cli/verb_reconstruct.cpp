@@ -196,6 +196,7 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--max-patch-points", a->options.max_patch_points, "Thin a denser cloud on a voxel grid to about this many points per support sphere of the smallest template (0 = use every point)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-polish", [a](std::int64_t) { a->options.polish_steps.clear(); }, "Skip the pose polish (slides along the template's axes that explain more points)");
   sub->add_flag("--solid-mls", [a](std::int64_t) { a->options.solid.surface.project = true; }, "Project the merged sub-samples onto their MLS surface before contouring (Algorithm 4; off by default: they lie on the template's surface already)");
+  sub->add_option("--sweep-per-place", a->options.sweep_per_place, "Voted poses per place that go on to the walk in a sweep pass (0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-sweep", [a](std::int64_t) { a->options.sweep = false; }, "Skip the point-pair sweep over leftover clusters after the patch search");
   sub->add_flag("--dissertation", [a](std::int64_t) {
     a->options.normal_weight = 0.0, a->options.sign_flips = false, a->options.hypothesis.search_alignments = false;

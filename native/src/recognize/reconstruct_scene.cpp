@@ -310,8 +310,18 @@ struct SceneReconstructor::Impl {
     }
   }
 
-  Attempt try_hypothesis(const Hypothesis& h, double beat_quality = -1e301) const {
-    Attempt at;
+  /// Where a hypothesis's walk would start: the root fit, the whole-template ICP and the
+  /// checks before the walk (ok false when one fails). quality is the quick verification's
+  /// (-inf when the precheck is off).
+  struct Start {
+    bool ok = false;
+    Similarity pose;
+    double support = 0.0;
+    double quality = -1e300;
+  };
+
+  Start start_pose(const Hypothesis& h, double beat_quality = -1e301) const {
+    Start st;
     const TemplateModel& model = models[static_cast<std::size_t>(h.model)];
     const TemplatePriors& p = model.priors;
     const double delta = p.delta * h.scale;
@@ -324,10 +334,6 @@ struct SceneReconstructor::Impl {
     const Similarity root_fit = h.voted ? h.root_to_cloud
                                         : icp_refine(cv, prior_rows(p.subsamples, p, h.root), prior_rows(p.subsample_normals, p, h.root),
                                                      h.root_to_cloud, so.icp).transform;
-    PatchQuery q;
-    q.radius = delta;
-    q.alpha_degrees = o.hypothesis.alpha_degrees;
-    q.min_points = o.hypothesis.min_points;
     // Beyond the dissertation: the whole template is pulled onto the cloud from the root's
     // alignment before the walk (a coarse subset of its dense samples, coarse-to-fine gates),
     // so the walk starts from the object's pose rather than one patch's, and a pose the cloud
@@ -341,7 +347,7 @@ struct SceneReconstructor::Impl {
     // the radius, few samples) before the whole-template ICP is paid for.
     if (o.coarse_icp_iterations > 0 && o.root_support_fraction > 0.0 && !h.voted &&
         pose_support(cv, model, root_fit, 2.0 * support_radius, 60).fraction() < o.root_support_fraction * o.min_object_support)
-      return at;
+      return st;
     if (o.coarse_icp_iterations > 0) {
       const int samples = h.voted ? o.voted_icp_samples : o.coarse_icp_samples;
       const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / std::max(1, samples));
@@ -350,7 +356,7 @@ struct SceneReconstructor::Impl {
       start = icp_refine(cv, sub, subn, start, coarse).transform;
     }
     const double support = pose_support(cv, model, start, support_radius).fraction();
-    if (support < o.min_object_support) return at;
+    if (support < o.min_object_support) return st;
     const VerificationOptions vo = verification_options(delta);
     // Beyond the dissertation: the coarse pose is verified before the walk is paid for. A pose
     // far below the acceptance tests, or (in the competition) one that cannot beat the
@@ -359,9 +365,35 @@ struct SceneReconstructor::Impl {
       VerificationOptions quick = vo;
       quick.stride = o.precheck_stride;
       const Verification pre = verify_object(cv, model, start, quick);
-      if (pre.coverage < o.precheck_fraction * o.min_coverage || pre.purity() < o.precheck_fraction * o.min_purity) return at;
-      if (beat_quality > -1e300 && pre.quality() < beat_quality - (1.0 - o.precheck_fraction) * std::abs(beat_quality)) return at;
+      if (pre.coverage < o.precheck_fraction * o.min_coverage || pre.purity() < o.precheck_fraction * o.min_purity) return st;
+      if (beat_quality > -1e300 && pre.quality() < beat_quality - (1.0 - o.precheck_fraction) * std::abs(beat_quality)) return st;
+      st.quality = pre.quality();
     }
+    st.ok = true, st.pose = start, st.support = support;
+    return st;
+  }
+
+  Attempt try_hypothesis(const Hypothesis& h, double beat_quality = -1e301) const {
+    const Start st = start_pose(h, beat_quality);
+    return st.ok ? finish_hypothesis(h, st) : Attempt{};
+  }
+
+  /// The walk (Algorithm 3), the object's pose and its verification from a start.
+  Attempt finish_hypothesis(const Hypothesis& h, const Start& st) const {
+    Attempt at;
+    const TemplateModel& model = models[static_cast<std::size_t>(h.model)];
+    const double delta = model.priors.delta * h.scale;
+    const CloudView cv = view();
+    StructureOptions so = o.structure;
+    so.icp.max_distance = o.icp_distance_fraction * delta;
+    PatchQuery q;
+    q.radius = delta;
+    q.alpha_degrees = o.hypothesis.alpha_degrees;
+    q.min_points = o.hypothesis.min_points;
+    const Similarity& start = st.pose;
+    const double support = st.support;
+    const double support_radius = std::max(o.hypothesis.support_distance_fraction * delta, o.hypothesis.min_support_distance);
+    const VerificationOptions vo = verification_options(delta);
     so.icp.iterations = o.patch_icp_iterations;
     so.icp.initial_max_distance = 0.0;
     StructureResult s = recognize_structure(cv, model, h.root, start, q,
@@ -571,8 +603,30 @@ struct SceneReconstructor::Impl {
   /// Tries voted hypotheses on the current cloud and returns the candidate whose verification
   /// scores best (polished); the other hypotheses that passed become sweep_runners_up.
   std::optional<ReconstructedObject> best_voted(const std::vector<Hypothesis>& tries) {
+    std::vector<Start> starts(tries.size());
+    tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { starts[k] = start_pose(tries[k]); });
+    // Several templates' votes, and several poses of one template, land on one object: only the
+    // sweep_per_place best starts there (by the quick verification) pay for the walk.
+    std::vector<std::size_t> order;
+    for (std::size_t k = 0; k < tries.size(); ++k)
+      if (starts[k].ok) order.push_back(k);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return starts[a].quality > starts[b].quality; });
+    std::vector<std::size_t> chosen;
+    std::vector<std::pair<Eigen::Vector3d, double>> places;  // centre, diameter of each chosen start
+    for (const std::size_t k : order) {
+      const TemplateModel& m = models[static_cast<std::size_t>(tries[k].model)];
+      const Eigen::Vector3d c = starts[k].pose.apply(0.5 * (m.box_min + m.box_max));
+      const double d = m.diameter * starts[k].pose.scale;
+      int there = 0;
+      for (const auto& [pc, pd] : places)
+        if ((pc - c).norm() < 0.2 * std::max(pd, d)) ++there;
+      if (o.sweep_per_place > 0 && starts[k].quality > -1e300 && there >= o.sweep_per_place) continue;
+      chosen.push_back(k);
+      places.emplace_back(c, d);
+    }
+    std::sort(chosen.begin(), chosen.end());
     std::vector<Attempt> attempts(tries.size());
-    tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k]); });
+    tbb::parallel_for(std::size_t{0}, chosen.size(), [&](std::size_t c) { attempts[chosen[c]] = finish_hypothesis(tries[chosen[c]], starts[chosen[c]]); });
     std::vector<std::size_t> passed;
     for (std::size_t k = 0; k < attempts.size(); ++k) {
       tally(attempts[k].outcome);

@@ -101,6 +101,12 @@ struct ReconstructOptions {
   /// This finds objects scanned too sparsely for the patch signatures. false = the dissertation.
   bool sweep = true;
   PointPairOptions point_pairs;      ///< the sweep's voting
+  /// Of a voting pass's poses that pass the checks before the walk, only this many per place
+  /// (centres within 20% of the larger diameter), the best by the quick verification, go on to
+  /// the walk; 0 = all of them. Measured: 2 found the same objects as all on the quick harness
+  /// and the 24-object scenes (the 50k-point one's sweep 2.7 -> 2.4 s); 1 lost one on scene 2
+  /// and one on the 50k-point scene.
+  int sweep_per_place = 2;
   double sweep_link_spacings = 3.0;  ///< a cluster links points closer than this many mean point spacings (1 / sqrt(density))
   RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
   double removal_fraction = 0.5;
