@@ -170,7 +170,7 @@ struct SceneReconstructor::Impl {
   bool sweep_started = false;
   std::vector<PointPairModel> pair_models;
   std::deque<Indices> sweep_clusters;
-  std::vector<Hypothesis> sweep_runners_up;
+  std::vector<Hypothesis> sweep_runners_up;  ///< voted poses that also passed in the last pass, best first
   // Starting poses of patch hypotheses that failed since the last object was kept, per template.
   std::vector<std::vector<Hypothesis>> failed_starts;
 
@@ -185,7 +185,7 @@ struct SceneReconstructor::Impl {
           rotation_angle_degrees(f.root_to_cloud.rotation, h.root_to_cloud.rotation) < o.repeat_angle_degrees)
         return true;
     return false;
-  }  ///< voted poses that also passed in the last pass, best first
+  }
 
   Impl(const std::vector<TemplateModel>& m, const ReconstructOptions& opt)
       : models(m), o(opt), comparator(m.front().priors.options.omega, opt.kappa, opt.sign_flips, opt.normal_weight) {}
@@ -629,6 +629,8 @@ struct SceneReconstructor::Impl {
     tbb::parallel_for(std::size_t{0}, chosen.size(), [&](std::size_t c) { attempts[chosen[c]] = finish_hypothesis(tries[chosen[c]], starts[chosen[c]]); });
     std::vector<std::size_t> passed;
     for (std::size_t k = 0; k < attempts.size(); ++k) {
+      // A start left out at a place with better ones did not fail: it is not counted.
+      if (starts[k].ok && !std::binary_search(chosen.begin(), chosen.end(), k)) continue;
       tally(attempts[k].outcome);
       if (attempts[k].outcome == Outcome::Kept) passed.push_back(k);
     }
