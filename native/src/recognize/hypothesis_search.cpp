@@ -88,7 +88,7 @@ std::vector<Hypothesis> search_hypotheses(const CloudView& cloud, const std::vec
     const CanonicalFrame& pf = model.priors.frames[static_cast<std::size_t>(rc.prior)];
     h.root_to_cloud = align_frames(pf, c.frame, comparator.flip_matrix(rc.flip), rc.scale);
     if (o.search_alignments) {
-      const double dist = std::max(o.support_distance_fraction * model.priors.delta * rc.scale, o.min_support_distance);
+      const double dist = o.support_distance(model.priors.delta * rc.scale);
       const bool spin = c.frame.variances[1] > o.spin_ratio * c.frame.variances[0];
       const int spins = spin ? std::max(1, o.spin_steps) : 1;
       double best = -1.0;

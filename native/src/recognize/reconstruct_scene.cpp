@@ -342,7 +342,7 @@ struct SceneReconstructor::Impl {
     coarse.iterations = o.coarse_icp_iterations;
     coarse.initial_iterations = o.coarse_icp_iterations / 2;
     Similarity start = root_fit;
-    const double support_radius = std::max(o.hypothesis.support_distance_fraction * delta, o.hypothesis.min_support_distance);
+    const double support_radius = o.hypothesis.support_distance(delta);
     // The root's alignment must already be near something the cloud holds (a loose test: twice
     // the radius, few samples) before the whole-template ICP is paid for.
     if (o.coarse_icp_iterations > 0 && o.root_support_fraction > 0.0 && !h.voted &&
@@ -392,7 +392,7 @@ struct SceneReconstructor::Impl {
     q.min_points = o.hypothesis.min_points;
     const Similarity& start = st.pose;
     const double support = st.support;
-    const double support_radius = std::max(o.hypothesis.support_distance_fraction * delta, o.hypothesis.min_support_distance);
+    const double support_radius = o.hypothesis.support_distance(delta);
     const VerificationOptions vo = verification_options(delta);
     so.icp.iterations = o.patch_icp_iterations;
     so.icp.initial_max_distance = 0.0;

@@ -2,6 +2,7 @@
 // Algorithm 2 for one seed point: the cloud patch at the seed (once per support radius, and per
 // concentric sphere when searching scales, Example 13), root matching of every allowed prior
 // of every template (Eq. 3.7), and ring matching (Eqs. 3.8-3.9) of the best roots.
+#include <algorithm>
 #include <optional>
 #include <vector>
 
@@ -29,6 +30,8 @@ struct HypothesisOptions {
   /// surface sample is about a point spacing away. SceneReconstructor sets it to the cloud's
   /// mean spacing 1 / sqrt(density) when it is 0.
   double min_support_distance = 0.0;
+  /// The pose support distance for an instance whose support radius is delta (length).
+  double support_distance(double delta) const { return std::max(support_distance_fraction * delta, min_support_distance); }
   int coarse_support_samples = 40;  ///< template samples scoring each alignment while choosing (the chosen one is re-scored with 120)
   double min_support = 0.1;     ///< a hypothesis needs at least this pose support fraction
   /// Relative support radii tried at each seed (Example 13's concentric spheres, delta_step):
