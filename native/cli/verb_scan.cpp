@@ -18,7 +18,7 @@ namespace infermod::cli {
 namespace {
 
 struct ScanArgs {
-  std::string scene, out, viewpoints, labels, json, normals = "mesh";
+  std::string scene, out, viewpoints, labels, json, normals = "mesh", noise_of = "largest";
   ScanOptions options;
   bool no_ground = false, ascii = false;
 };
@@ -53,6 +53,8 @@ int run_scan(ScanArgs a) {
   if (!a.viewpoints.empty()) read_viewpoints(a.viewpoints, a.options);
   INFERMOD_CHECK(a.normals == "mesh" || a.normals == "estimated", "--normals must be mesh or estimated, got " << a.normals);
   a.options.normals = a.normals == "mesh" ? ScanNormals::Mesh : ScanNormals::Estimated;
+  INFERMOD_CHECK(a.noise_of == "largest" || a.noise_of == "own", "--noise-of must be largest or own, got " << a.noise_of);
+  a.options.noise_scale = a.noise_of == "largest" ? ScanNoiseScale::Largest : ScanNoiseScale::Own;
   Stopwatch t;
   const Scene scene = read_scene(a.scene);
   const auto templates = load_scene_templates(scene, scene_base_dir(a.scene));
@@ -79,8 +81,8 @@ int run_scan(ScanArgs a) {
   for (auto i : r.instance) ground += i < 0;
   std::printf("scan        %9zu points  %7.3f s  (%zu views, %zu rays, %zu hits, %zu ground points)\n", r.cloud.size(), seconds,
               r.viewpoints.size(), r.rays, r.hits, ground);
-  std::printf("noise sigma %g (object size %g), keep %g, normals %s\n", r.noise_sigma, r.object_size, a.options.keep,
-              a.normals.c_str());
+  std::printf("noise sigma %g (%s object size, largest %g), keep %g, normals %s\n", r.noise_sigma,
+              a.noise_of == "own" ? "each point's own" : "the largest", r.object_size, a.options.keep, a.normals.c_str());
   std::printf("wrote %s and %s\n", a.out.c_str(), a.labels.c_str());
   if (!a.json.empty()) {
     nlohmann::json j;
@@ -94,6 +96,8 @@ int run_scan(ScanArgs a) {
     j["seconds"] = seconds;
     j["object_size"] = r.object_size;
     j["noise_sigma"] = r.noise_sigma;
+    j["noise_of"] = a.noise_of;
+    j["object_sizes"] = r.object_sizes;
     j["keep"] = a.options.keep;
     j["normals"] = a.normals;
     j["viewpoints"] = nlohmann::json::array();
@@ -117,8 +121,10 @@ Verb add_scan_verb(CLI::App& app) {
   views->excludes(vp);
   sub->add_option("--resolution", a->options.resolution, "Rays per view along each image axis")->capture_default_str()
       ->check(CLI::Range(1, 16384));
-  sub->add_option("--noise", a->options.noise, "Gaussian noise sigma, fraction of the largest object size")
+  sub->add_option("--noise", a->options.noise, "Gaussian noise sigma, fraction of an object size (--noise-of)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--noise-of", a->noise_of, "largest: of the largest object, for every point; own: of the object the "
+                  "point lies on (the dissertation's Example 3; ground points: the median object)")->capture_default_str();
   sub->add_option("--keep", a->options.keep, "Fraction of the points kept by random thinning")->capture_default_str()
       ->check(CLI::Range(1e-9, 1.0));
   sub->add_option("--normals", a->normals, "mesh (hit triangle) or estimated (PCA, oriented to the scanner)")->capture_default_str();

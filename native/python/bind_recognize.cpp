@@ -68,6 +68,7 @@ void for_each_option(AllOptions& o, Fn&& fn) {
   num("max_objects", s.max_objects);
   num("sweep", s.sweep);
   num("max_patch_points", s.max_patch_points);
+  num("noise", s.noise);
   // One seed for the analysis and the search, as the CLI does.
   fn("seed", [&]() { return py::cast(s.seed); }, [&](py::handle v) { s.seed = an.seed = v.cast<std::uint64_t>(); });
   num("build_solids", s.build_solids);
@@ -175,6 +176,7 @@ class Reconstructor {
     if (!prior_cache.empty()) library.save(prior_cache);
     t = Clock::now();
     prog.step(0.3, "calibrating tolerances");
+    options_.noise = scene_noise(cloud_, models_, options_);
     calibrate_tolerances(models_, recognition_density(density, models_, options_), options_, prog);
     calibration_s_ = since(t);
     prog.step(0.6, "indexing the cloud");
@@ -239,7 +241,7 @@ class Reconstructor {
     stats["final_tolerance_factor"] = s.final_tolerance_factor, stats["ground_points"] = s.ground_points;
     stats["stop_reason"] = s.stop_reason;
     stats["sweep_clusters"] = s.sweep_clusters, stats["sweep_objects"] = s.sweep_objects;
-    stats["recognition_points"] = s.recognition_points;
+    stats["recognition_points"] = s.recognition_points, stats["noise"] = s.noise;
     d["stats"] = stats;
     const ReconstructTimings& t = r.timings;
     py::dict timings;

@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 
 #include "cloud/detail/check_positions.h"
 #include "infermod/core/error.h"
@@ -54,7 +55,7 @@ Eigen::Vector3f smallest_eigenvector(const Eigen::Matrix3d& cov) {
 
 // Points order[begin .. end); visiting them along a space-filling curve keeps the neighbour
 // rows of consecutive queries in cache.
-void estimate_range(const KdTree& tree, const Points& positions, int k, const Indices& order, std::size_t begin,
+void estimate_range(const KdTree& tree, const Points& positions, int k, float radius, const Indices& order, std::size_t begin,
                     std::size_t end, Points& normals) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 256), [&](const tbb::blocked_range<std::size_t>& r) {
     Indices neighbours;
@@ -62,6 +63,7 @@ void estimate_range(const KdTree& tree, const Points& positions, int k, const In
     for (std::size_t s = r.begin(); s != r.end(); ++s) {
       const std::int32_t i = order[s];
       tree.knn(positions.row(i).transpose(), k, neighbours, squared);
+      if (radius > 0.0f && squared.back() < radius * radius) neighbours = tree.radius(positions.row(i).transpose(), radius);
       normals.row(i) = smallest_eigenvector(neighbourhood_covariance(positions, neighbours)).transpose();
     }
   });
@@ -71,6 +73,7 @@ void estimate_range(const KdTree& tree, const Points& positions, int k, const In
 
 Points estimate_normals(const Points& positions, const NormalEstimationOptions& options, Progress& progress) {
   INFERMOD_CHECK(options.k >= 3, "estimate_normals: k must be >= 3, got " << options.k);
+  INFERMOD_CHECK(options.radius >= 0.0 && std::isfinite(options.radius), "estimate_normals: radius must be >= 0, got " << options.radius);
   INFERMOD_CHECK(positions.rows() >= 3, "estimate_normals: need at least 3 points, got " << positions.rows());
   detail::check_finite_positions(positions, "estimate_normals");
   progress.step(0.0, kStage);
@@ -84,7 +87,7 @@ Points estimate_normals(const Points& positions, const NormalEstimationOptions& 
   // Chunks keep progress and cancellation on the calling thread while TBB works inside each.
   for (std::size_t begin = 0; begin < n; begin += kChunk) {
     progress.step(0.1 + 0.9 * static_cast<double>(begin) / static_cast<double>(n), kStage);
-    estimate_range(tree, positions, k, order, begin, std::min(begin + kChunk, n), normals);
+    estimate_range(tree, positions, k, static_cast<float>(options.radius), order, begin, std::min(begin + kChunk, n), normals);
   }
   progress.report(1.0, kStage);
   return normals;

@@ -30,6 +30,26 @@ Points orient_normals_towards(const Points& positions, const Points& normals, co
   return out;
 }
 
+Points orient_normals_like(const Points& positions, const Points& normals, const Points& oriented, int k) {
+  detail::check_normals_match(positions, normals, "orient_normals_like");
+  detail::check_normals_match(positions, oriented, "orient_normals_like");
+  INFERMOD_CHECK(k >= 1, "orient_normals_like: k must be >= 1, got " << k);
+  Points out = normals;
+  if (positions.rows() == 0) return out;
+  const KdTree tree(positions);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, out.rows(), 1024), [&](const tbb::blocked_range<Eigen::Index>& r) {
+    Indices nn;
+    std::vector<float> d2;
+    for (Eigen::Index i = r.begin(); i != r.end(); ++i) {
+      tree.knn(positions.row(i).transpose(), k, nn, d2);
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      for (const std::int32_t j : nn) sum += oriented.row(j).transpose();
+      if (out.row(i).dot(sum.transpose()) < 0.0f) out.row(i) *= -1.0f;
+    }
+  });
+  return out;
+}
+
 namespace {
 
 const char* const kStage = "orienting normals";

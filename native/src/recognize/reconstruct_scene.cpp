@@ -10,6 +10,10 @@
 #include <sstream>
 
 #include "../sampling/detail/random.h"
+#include "infermod/cloud/estimate_noise.h"
+#include "infermod/cloud/estimate_normals.h"
+#include "infermod/cloud/orient_normals.h"
+#include "infermod/cloud/project_to_local_planes.h"
 #include "infermod/cloud/voxel_downsample.h"
 #include "infermod/core/error.h"
 #include "infermod/recognize/pose_polish.h"
@@ -52,6 +56,17 @@ void validate_options(const ReconstructOptions& o) {
   INFERMOD_CHECK(o.coarse_icp_samples >= 1 && o.voted_icp_samples >= 1, "coarse_icp_samples and voted_icp_samples must be >= 1");
   INFERMOD_CHECK(o.repeat_distance_fraction >= 0.0 && o.repeat_angle_degrees >= 0.0, "repeat_distance_fraction and repeat_angle_degrees must be >= 0");
   INFERMOD_CHECK(o.root_support_fraction >= 0.0, "root_support_fraction must be >= 0");
+  INFERMOD_CHECK(std::isfinite(o.noise), "noise must be finite (< 0 = measured), got " << o.noise);
+  INFERMOD_CHECK(o.noise_floor_fraction >= 0.0 && o.noise_distance_sigmas >= 0.0 && o.noise_normal_sigmas > 0.0,
+                 "noise_floor_fraction and noise_distance_sigmas must be >= 0, noise_normal_sigmas > 0");
+}
+
+// Normals over a wider neighbourhood, for a noisy cloud: PCA over every point within radius,
+// signed like the given normals around each point (those face the scanner).
+Points smoothed_normals(const PointCloud& cloud, double radius) {
+  NormalEstimationOptions ne;
+  ne.radius = radius;
+  return orient_normals_like(cloud.positions, estimate_normals(cloud.positions, ne), cloud.normals);
 }
 
 }  // namespace
@@ -86,6 +101,30 @@ double thinning_target(const std::vector<TemplateModel>& models, const Reconstru
 }
 
 }  // namespace
+
+double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& models, const ReconstructOptions& o) {
+  if (o.noise >= 0.0) return o.noise;
+  INFERMOD_CHECK(!models.empty(), "scene_noise: no templates");
+  double min_delta = models.front().priors.delta;
+  for (const auto& m : models) min_delta = std::min(min_delta, m.priors.delta);
+  if (cloud.size() < 100) return 0.0;
+  NoiseEstimationOptions no;
+  no.radius = min_delta;
+  no.seed = o.seed;
+  const double sigma = estimate_noise(cloud.positions, no).sigma;
+  return sigma >= o.noise_floor_fraction * min_delta ? sigma : 0.0;
+}
+
+double prepare_noisy_cloud(PointCloud& cloud, double sigma, const ReconstructOptions& o) {
+  INFERMOD_CHECK(sigma > 0.0 && std::isfinite(sigma), "prepare_noisy_cloud: sigma must be > 0, got " << sigma);
+  INFERMOD_CHECK(cloud.has_normals(), "prepare_noisy_cloud: the cloud needs (oriented) normals");
+  cloud.normals = smoothed_normals(cloud, o.noise_normal_sigmas * sigma);
+  if (o.noise_smoothing_sigmas <= 0.0) return sigma;
+  cloud.positions = project_to_local_planes(cloud.positions, cloud.normals, o.noise_smoothing_sigmas * sigma);
+  const double left = o.noise_after_smoothing * sigma;
+  cloud.normals = smoothed_normals(cloud, o.noise_normal_sigmas * left);
+  return left;
+}
 
 double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const ReconstructOptions& options) {
   const double target = thinning_target(models, options);
@@ -123,6 +162,9 @@ struct SceneReconstructor::Impl {
   double density = 0.0;
   std::int32_t min_active = 0;
   double min_delta = 0.0;
+  double noise = 0.0;  // sigma of the position noise recognition allows for (scene_noise)
+  /// A distance test's length, never below noise_distance_sigmas sigmas of the noise.
+  double wide(double length) const { return std::max(length, o.noise_distance_sigmas * noise); }
   std::vector<ReconstructedObject> kept;
   std::vector<std::pair<std::int32_t, Eigen::Vector3d>> rejected;
   std::deque<Hypothesis> pending;
@@ -240,7 +282,7 @@ struct SceneReconstructor::Impl {
       const Eigen::Vector3d kc = k.pose.apply(0.5 * (km.box_min + km.box_max));
       if ((kc - centre).norm() > radius + 0.5 * km.diameter * k.pose.scale) continue;
       const Similarity inv = k.pose.inverse();
-      const double depth = o.inside_depth_fraction * km.priors.delta;
+      const double depth = wide(o.inside_depth_fraction * km.priors.delta);
       int tested = 0, inside = 0;
       for (Eigen::Index i = 0; i < model.dense.rows(); i += step) {
         ++tested;
@@ -262,9 +304,9 @@ struct SceneReconstructor::Impl {
 
   VerificationOptions verification_options(double delta) const {
     VerificationOptions vo;
-    vo.fit_distance = o.verify_distance_fraction * delta;
-    vo.inside_depth = o.inside_depth_fraction * delta;
-    vo.shell_distance = o.purity_shell_fraction * delta;
+    vo.fit_distance = wide(o.verify_distance_fraction * delta);
+    vo.inside_depth = wide(o.inside_depth_fraction * delta);
+    vo.shell_distance = o.purity_shell_fraction > 0.0 ? wide(o.purity_shell_fraction * delta) : 0.0;
     // A point stands for 1 / density of surface: a disc of radius 0.56 / sqrt(density).
     vo.cover_radius = density > 0.0 ? 0.56 / std::sqrt(density) : 0.0;
     return vo;
@@ -276,8 +318,8 @@ struct SceneReconstructor::Impl {
 
   Indices removed_points(const TemplateModel& model, const Similarity& pose, double delta) const {
     RemovalOptions ro = o.removal;
-    if (ro.margin <= 0.0) ro.margin = o.removal_fraction * delta;
-    if (ro.distance <= 0.0) ro.distance = o.removal_fraction * delta;
+    if (ro.margin <= 0.0) ro.margin = wide(o.removal_fraction * delta);
+    if (ro.distance <= 0.0) ro.distance = wide(o.removal_fraction * delta);
     return points_to_remove(view(), model, pose, ro);
   }
 
@@ -327,8 +369,8 @@ struct SceneReconstructor::Impl {
     const double delta = p.delta * h.scale;
     const CloudView cv = view();
     StructureOptions so = o.structure;
-    so.icp.max_distance = o.icp_distance_fraction * delta;
-    so.icp.initial_max_distance = o.icp_initial_fraction * delta;
+    so.icp.max_distance = wide(o.icp_distance_fraction * delta);
+    so.icp.initial_max_distance = wide(o.icp_initial_fraction * delta);
     // Algorithm 2, lines 20-21: fit the root (Eq. 3.10) and refine it.
     // A voted pose is already a whole-object pose: fitting one patch first would only let it drift.
     const Similarity root_fit = h.voted ? h.root_to_cloud
@@ -385,7 +427,7 @@ struct SceneReconstructor::Impl {
     const double delta = model.priors.delta * h.scale;
     const CloudView cv = view();
     StructureOptions so = o.structure;
-    so.icp.max_distance = o.icp_distance_fraction * delta;
+    so.icp.max_distance = wide(o.icp_distance_fraction * delta);
     PatchQuery q;
     q.radius = delta;
     q.alpha_degrees = o.hypothesis.alpha_degrees;
@@ -404,7 +446,7 @@ struct SceneReconstructor::Impl {
     po.estimate_scale = o.estimate_scale;
     po.icp = so.icp;
     po.icp.iterations = o.object_icp_iterations;
-    po.icp.initial_max_distance = o.icp_initial_fraction * delta;
+    po.icp.initial_max_distance = wide(o.icp_initial_fraction * delta);
     po.icp.initial_iterations = o.object_icp_iterations / 3;
     ObjectPose pose = estimate_object_pose(cv, model, s, h.scale, po);
     // The walk's patch centres can pull the pose off when few patches had data; keep the
@@ -740,13 +782,22 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
     }
   }
   s.stats.recognition_points = s.cloud.size();
+  // Beyond the dissertation: with position noise, every distance test widens (Impl::wide) and
+  // the normals come from a neighbourhood wide enough to average the noise out.
+  s.noise = scene_noise(s.cloud, models, options);
+  if (s.noise > 0.0) {
+    progress.step(0.0, "smoothing a noisy cloud");
+    s.noise = prepare_noisy_cloud(s.cloud, s.noise, options);
+    s.tree = std::make_unique<KdTree>(s.cloud.positions);
+  }
+  s.stats.noise = s.noise;
   s.timings.prepare = since(t0);
 
   // Ground: the dominant plane (beyond the dissertation; see dominant_plane.h).
   const auto tg = Clock::now();
   if (options.ground != GroundRemoval::Off && input.size() >= 100) {
     DominantPlaneOptions dp;
-    dp.distance = options.ground_distance_fraction * min_delta;
+    dp.distance = s.wide(options.ground_distance_fraction * min_delta);
     dp.seed = options.seed;
     const DominantPlane plane = find_dominant_plane(s.cloud, dp);
     if (options.ground == GroundRemoval::On ||
@@ -766,6 +817,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   s.initial_active = s.octree->active_count();
   s.density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
   if (s.o.hypothesis.min_support_distance <= 0.0 && s.density > 0.0) s.o.hypothesis.min_support_distance = 1.0 / std::sqrt(s.density);
+  s.o.hypothesis.min_support_distance = s.wide(s.o.hypothesis.min_support_distance);
   double smallest = 1e300;
   for (const auto& m : models) {
     const double e = s.density * 3.14159265358979323846 * m.priors.delta * m.priors.delta;

@@ -56,7 +56,12 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     so.ground = false;
     so.normals = ScanNormals::Estimated;
     so.seed = o.seed;
+    // With noise (options.noise, an absolute sigma), the template's scan gets the same noise,
+    // the same wider normals and gates widened to it.
+    const double noise = std::max(0.0, o.noise);
+    if (noise > 0.0) so.noise = noise / (m.mesh.vertices.colwise().maxCoeff() - m.mesh.vertices.colwise().minCoeff()).maxCoeff();
     ScanResult scan = simulate_scan({m.mesh}, so);
+
     KdTree full_tree(scan.cloud.positions);
     const double own = measure_cloud_density(scan.cloud.positions, full_tree, o.seed);
     PointCloud cloud = scan.cloud;
@@ -69,6 +74,12 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
         if (rng.uniform() < keep) kept.push_back(i);
       if (kept.size() >= 50) cloud = select_points(cloud, kept);
     }
+    // Its normals only, not its points: projecting the template scans as well found fewer
+    // objects on all five noisy development clouds (docs/reconstruct.md).
+    ReconstructOptions raw = o;
+    raw.noise_smoothing_sigmas = 0.0;
+    const double allowed = noise > 0.0 ? prepare_noisy_cloud(cloud, noise, raw) : 0.0;
+    const auto wide = [&](double length) { return std::max(length, o.noise_distance_sigmas * allowed); };
     KdTree tree(cloud.positions);
     std::vector<std::uint8_t> active(cloud.size(), 1);
     const CloudView cv{cloud.positions, cloud.normals, tree, active};
@@ -81,14 +92,16 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     for (const std::int32_t i : octree.next_round(o.seed))
       if (seeds.size() < 400) seeds.push_back(i);
     IcpOptions icp;
-    icp.max_distance = o.icp_distance_fraction * m.priors.delta;
-    icp.initial_max_distance = o.icp_initial_fraction * m.priors.delta;
+    icp.max_distance = wide(o.icp_distance_fraction * m.priors.delta);
+    icp.initial_max_distance = wide(o.icp_initial_fraction * m.priors.delta);
     std::vector<double> roots(seeds.size(), -1.0), rings(seeds.size(), -1.0);
     const std::vector<TemplateModel> one{m};
     const std::vector<Tolerances> zero{{1e-9, 0.0}};
     const std::vector<double> expected_v{expected};
+    HypothesisOptions ho = o.hypothesis;
+    ho.min_support_distance = wide(ho.min_support_distance);
     tbb::parallel_for(std::size_t{0}, seeds.size(), [&](std::size_t k) {
-      const auto hs = search_hypotheses(cv, one, zero, seeds[k], expected_v, comparator, o.hypothesis);
+      const auto hs = search_hypotheses(cv, one, zero, seeds[k], expected_v, comparator, ho);
       if (hs.empty()) return;
       const Hypothesis* h = &hs.front();
       // Correct when, after the root patch's ICP (as the scene loop does it), the posed

@@ -1,5 +1,6 @@
 #include "infermod/scan/simulate_scan.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -49,6 +50,21 @@ struct Gaussian {
   }
 };
 
+// The largest side of the box along the vertices' principal axes: the object's own largest
+// dimension, independent of how the pile happened to rotate it (an axis-aligned box is not).
+double principal_size(const Points& v) {
+  const Eigen::RowVector3d mean = v.cast<double>().colwise().mean();
+  const Eigen::MatrixX3d c = v.cast<double>().rowwise() - mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(c.transpose() * c);
+  const Eigen::MatrixX3d local = c * eig.eigenvectors();
+  return (local.colwise().maxCoeff() - local.colwise().minCoeff()).maxCoeff();
+}
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
 }  // namespace
 
 ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o, Progress& progress) {
@@ -65,6 +81,7 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
     const Eigen::Vector3f a = objects[i].vertices.colwise().minCoeff(), b = objects[i].vertices.colwise().maxCoeff();
     mn = mn.cwiseMin(a), mx = mx.cwiseMax(b);
     result.object_size = std::max(result.object_size, static_cast<double>((b - a).maxCoeff()));
+    result.object_sizes.push_back(principal_size(objects[i].vertices));
     first_face.push_back(nf);
     nv += objects[i].vertices.rows(), nf += objects[i].faces.rows();
   }
@@ -149,9 +166,14 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
   // Noise, then thinning, each from its own seeded stream.
   result.noise_sigma = o.noise * result.object_size;
   if (result.noise_sigma > 0) {
+    const double ground_size = median(result.object_sizes);
     Gaussian g(detail::derive_seed(o.seed, 1));
-    for (auto& p : pos)
-      for (int c = 0; c < 3; ++c) p[c] += static_cast<float>(result.noise_sigma * g());
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      const std::int32_t obj = result.instance[i];
+      const double sigma = o.noise_scale == ScanNoiseScale::Largest ? result.noise_sigma
+                           : o.noise * (obj >= 0 ? result.object_sizes[obj] : ground_size);
+      for (int c = 0; c < 3; ++c) pos[i][c] += static_cast<float>(sigma * g());
+    }
   }
   std::vector<std::size_t> kept(pos.size());
   for (std::size_t i = 0; i < kept.size(); ++i) kept[i] = i;

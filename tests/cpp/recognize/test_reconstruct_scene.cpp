@@ -49,7 +49,8 @@ struct TestScene {
   ScanResult scan;
 };
 
-TestScene scan_scene(std::vector<std::string> names, std::vector<Mesh> templates, std::vector<int> which, int views, int resolution) {
+TestScene scan_scene(std::vector<std::string> names, std::vector<Mesh> templates, std::vector<int> which, int views, int resolution,
+                     double own_noise = 0.0) {
   TestScene s;
   s.names = std::move(names);
   s.templates = std::move(templates);
@@ -69,6 +70,8 @@ TestScene scan_scene(std::vector<std::string> names, std::vector<Mesh> templates
   so.views = views;
   so.resolution = resolution;
   so.normals = ScanNormals::Estimated;
+  so.noise = own_noise;
+  so.noise_scale = ScanNoiseScale::Own;
   s.scan = simulate_scan(posed, so);
   return s;
 }
@@ -182,6 +185,43 @@ TEST(ReconstructScene, TellsSimilarButDifferentObjectsApart) {
     EXPECT_LT(d, 0.02) << "object " << i;
     EXPECT_EQ(r.objects[static_cast<std::size_t>(k)].template_name, s.names[static_cast<std::size_t>(s.object_template[i])]) << "object " << i;
   }
+}
+
+TEST(ReconstructScene, NoisyScanIsMeasuredAndItsObjectsFound) {
+  // The dissertation's Example 3: Gaussian noise of 5% of each object's largest dimension
+  // (1 cm on the 20 cm boxes, 7.5 mm on the can).
+  const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 160, 0.05);
+  ReconstructOptions o;
+  o.build_solids = false;
+  std::vector<TemplateModel> models;
+  for (std::size_t t = 0; t < s.templates.size(); ++t) models.push_back(prepare_template(s.names[t], s.templates[t], {}));
+  // The ground holds most points; its noise is the median object's: the box's 1 cm.
+  o.noise = scene_noise(s.scan.cloud, models, o);
+  EXPECT_NEAR(o.noise, 0.01, 0.0025);
+  const KdTree tree(s.scan.cloud.positions);
+  calibrate_tolerances(models, recognition_density(measure_cloud_density(s.scan.cloud.positions, tree), models, o), o);
+  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  EXPECT_GT(r.ground.size(), s.scan.cloud.size() / 3);  // the floor still comes out
+  ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto [k, d] = nearest_found(s, models, r, i);
+    ASSERT_GE(k, 0);
+    EXPECT_EQ(r.objects[static_cast<std::size_t>(k)].template_name, s.names[static_cast<std::size_t>(s.object_template[i])]) << "object " << i;
+    EXPECT_LT(d, 0.02) << "object " << i << " centre is " << d << " m off";
+  }
+  // Without the allowance (the distance tests of a clean scan) the same cloud yields less.
+  ReconstructOptions clean = o;
+  clean.noise = 0.0;
+  EXPECT_LT(reconstruct_scene(s.scan.cloud, models, clean).objects.size(), 3u);
+}
+
+TEST(ReconstructScene, CleanScanMeasuresNoNoise) {
+  const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 160);
+  std::vector<TemplateModel> models{prepare_template("box", s.templates[0], {})};
+  EXPECT_EQ(scene_noise(s.scan.cloud, models, {}), 0.0);
+  ReconstructOptions given;
+  given.noise = 0.003;
+  EXPECT_EQ(scene_noise(s.scan.cloud, models, given), 0.003);  // a given sigma is taken as it is
 }
 
 TEST(ReconstructScene, SameSeedSameResult) {

@@ -72,6 +72,32 @@ TEST(Scan, NoiseSigmaMatchesTheRequest) {
   EXPECT_NEAR(sum / n, 0.0, 0.002);
 }
 
+TEST(Scan, NoiseOfOwnObjectFollowsEachObjectsSize) {
+  // The dissertation's Example 3: sigma is a fraction of the largest dimension of the object a
+  // point lies on. A 2 m box and a 0.5 m box; ground points get the median object's size.
+  const std::vector<Mesh> scene = {test::box_mesh(Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(2, 1, 1)),
+                                   test::box_mesh(Eigen::Vector3f(3, 0, 0), Eigen::Vector3f(3.5f, 0.25f, 0.25f))};
+  ScanOptions o;
+  o.views = 3;
+  o.resolution = 200;
+  const ScanResult clean = simulate_scan(scene, o);
+  o.noise = 0.01;
+  o.noise_scale = ScanNoiseScale::Own;
+  const ScanResult noisy = simulate_scan(scene, o);
+  ASSERT_EQ(noisy.object_sizes.size(), 2u);
+  EXPECT_NEAR(noisy.object_sizes[0], 2.0, 1e-4);
+  EXPECT_NEAR(noisy.object_sizes[1], 0.5, 1e-4);
+  std::map<int, std::pair<double, double>> sums;  // instance -> (sum of squares, count)
+  for (Eigen::Index i = 0; i < clean.cloud.positions.rows(); ++i) {
+    auto& [s2, n] = sums[noisy.instance[static_cast<std::size_t>(i)]];
+    s2 += (noisy.cloud.positions.row(i) - clean.cloud.positions.row(i)).cast<double>().squaredNorm(), n += 3;
+  }
+  ASSERT_GT(sums[1].second, 3000);
+  EXPECT_NEAR(std::sqrt(sums[0].first / sums[0].second), 0.02, 0.001);
+  EXPECT_NEAR(std::sqrt(sums[1].first / sums[1].second), 0.005, 0.0004);
+  EXPECT_NEAR(std::sqrt(sums[-1].first / sums[-1].second), 0.02, 0.001);  // median of {2, 0.5}: the upper one
+}
+
 TEST(Scan, ThinningKeepsTheFraction) {
   const std::vector<Mesh> scene = {test::cylinder_mesh(0.5f, 1.0f)};
   ScanOptions o;

@@ -9,6 +9,11 @@ namespace infermod {
 Points orient_normals_towards(const Points& positions, const Points& normals,
                               const Eigen::Vector3f& viewpoint);
 
+/// Flips each normal to agree with the sum of the given oriented normals of its k nearest
+/// points: re-estimated normals (over a wider neighbourhood, say) keep the sign the old ones had
+/// on the whole, even where noise had turned single old normals the wrong way.
+Points orient_normals_like(const Points& positions, const Points& normals, const Points& oriented, int k = 16);
+
 struct NormalPropagationOptions {
   int k = 16;  ///< neighbours per point in the propagation graph
 };

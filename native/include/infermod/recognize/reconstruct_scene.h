@@ -69,8 +69,10 @@ struct ReconstructOptions {
   /// 10-15% less CPU, the same objects.
   double root_support_fraction = 1.0;
   /// The coarse pose must reach this fraction of min_coverage and min_purity (and, for a rival
-  /// in the competition, of the incumbent's quality) before the walk; 0 = no check (the dissertation).
-  double precheck_fraction = 0.8;
+  /// in the competition, of the incumbent's quality) before the walk; 0 = no check (the
+  /// dissertation). Measured: 0.9 instead of 0.8 found the same objects on the quick harness and
+  /// the sizes scenes, and fewer wrong ones on the noisy development clouds (docs/reconstruct.md).
+  double precheck_fraction = 0.9;
   int precheck_stride = 4;
   /// Beyond the dissertation: a patch hypothesis whose starting pose lies within this fraction
   /// of its template's diameter (and repeat_angle_degrees) of one that already failed since the
@@ -113,6 +115,20 @@ struct ReconstructOptions {
   GroundRemoval ground = GroundRemoval::Auto;
   double ground_min_fraction = 0.3;  ///< Auto: the plane must hold this share of the points (scan floors hold 50-80%; a flat side of one object, e.g. the real bunny's base, about 20%)
   double ground_distance_fraction = 0.3;  ///< plane inlier distance, fraction of the smallest delta
+  /// Beyond the dissertation, which took the noise as known (Example 3): the sigma of the
+  /// points' position noise (length). < 0 = measured on the cloud (scene_noise); 0 = none.
+  /// With noise, every distance test (ICP gates, pose support, verification, removal, the
+  /// ground) is at least noise_distance_sigmas sigmas, the normals are re-estimated over
+  /// noise_normal_sigmas sigmas, and calibration scans the templates with the same noise.
+  double noise = -1.0;
+  double noise_floor_fraction = 0.1;   ///< a measured sigma below this fraction of the smallest delta counts as none (noise-free harness scans measure under 0.01)
+  double noise_distance_sigmas = 2.5;
+  double noise_normal_sigmas = 3.0;
+  /// With noise, the points are first projected onto their local planes over this many sigmas
+  /// (project_to_local_planes; 0 = they stay), after which the tests allow for
+  /// noise_after_smoothing of the measured sigma. Measured on five noisy clouds (docs/reconstruct.md).
+  double noise_smoothing_sigmas = 3.0;
+  double noise_after_smoothing = 0.5;
   bool build_solids = true;          ///< run Algorithm 4's MLS + contouring per object
   ObjectSolidOptions solid;
   std::uint64_t seed = 1;            ///< seed rounds and RANSAC; the same inputs and seed give the same result on any thread count
@@ -152,6 +168,7 @@ struct ReconstructStats {
   double final_tolerance_factor = 1.0;
   std::size_t ground_points = 0;       ///< removed as the dominant plane
   std::size_t recognition_points = 0;  ///< points recognition ran on (fewer than the input's when max_patch_points thinned it)
+  double noise = 0.0;                  ///< sigma of the position noise recognition allowed for (ReconstructOptions::noise)
   std::string stop_reason;
 };
 
@@ -210,6 +227,16 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
 /// The density recognition works at: cloud_density, or the thinning target when
 /// ReconstructOptions::max_patch_points thins the cloud (calibrate_tolerances should use this).
 double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const ReconstructOptions& options);
+/// The position noise recognition assumes: options.noise when >= 0, otherwise estimate_noise on
+/// the cloud (first radius: the smallest delta), 0 when that is below noise_floor_fraction of
+/// the smallest delta.
+double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& models, const ReconstructOptions& options);
+/// Beyond the dissertation: readies a cloud with position noise sigma for recognition. Normals
+/// are re-estimated over noise_normal_sigmas sigmas (signed like the given ones), the points are
+/// projected onto their local planes over noise_smoothing_sigmas sigmas, and the normals are
+/// estimated again. Returns the sigma the distance tests then allow for. Calibration treats
+/// the templates' noisy scans the same way.
+double prepare_noisy_cloud(PointCloud& cloud, double sigma, const ReconstructOptions& options);
 /// Points per unit area of a cloud: the median over up to 2000 points of k / (pi r_k^2), r_k
 /// the distance to the k-th neighbour (k = 8).
 double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed = 1);

@@ -14,6 +14,13 @@ enum class ScanNormals {
   Estimated,  ///< estimate_normals (PCA, k = normal_k) on the final cloud, oriented towards each point's scanner
 };
 
+/// What the noise fraction is a fraction of.
+enum class ScanNoiseScale {
+  Largest,  ///< the largest object's size, for every point (stricter than the dissertation)
+  Own,      ///< the size of the object each point lies on (the dissertation's Example 3); ground points
+            ///< take the median object size
+};
+
 struct ScanOptions {
   int views = 4;                  ///< scanners on a ring around and above the scene (when viewpoints is empty); >= 1
   std::vector<Eigen::Vector3f> viewpoints;  ///< explicit scanner positions (overrides views)
@@ -23,7 +30,8 @@ struct ScanOptions {
   double distance = 2.5;          ///< ring scanners' distance from the scene centre, in bounding-sphere radii of the objects; > 1
   int resolution = 256;           ///< rays per view along each image axis (resolution^2 rays per view); >= 1
   double field_of_view_degrees = 0;  ///< full opening angle of each view; 0 = just covers the objects' bounding sphere
-  double noise = 0;               ///< Gaussian noise per coordinate, sigma as a fraction of the largest object size; >= 0
+  double noise = 0;               ///< Gaussian noise per coordinate, sigma as a fraction of an object size (noise_scale); >= 0
+  ScanNoiseScale noise_scale = ScanNoiseScale::Largest;
   double keep = 1;                ///< fraction of the hits kept by random thinning (exactly round(keep * hits)); (0, 1]
   ScanNormals normals = ScanNormals::Mesh;
   int normal_k = 16;              ///< neighbours for ScanNormals::Estimated
@@ -39,7 +47,8 @@ struct ScanResult {
   std::vector<std::int32_t> view;       ///< per point: index of the view that saw it
   std::vector<Eigen::Vector3f> viewpoints;  ///< scanner positions used
   double object_size = 0;               ///< largest side of any object's axis-aligned bounding box
-  double noise_sigma = 0;               ///< absolute sigma used (noise * object_size)
+  std::vector<double> object_sizes;     ///< per object: the largest side of its principal-axes bounding box
+  double noise_sigma = 0;               ///< the largest absolute sigma used (noise * object_size for Largest)
   std::size_t rays = 0;                 ///< rays cast
   std::size_t hits = 0;                 ///< hits before thinning
 };
@@ -48,7 +57,7 @@ struct ScanResult {
 /// pinhole camera looking at its target casts resolution x resolution rays through a square
 /// image and keeps each ray's first hit (Embree RayCaster), so a single view sees only what faces
 /// it and what is not hidden behind other objects. Then adds Gaussian noise of sigma =
-/// noise * object_size to every coordinate, keeps a random round(keep * hits) of the points
+/// noise * (the largest or the point's own object size, options.noise_scale) to every coordinate, keeps a random round(keep * hits) of the points
 /// (order preserved), and gives normals as options.normals says (computed after the noise, as
 /// a real scan's would be; mesh normals are not perturbed). Threaded casting, deterministic.
 /// Throws Error for no objects, invalid meshes, options out of range, or a scan with no hits;

@@ -1,0 +1,14 @@
+#pragma once
+// Position denoising by one step of plane projection: each point moves along its normal onto
+// the plane through the mean of its neighbours. Noise across the surface averages out over
+// the neighbourhood; a curved surface shrinks by about radius^2 / (4 curvature radius).
+#include "infermod/geometry/point_cloud.h"
+
+namespace infermod {
+
+/// Positions projected onto their local planes: for point i, with n_i its unit normal and m_i
+/// the mean of the points within radius, p_i - ((p_i - m_i) . n_i) n_i. Threaded,
+/// deterministic. Throws Error for mismatched sizes, non-finite input or radius <= 0.
+Points project_to_local_planes(const Points& positions, const Points& normals, double radius);
+
+}  // namespace infermod

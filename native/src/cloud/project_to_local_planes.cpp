@@ -1,0 +1,35 @@
+#include "infermod/cloud/project_to_local_planes.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+#include "cloud/detail/check_positions.h"
+#include "infermod/core/error.h"
+#include "infermod/spatial/kd_tree.h"
+
+namespace infermod {
+
+Points project_to_local_planes(const Points& positions, const Points& normals, double radius) {
+  detail::check_normals_match(positions, normals, "project_to_local_planes");
+  detail::check_finite_positions(positions, "project_to_local_planes");
+  INFERMOD_CHECK(radius > 0.0 && std::isfinite(radius), "project_to_local_planes: radius must be > 0, got " << radius);
+  Points out = positions;
+  if (positions.rows() == 0) return out;
+  const KdTree tree(positions);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, out.rows(), 512), [&](const tbb::blocked_range<Eigen::Index>& r) {
+    for (Eigen::Index i = r.begin(); i != r.end(); ++i) {
+      const Eigen::Vector3d p = positions.row(i).transpose().cast<double>();
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      const Indices nb = tree.radius(positions.row(i).transpose(), static_cast<float>(radius));  // holds i itself
+      for (const std::int32_t j : nb) mean += positions.row(j).transpose().cast<double>();
+      mean /= static_cast<double>(nb.size());
+      const Eigen::Vector3d n = normals.row(i).transpose().cast<double>();
+      out.row(i) = (p - (p - mean).dot(n) * n).transpose().cast<float>();
+    }
+  });
+  return out;
+}
+
+}  // namespace infermod

@@ -1,0 +1,103 @@
+// Noise measurement and the noise-robust normal and position steps, against analytic shapes.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "../test_helpers.h"
+#include "infermod/cloud/estimate_noise.h"
+#include "infermod/cloud/estimate_normals.h"
+#include "infermod/cloud/orient_normals.h"
+#include "infermod/cloud/project_to_local_planes.h"
+#include "infermod/core/error.h"
+
+namespace infermod {
+namespace {
+
+/// n points on the unit square of the plane z = 0, with Gaussian noise of sigma along every axis.
+Points noisy_plane(int n, double sigma, unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::normal_distribution<float> g(0.0f, static_cast<float>(sigma));
+  Points p(n, 3);
+  for (int i = 0; i < n; ++i) p.row(i) << u(rng) + g(rng), u(rng) + g(rng), g(rng);
+  return p;
+}
+
+TEST(EstimateNoise, RecoversTheSigmaOfANoisyPlane) {
+  NoiseEstimationOptions o;
+  o.radius = 0.01;  // far narrower than the noise: the radius has to grow
+  for (const double sigma : {0.002, 0.01, 0.02}) {
+    const NoiseEstimate e = estimate_noise(noisy_plane(60000, sigma), o);
+    EXPECT_NEAR(e.sigma, sigma, 0.15 * sigma) << "sigma " << sigma;
+    EXPECT_GE(e.radius, o.radius_sigmas * e.sigma);
+  }
+}
+
+TEST(EstimateNoise, CleanCurvedSurfaceMeasuresAlmostNothing) {
+  // A clean sphere of radius 1 sampled densely: the spread within 0.05 is curvature only
+  // (about 0.05^2 / 2 / sqrt(12) along the normal).
+  NoiseEstimationOptions o;
+  o.radius = 0.05;
+  const NoiseEstimate e = estimate_noise(test::sphere_cloud(200000).positions, o);
+  EXPECT_LT(e.sigma, 0.001);
+  EXPECT_EQ(e.radius, 0.05);
+}
+
+TEST(EstimateNoise, BadInputIsAnError) {
+  NoiseEstimationOptions o;
+  EXPECT_THROW(estimate_noise(noisy_plane(100, 0.01), o), Error);  // radius 0
+  o.radius = 0.1;
+  EXPECT_THROW(estimate_noise(Points(2, 3), o), Error);
+  Points p = noisy_plane(100, 0.01);
+  p(5, 1) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(estimate_noise(p, o), Error);
+}
+
+TEST(ProjectToLocalPlanes, RemovesMostOfAPlanesNoise) {
+  const double sigma = 0.01;
+  const Points p = noisy_plane(40000, sigma);
+  Points up(p.rows(), 3);
+  up.rowwise() = Eigen::RowVector3f(0, 0, 1);
+  const auto rms_height = [](const Points& x) { return std::sqrt(x.col(2).cast<double>().squaredNorm() / x.rows()); };
+  // Each point lands on its neighbours' mean height. The ball around a point far off the plane
+  // holds more neighbours on its own side, so a narrow ball removes less of the noise.
+  const double at3 = rms_height(project_to_local_planes(p, up, 3 * sigma)), at6 = rms_height(project_to_local_planes(p, up, 6 * sigma));
+  EXPECT_LT(at3, 0.4 * sigma);
+  EXPECT_LT(at6, 0.6 * at3);
+  const Points q = project_to_local_planes(p, up, 3 * sigma);
+  // Points move along their normals only.
+  EXPECT_EQ((q.leftCols(2) - p.leftCols(2)).cwiseAbs().maxCoeff(), 0.0f);
+  EXPECT_THROW(project_to_local_planes(p, up, 0.0), Error);
+}
+
+TEST(EstimateNormals, WiderRadiusAveragesNoiseOut) {
+  const Points p = noisy_plane(40000, 0.005);
+  const auto mean_error_degrees = [](const Points& n) {
+    double sum = 0;
+    for (Eigen::Index i = 0; i < n.rows(); ++i) sum += std::acos(std::min(1.0f, std::abs(n(i, 2))));
+    return sum / n.rows() * 180 / 3.14159265358979;
+  };
+  NormalEstimationOptions k16, wide;
+  wide.radius = 0.03;
+  const double narrow_error = mean_error_degrees(estimate_normals(p, k16)), wide_error = mean_error_degrees(estimate_normals(p, wide));
+  EXPECT_GT(narrow_error, 20.0);
+  EXPECT_LT(wide_error, 5.0);
+}
+
+TEST(OrientNormalsLike, TakesTheSignOfTheNeighboursGivenNormals) {
+  const PointCloud s = test::sphere_cloud(5000);
+  Points flipped = s.normals;
+  for (Eigen::Index i = 0; i < flipped.rows(); i += 2) flipped.row(i) *= -1.0f;
+  // The given normals are mostly outward: a tenth point inward. Agreeing with each one's own
+  // given normal would leave 500 wrong; agreeing with the sum of 16 leaves a point only when 8
+  // of its 16 are wrong (binomially, under one in the whole sphere).
+  Points given = s.normals;
+  for (Eigen::Index i = 0; i < given.rows(); i += 10) given.row(i) *= -1.0f;
+  const Points out = orient_normals_like(s.positions, flipped, given);
+  int wrong = 0;
+  for (Eigen::Index i = 0; i < out.rows(); ++i) wrong += out.row(i).dot(s.normals.row(i)) < 0.99f;
+  EXPECT_LE(wrong, 5);
+}
+
+}  // namespace
+}  // namespace infermod
