@@ -130,8 +130,8 @@ class Cli:
         return time.perf_counter() - t
 
 
-    def scan(self, scene, out, views=5, resolution=200, noise=0.0, keep=1.0, seed=1, viewpoints=None):
-        args = ["scan", scene, "--out", out, "--resolution", resolution, "--noise", noise, "--keep", keep,
+    def scan(self, scene, out, views=5, resolution=200, noise=0.0, noise_of="own", keep=1.0, seed=1, viewpoints=None):
+        args = ["scan", scene, "--out", out, "--resolution", resolution, "--noise", noise, "--noise-of", noise_of, "--keep", keep,
                 "--normals", "estimated", "--seed", seed, "--json", out + ".json"]
         args += ["--viewpoints", viewpoints] if viewpoints else ["--views", views]
         t = time.perf_counter()
@@ -274,7 +274,11 @@ def suite(quick):
     rows = [
         ("1 mixed clutter", ycb, n1, None, dict(views=5, resolution=res), None),
         ("2 similar but different", {"Box": None, "NotchedBox": None}, 8 if quick else 16, None, dict(views=5, resolution=res), None),
-        ("3 noise 5%", None, None, None, dict(views=5, resolution=res, noise=0.05), "1 mixed clutter"),
+        # sigma 5% of the largest dimension of the object each point lies on (the dissertation's
+        # Example 3), and the stricter 5% of the largest object's for every point
+        ("3 noise 5%", None, None, None, dict(views=5, resolution=res, noise=0.05, noise_of="own"), "1 mixed clutter"),
+        ("3b noise 5% of the largest object", None, None, None, dict(views=5, resolution=res, noise=0.05, noise_of="largest"),
+         "1 mixed clutter"),
         ("4 single view", None, None, None, dict(views=1, resolution=int(res * 1.6)), "1 mixed clutter"),
         ("5 bunny in a heap", dict(ycb, Bunny=None), 12 if quick else 21, dict({n: 1 if quick else 2.5 for n in YCB}, Bunny=1),
          dict(views=5, resolution=res), None),
@@ -366,6 +370,7 @@ def main():
         bar.step("%s: scanned %d points" % (name, info["points"]))
         row = {"scene": name, "objects": scenes[name]["count"], "templates": len(tpaths), "points": info["points"],
                "object_points": info["object_points"], "views": len(info["viewpoints"]), "noise": scan_kw.get("noise", 0.0),
+               "noise_of": scan_kw.get("noise_of", "own"),
                "scan_s": info["wall_seconds"], "pile_s": pile_s, "pile_by": pile_by, "settle": settle}
         row["peer_skipped"] = peer_skip(info["points"])
         if o3d and not row["peer_skipped"]:
@@ -515,12 +520,16 @@ def write_report(args, exe, results, dens, surf, real, peers):
          "## Scenes (Table 1 model)", "",
          "`pile s` and `scan s` are the wall seconds of `infermod pile` (or of the whole Blender run) and of "
          "`infermod scan` (ray casting, normals, writing the cloud and labels), on a shared machine.", "",
+         "`noise sigma` is a fraction of the largest dimension of the object each point lies on (`own`, the "
+         "dissertation's Example 3; ground points take the median object's) or of the largest object, for every "
+         "point (`largest`).", "",
          "| scene | objects | templates | pile by | pile s | points | on objects | views | noise sigma | scan s |",
          "|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
-        L.append("| %s | %d | %d | %s | %s | %d | %d | %d | %.0f%% | %.2f |" % (
+        L.append("| %s | %d | %d | %s | %s | %d | %d | %d | %s | %.2f |" % (
             r["scene"], r["objects"], r["templates"], r["pile_by"], "%.2f" % r["pile_s"] if r["pile_s"] is not None else "-",
-            r["points"], r["object_points"], r["views"], 100 * r["noise"], r["scan_s"]))
+            r["points"], r["object_points"], r["views"],
+            "%.0f%% %s" % (100 * r["noise"], r.get("noise_of", "largest")) if r["noise"] else "0", r["scan_s"]))
     for r in results:
         st = r.get("settle")
         if st:

@@ -90,7 +90,7 @@ int run_reconstruct(ReconstructArgs& a) {
   // Calibration needs the scene's density and noise; measure them on the cloud.
   t = Stopwatch();
   a.options.noise = scene_noise(cloud, models, a.options);
-  if (a.options.noise > 0.0) std::printf("noise       sigma %.4g (distance tests and normals widened to it)\n", a.options.noise);
+  if (a.options.noise > 0.0) std::printf("noise       sigma %.4g measured: normals and points smoothed, distance tests widened\n", a.options.noise);
   calibrate_tolerances(models, recognition_density(density, models, a.options), a.options, progress);
   const double calibration_s = t.seconds();
   for (const auto& m : models)
@@ -146,7 +146,7 @@ int run_reconstruct(ReconstructArgs& a) {
                 {"verification_failures", r.stats.verification_failures}, {"duplicates", r.stats.duplicates}, {"repeats", r.stats.repeats},
                 {"tolerance_steps", r.stats.tolerance_steps}, {"stop_reason", r.stats.stop_reason},
                 {"sweep_clusters", r.stats.sweep_clusters}, {"sweep_objects", r.stats.sweep_objects},
-                {"recognition_points", r.stats.recognition_points}, {"noise", r.stats.noise}};
+                {"recognition_points", r.stats.recognition_points}, {"noise", r.stats.noise}, {"noise_allowed", r.stats.noise_allowed}};
   const double secs = total.seconds();
   j["timings_s"] = {{"normals", normals_s}, {"analysis", analysis_s}, {"calibration", calibration_s},
                     {"prepare", r.timings.prepare}, {"ground", r.timings.ground}, {"search", r.timings.search},

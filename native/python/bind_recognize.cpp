@@ -241,7 +241,7 @@ class Reconstructor {
     stats["final_tolerance_factor"] = s.final_tolerance_factor, stats["ground_points"] = s.ground_points;
     stats["stop_reason"] = s.stop_reason;
     stats["sweep_clusters"] = s.sweep_clusters, stats["sweep_objects"] = s.sweep_objects;
-    stats["recognition_points"] = s.recognition_points, stats["noise"] = s.noise;
+    stats["recognition_points"] = s.recognition_points, stats["noise"] = s.noise, stats["noise_allowed"] = s.noise_allowed;
     d["stats"] = stats;
     const ReconstructTimings& t = r.timings;
     py::dict timings;

@@ -785,12 +785,13 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   // Beyond the dissertation: with position noise, every distance test widens (Impl::wide) and
   // the normals come from a neighbourhood wide enough to average the noise out.
   s.noise = scene_noise(s.cloud, models, options);
+  s.stats.noise = s.noise;
   if (s.noise > 0.0) {
     progress.step(0.0, "smoothing a noisy cloud");
     s.noise = prepare_noisy_cloud(s.cloud, s.noise, options);
     s.tree = std::make_unique<KdTree>(s.cloud.positions);
   }
-  s.stats.noise = s.noise;
+  s.stats.noise_allowed = s.noise;
   s.timings.prepare = since(t0);
 
   // Ground: the dominant plane (beyond the dissertation; see dominant_plane.h).

@@ -168,7 +168,8 @@ struct ReconstructStats {
   double final_tolerance_factor = 1.0;
   std::size_t ground_points = 0;       ///< removed as the dominant plane
   std::size_t recognition_points = 0;  ///< points recognition ran on (fewer than the input's when max_patch_points thinned it)
-  double noise = 0.0;                  ///< sigma of the position noise recognition allowed for (ReconstructOptions::noise)
+  double noise = 0.0;                  ///< sigma of the cloud's position noise, measured or given (ReconstructOptions::noise)
+  double noise_allowed = 0.0;          ///< the sigma the distance tests allowed for, after prepare_noisy_cloud
   std::string stop_reason;
 };
 
