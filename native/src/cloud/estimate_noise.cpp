@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "cloud/detail/check_positions.h"
+#include "cloud/detail/neighbourhood_scatter.h"
 #include "infermod/core/error.h"
 #include "infermod/spatial/kd_tree.h"
 #include "sampling/detail/random.h"
@@ -17,15 +18,7 @@ namespace {
 // Standard deviation of the neighbours along their least principal axis, or -1 for too few.
 double normal_spread(const Points& positions, const Indices& neighbours, std::int32_t min_neighbours) {
   if (static_cast<std::int32_t>(neighbours.size()) < min_neighbours) return -1.0;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const std::int32_t j : neighbours) mean += positions.row(j).transpose().cast<double>();
-  mean /= static_cast<double>(neighbours.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const std::int32_t j : neighbours) {
-    const Eigen::Vector3d d = positions.row(j).transpose().cast<double>() - mean;
-    cov += d * d.transpose();
-  }
-  cov /= static_cast<double>(neighbours.size() - 1);
+  const Eigen::Matrix3d cov = detail::neighbourhood_scatter(positions, neighbours) / static_cast<double>(neighbours.size() - 1);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov, Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
 }

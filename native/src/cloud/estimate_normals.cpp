@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "cloud/detail/check_positions.h"
+#include "cloud/detail/neighbourhood_scatter.h"
 #include "infermod/core/error.h"
 #include "infermod/spatial/kd_tree.h"
 #include "spatial/detail/spatial_order.h"
@@ -18,20 +19,6 @@ namespace {
 
 constexpr std::size_t kChunk = 65536;
 const char* const kStage = "estimating normals";
-
-// Covariance about the neighbourhood mean, in double: float sums of squared coordinates far
-// from the origin lose the small spread across a thin surface.
-Eigen::Matrix3d neighbourhood_covariance(const Points& positions, const Indices& neighbours) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const std::int32_t j : neighbours) mean += positions.row(j).transpose().cast<double>();
-  mean /= static_cast<double>(neighbours.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const std::int32_t j : neighbours) {
-    const Eigen::Vector3d d = positions.row(j).transpose().cast<double>() - mean;
-    cov.selfadjointView<Eigen::Lower>().rankUpdate(d);
-  }
-  return cov.selfadjointView<Eigen::Lower>();
-}
 
 // Closed-form 3x3 eigen-decomposition, checked: its eigenvector is trusted only when the
 // residual |C v - l0 v| is tiny against the gap l1 - l0 (the residual over the gap bounds the
@@ -64,7 +51,7 @@ void estimate_range(const KdTree& tree, const Points& positions, int k, float ra
       const std::int32_t i = order[s];
       tree.knn(positions.row(i).transpose(), k, neighbours, squared);
       if (radius > 0.0f && squared.back() < radius * radius) neighbours = tree.radius(positions.row(i).transpose(), radius);
-      normals.row(i) = smallest_eigenvector(neighbourhood_covariance(positions, neighbours)).transpose();
+      normals.row(i) = smallest_eigenvector(detail::neighbourhood_scatter(positions, neighbours)).transpose();
     }
   });
 }
