@@ -162,7 +162,7 @@ struct SceneReconstructor::Impl {
   double density = 0.0;
   std::int32_t min_active = 0;
   double min_delta = 0.0;
-  double noise = 0.0;  // sigma of the position noise recognition allows for (scene_noise)
+  double noise = 0.0;  // sigma of the position noise the tests allow for (after prepare_noisy_cloud)
   /// A distance test's length, never below noise_distance_sigmas sigmas of the noise.
   double wide(double length) const { return std::max(length, o.noise_distance_sigmas * noise); }
   std::vector<ReconstructedObject> kept;
@@ -782,8 +782,8 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
     }
   }
   s.stats.recognition_points = s.cloud.size();
-  // Beyond the dissertation: with position noise, every distance test widens (Impl::wide) and
-  // the normals come from a neighbourhood wide enough to average the noise out.
+  // Beyond the dissertation: with position noise, the normals and points are smoothed
+  // (prepare_noisy_cloud) and every distance test widens to what noise is left (Impl::wide).
   s.noise = scene_noise(s.cloud, models, options);
   s.stats.noise = s.noise;
   if (s.noise > 0.0) {

@@ -56,12 +56,10 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     so.ground = false;
     so.normals = ScanNormals::Estimated;
     so.seed = o.seed;
-    // With noise (options.noise, an absolute sigma), the template's scan gets the same noise,
-    // the same wider normals and gates widened to it.
+    // With noise (options.noise, an absolute sigma), the template's scan gets the same noise.
     const double noise = std::max(0.0, o.noise);
     if (noise > 0.0) so.noise = noise / (m.mesh.vertices.colwise().maxCoeff() - m.mesh.vertices.colwise().minCoeff()).maxCoeff();
     ScanResult scan = simulate_scan({m.mesh}, so);
-
     KdTree full_tree(scan.cloud.positions);
     const double own = measure_cloud_density(scan.cloud.positions, full_tree, o.seed);
     PointCloud cloud = scan.cloud;
@@ -74,8 +72,9 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
         if (rng.uniform() < keep) kept.push_back(i);
       if (kept.size() >= 50) cloud = select_points(cloud, kept);
     }
-    // Its normals only, not its points: projecting the template scans as well found fewer
-    // objects on all five noisy development clouds (docs/reconstruct.md).
+    // The scene's wider normals, but not its plane projection (so the gates allow for the whole
+    // sigma): projecting the template scans as well found fewer objects on all five noisy
+    // development clouds (docs/reconstruct.md).
     ReconstructOptions raw = o;
     raw.noise_smoothing_sigmas = 0.0;
     const double allowed = noise > 0.0 ? prepare_noisy_cloud(cloud, noise, raw) : 0.0;
