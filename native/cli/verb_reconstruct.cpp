@@ -91,7 +91,7 @@ int run_reconstruct(ReconstructArgs& a) {
   t = Stopwatch();
   a.options.noise = scene_noise(cloud, models, a.options);
   if (a.options.noise > 0.0) std::printf("noise       sigma %.4g measured: normals and points smoothed, distance tests widened\n", a.options.noise);
-  calibrate_tolerances(models, recognition_density(density, models, a.options), a.options, progress);
+  calibrate_tolerances(models, density, a.options, progress);
   const double calibration_s = t.seconds();
   for (const auto& m : models)
     std::printf("tolerance   %-16s root %.4f ring %.4f  (%d correct of %d seeds on its own scan)\n", m.name.c_str(), m.tol_root,

@@ -177,7 +177,7 @@ class Reconstructor {
     t = Clock::now();
     prog.step(0.3, "calibrating tolerances");
     options_.noise = scene_noise(cloud_, models_, options_);
-    calibrate_tolerances(models_, recognition_density(density, models_, options_), options_, prog);
+    calibrate_tolerances(models_, density, options_, prog);
     calibration_s_ = since(t);
     prog.step(0.6, "indexing the cloud");
     scene_ = std::make_unique<SceneReconstructor>(cloud_, models_, options_, prog);

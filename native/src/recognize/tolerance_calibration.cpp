@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "../sampling/detail/random.h"
 #include "infermod/core/error.h"
@@ -47,6 +48,7 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
   // Templates in parallel (each one's scan and seeds are only partly threaded); progress is
   // reported from this thread only, so once, before they start.
   progress.step(0.0, "calibrating the tolerances of " + std::to_string(models.size()) + " templates");
+  const double recognition = recognition_density(cloud_density, models, o);
   tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t mi) {
     TemplateModel& m = models[mi];
     if (m.tol_root > 0.0 && m.tol_ring > 0.0) return;
@@ -54,7 +56,9 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     so.views = 5;
     so.resolution = 160;
     so.ground = false;
-    so.normals = ScanNormals::Estimated;
+    // Normals are estimated after the thinning below, as a scene's are at its own density
+    // (and PCA over the full-resolution scan was most of the calibration's time).
+    so.normals = ScanNormals::Mesh;
     so.seed = o.seed;
     // With noise (options.noise, an absolute sigma), the template's scan gets the same noise.
     const double noise = std::max(0.0, o.noise);
@@ -62,16 +66,31 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     ScanResult scan = simulate_scan({m.mesh}, so);
     KdTree full_tree(scan.cloud.positions);
     const double own = measure_cloud_density(scan.cloud.positions, full_tree, o.seed);
-    PointCloud cloud = scan.cloud;
-    if (cloud_density > 0.0 && own > 1.2 * cloud_density) {
-      // Thin to the scene's density so the patches hold as many points as the scene's will.
-      detail::Rng rng(o.seed ^ 0xCA1Bull);
-      const double keep = cloud_density / own;
+    // Thinned twice with one draw per point, so the second set lies inside the first: to the
+    // scene's own density, where its normals are estimated as the scene's were, then to the
+    // density recognition works at, so the patches hold as many points as the scene's will.
+    std::vector<double> draw(scan.cloud.size());
+    detail::Rng rng(o.seed ^ 0xCA1Bull);
+    for (auto& d : draw) d = rng.uniform();
+    const auto thinned = [&](const Indices& from, double density) {
+      if (density <= 0.0 || own <= 1.2 * density) return from;
       Indices kept;
-      for (std::int32_t i = 0; i < static_cast<std::int32_t>(cloud.size()); ++i)
-        if (rng.uniform() < keep) kept.push_back(i);
-      if (kept.size() >= 50) cloud = select_points(cloud, kept);
-    }
+      for (const std::int32_t i : from)
+        if (draw[static_cast<std::size_t>(i)] < density / own) kept.push_back(i);
+      return kept.size() >= 50 ? kept : from;
+    };
+    Indices all(scan.cloud.size());
+    std::iota(all.begin(), all.end(), 0);
+    const Indices at_scene = thinned(all, cloud_density);
+    std::vector<std::int32_t> view;
+    for (const std::int32_t i : at_scene) view.push_back(scan.view[static_cast<std::size_t>(i)]);
+    PointCloud scene_like = select_points(scan.cloud, at_scene);
+    scene_like.normals = estimate_scan_normals(scene_like.positions, view, scan.viewpoints, so.normal_k);
+    Indices inner;  // the second thinning, as rows of scene_like
+    const Indices at_recognition = thinned(at_scene, recognition);
+    for (std::size_t k = 0, r = 0; k < at_scene.size() && r < at_recognition.size(); ++k)
+      if (at_scene[k] == at_recognition[r]) inner.push_back(static_cast<std::int32_t>(k)), ++r;
+    PointCloud cloud = select_points(scene_like, inner);
     // The scene's wider normals, but not its plane projection (so the gates allow for the whole
     // sigma): projecting the template scans as well found fewer objects on all five noisy
     // development clouds (docs/reconstruct.md).

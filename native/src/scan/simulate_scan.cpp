@@ -67,6 +67,29 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+Points estimate_scan_normals(const Points& positions, const std::vector<std::int32_t>& view,
+                             const std::vector<Eigen::Vector3f>& viewpoints, int k, Progress& progress) {
+  const Eigen::Index m = positions.rows();
+  INFERMOD_CHECK(m >= 3, "scan: " << m << " points are too few to estimate normals");
+  INFERMOD_CHECK(static_cast<Eigen::Index>(view.size()) == m, "scan normals: " << view.size() << " view labels for " << m << " points");
+  NormalEstimationOptions ne;
+  ne.k = k;
+  const Points est = estimate_normals(positions, ne, progress);
+  Points normals(m, 3);
+  // Orient each view's points towards its own scanner.
+  for (std::size_t v = 0; v < viewpoints.size(); ++v) {
+    std::vector<Eigen::Index> rows;
+    for (Eigen::Index i = 0; i < m; ++i)
+      if (view[static_cast<std::size_t>(i)] == static_cast<std::int32_t>(v)) rows.push_back(i);
+    if (rows.empty()) continue;
+    Points p(rows.size(), 3), n(rows.size(), 3);
+    for (std::size_t j = 0; j < rows.size(); ++j) p.row(j) = positions.row(rows[j]), n.row(j) = est.row(rows[j]);
+    const Points oriented = orient_normals_towards(p, n, viewpoints[v]);
+    for (std::size_t j = 0; j < rows.size(); ++j) normals.row(rows[j]) = oriented.row(j);
+  }
+  return normals;
+}
+
 ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o, Progress& progress) {
   check_options(o, objects.size());
 
@@ -199,21 +222,7 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
 
   if (o.normals == ScanNormals::Estimated) {
     progress.step(0.85, "scan: estimating normals");
-    INFERMOD_CHECK(m >= 3, "scan: " << m << " points are too few to estimate normals");
-    NormalEstimationOptions ne;
-    ne.k = o.normal_k;
-    const Points est = estimate_normals(result.cloud.positions, ne, progress);
-    // Orient each view's points towards its own scanner.
-    for (std::size_t v = 0; v < result.viewpoints.size(); ++v) {
-      std::vector<Eigen::Index> rows;
-      for (Eigen::Index i = 0; i < m; ++i)
-        if (result.view[i] == static_cast<std::int32_t>(v)) rows.push_back(i);
-      if (rows.empty()) continue;
-      Points p(rows.size(), 3), n(rows.size(), 3);
-      for (std::size_t k = 0; k < rows.size(); ++k) p.row(k) = result.cloud.positions.row(rows[k]), n.row(k) = est.row(rows[k]);
-      const Points oriented = orient_normals_towards(p, n, result.viewpoints[v]);
-      for (std::size_t k = 0; k < rows.size(); ++k) result.cloud.normals.row(rows[k]) = oriented.row(k);
-    }
+    result.cloud.normals = estimate_scan_normals(result.cloud.positions, result.view, result.viewpoints, o.normal_k, progress);
   }
   result.cloud.viewpoint = result.viewpoints.size() == 1 ? std::optional<Eigen::Vector3f>(result.viewpoints[0]) : std::nullopt;
   progress.report(1.0, "scan: done");

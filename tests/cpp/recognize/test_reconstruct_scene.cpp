@@ -80,7 +80,7 @@ std::vector<TemplateModel> prepare(const TestScene& s, const ReconstructOptions&
   std::vector<TemplateModel> models;
   for (std::size_t t = 0; t < s.templates.size(); ++t) models.push_back(prepare_template(s.names[t], s.templates[t], {}));
   const KdTree tree(s.scan.cloud.positions);
-  calibrate_tolerances(models, recognition_density(measure_cloud_density(s.scan.cloud.positions, tree), models, o), o);
+  calibrate_tolerances(models, measure_cloud_density(s.scan.cloud.positions, tree), o);
   return models;
 }
 
@@ -199,7 +199,7 @@ TEST(ReconstructScene, NoisyScanIsMeasuredAndItsObjectsFound) {
   o.noise = scene_noise(s.scan.cloud, models, o);
   EXPECT_NEAR(o.noise, 0.01, 0.0025);
   const KdTree tree(s.scan.cloud.positions);
-  calibrate_tolerances(models, recognition_density(measure_cloud_density(s.scan.cloud.positions, tree), models, o), o);
+  calibrate_tolerances(models, measure_cloud_density(s.scan.cloud.positions, tree), o);
   const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
   EXPECT_GT(r.ground.size(), s.scan.cloud.size() / 3);  // the floor still comes out
   ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;

@@ -219,14 +219,16 @@ ReconstructResult reconstruct_scene(const PointCloud& cloud, const std::vector<T
                                     const ReconstructOptions& options = {}, Progress& progress = no_progress());
 
 /// Sets each model's starting tolerances from scores on a synthetic scan of the model alone
-/// (simulate_scan, five views, thinned to the given cloud density): tol_root is the median
-/// root score (Eq. 3.7) of seeds whose best root alignment is correct, tol_ring the median
-/// ring score (Eq. 3.9) of those. Models whose tol_root is already > 0 are left alone.
+/// (simulate_scan, five views): its normals are estimated at the scene cloud's density
+/// (cloud_density, as measured on the input), and it is then thinned to the density
+/// recognition runs at (recognition_density). tol_root is the median root score (Eq. 3.7) of
+/// seeds whose best root alignment is correct, tol_ring the median ring score (Eq. 3.9) of
+/// those. Models whose tol_root is already > 0 are left alone.
 void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_density, const ReconstructOptions& options,
                           Progress& progress = no_progress());
 
 /// The density recognition works at: cloud_density, or the thinning target when
-/// ReconstructOptions::max_patch_points thins the cloud (calibrate_tolerances should use this).
+/// ReconstructOptions::max_patch_points thins the cloud.
 double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const ReconstructOptions& options);
 /// The position noise recognition assumes: options.noise when >= 0, otherwise estimate_noise on
 /// the cloud (first radius: the smallest delta), 0 when that is below noise_floor_fraction of

@@ -65,4 +65,10 @@ struct ScanResult {
 ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& options = {},
                          Progress& progress = no_progress());
 
+/// The normals ScanNormals::Estimated gives: estimate_normals (k neighbours) over all the
+/// points, each turned towards the scanner of its view (view[i] indexes viewpoints). For a
+/// scan thinned afterwards, so that the normals are those of the thinner cloud.
+Points estimate_scan_normals(const Points& positions, const std::vector<std::int32_t>& view,
+                             const std::vector<Eigen::Vector3f>& viewpoints, int k = 16, Progress& progress = no_progress());
+
 }  // namespace infermod
