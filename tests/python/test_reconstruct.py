@@ -63,6 +63,7 @@ def test_reconstruct_finds_every_box_at_its_pose(result, cloud):
     assert {t["name"] for t in result.templates} == set(scene.BOXES)
     assert all(t["tol_root"] > 0 and t["tol_ring"] > 0 for t in result.templates)
     assert result.stats["ground_points"] > 0 and result.stats["stop_reason"]
+    assert result.stats["noise"] == 0.0  # a clean scan measures as clean
     assert result.timings["total"] > 0
     # explained, ground and leftover points do not overlap
     explained = np.concatenate([o.removed_points for o in result.objects])
@@ -70,6 +71,20 @@ def test_reconstruct_finds_every_box_at_its_pose(result, cloud):
     assert len(np.intersect1d(result.ground, result.leftover)) == 0
     fractions = [f for f, _ in result.calls]
     assert fractions and all(0.0 <= f <= 1.0 for f in fractions)
+
+
+def test_noise_is_measured_and_allowed_for(tmp_path, templates):
+    # 5% of each box's largest side: 1 cm on the big boxes, 8 mm on the small one; the ground
+    # takes the median box's (1 cm)
+    noisy = core.read_point_cloud(scene.make_scene(str(tmp_path), noise=0.05))
+    r = core.reconstruct(noisy, templates, options=core.ReconstructOptions(build_solids=False))
+    assert abs(r.stats["noise"] - 0.01) < 0.0025
+    assert 0.0 < r.stats["noise_allowed"] < r.stats["noise"]
+    assert len(r.objects) == len(scene.INSTANCES)
+    for ti, fi, err, _ in scene.match_found([(o.template, o.pose) for o in r.objects]):
+        assert fi is not None and err < 0.1, "truth object %d: %s" % (ti, "not found" if fi is None else "%.3f off" % err)
+    clean = core.reconstruct(noisy, templates, options=core.ReconstructOptions(build_solids=False, noise=0.0))
+    assert clean.stats["noise"] == 0.0 and len(clean.objects) < len(scene.INSTANCES)
 
 
 def test_step_mode_reject_then_accept(cloud, templates):
