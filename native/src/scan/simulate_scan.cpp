@@ -75,7 +75,7 @@ Points estimate_scan_normals(const Points& positions, const std::vector<std::int
   NormalEstimationOptions ne;
   ne.k = k;
   const Points est = estimate_normals(positions, ne, progress);
-  Points normals(m, 3);
+  Points normals = est;
   // Orient each view's points towards its own scanner.
   for (std::size_t v = 0; v < viewpoints.size(); ++v) {
     std::vector<Eigen::Index> rows;
