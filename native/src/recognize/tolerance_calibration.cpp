@@ -92,8 +92,8 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
       if (at_scene[k] == at_recognition[r]) inner.push_back(static_cast<std::int32_t>(k)), ++r;
     PointCloud cloud = select_points(scene_like, inner);
     // The scene's wider normals, but not its plane projection (so the gates allow for the whole
-    // sigma): projecting the template scans as well found fewer objects on all five noisy
-    // development clouds (docs/reconstruct.md).
+    // sigma): projecting the template scans as well found fewer objects on four of five noisy
+    // development clouds and as many on the fifth (docs/reconstruct.md).
     ReconstructOptions raw = o;
     raw.noise_smoothing_sigmas = 0.0;
     const double allowed = noise > 0.0 ? prepare_noisy_cloud(cloud, noise, raw) : 0.0;
