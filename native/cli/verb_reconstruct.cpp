@@ -19,7 +19,7 @@ namespace infermod::cli {
 namespace {
 
 struct ReconstructArgs {
-  std::string cloud, out, report, priors_cache, stats_json;
+  std::string cloud, out, report, priors_cache, stats_json, sweep_challenge = "noisy";
   std::vector<std::string> templates;
   TemplateModelOptions model;
   ReconstructOptions options;
@@ -56,6 +56,8 @@ int run_reconstruct(ReconstructArgs& a) {
   a.options.ground = a.ground == "off" ? GroundRemoval::Off : a.ground == "on" ? GroundRemoval::On : GroundRemoval::Auto;
   if (!a.scales.empty()) a.options.hypothesis.scales = a.scales;
   a.options.build_solids = !a.no_solids;
+  a.options.sweep_challenge = a.sweep_challenge == "never" ? SweepChallenge::Never
+                              : a.sweep_challenge == "always" ? SweepChallenge::Always : SweepChallenge::Noisy;
 
   PriorLibrary library;
   if (!a.priors_cache.empty()) {
@@ -199,6 +201,8 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_flag("--no-polish", [a](std::int64_t) { a->options.polish_steps.clear(); }, "Skip the pose polish (slides along the template's axes that explain more points)");
   sub->add_flag("--solid-mls", [a](std::int64_t) { a->options.solid.surface.project = true; }, "Project the merged sub-samples onto their MLS surface before contouring (Algorithm 4; off by default: they lie on the template's surface already)");
   sub->add_option("--sweep-per-place", a->options.sweep_per_place, "Voted poses per place that go on to the walk in a sweep pass (0 = all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub->add_option("--sweep-challenge", a->sweep_challenge, "Rival templates compete for the sweep's objects too: never, noisy (when the cloud has position noise) or always")
+      ->capture_default_str()->check(CLI::IsMember({"never", "noisy", "always"}));
   sub->add_flag("--no-sweep", [a](std::int64_t) { a->options.sweep = false; }, "Skip the point-pair sweep over leftover clusters after the patch search");
   sub->add_flag("--dissertation", [a](std::int64_t) {
     a->options.normal_weight = 0.0, a->options.sign_flips = false, a->options.hypothesis.search_alignments = false;

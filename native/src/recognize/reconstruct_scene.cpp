@@ -682,7 +682,10 @@ struct SceneReconstructor::Impl {
       return attempts[a].object->verification.quality() > attempts[b].object->verification.quality();
     });
     for (std::size_t r = 1; r < passed.size(); ++r) sweep_runners_up.push_back(tries[passed[r]]);
-    ReconstructedObject best = polished(std::move(*attempts[passed.front()].object));
+    ReconstructedObject best = std::move(*attempts[passed.front()].object);
+    const bool compete = o.sweep_challenge == SweepChallenge::Always || (o.sweep_challenge == SweepChallenge::Noisy && noise > 0.0);
+    if (compete) best = challenge(std::move(best));  // its time counts as the sweep's
+    best = polished(std::move(best));
     best.found_by = "point pairs";
     ++stats.sweep_objects;
     return best;

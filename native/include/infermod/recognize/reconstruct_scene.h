@@ -26,6 +26,13 @@ enum class GroundRemoval {
   On,    ///< the dominant plane is always removed
 };
 
+/// When the sweep's objects go through the competition of rival templates as well.
+enum class SweepChallenge {
+  Never,
+  Noisy,   ///< when the cloud has position noise (scene_noise > 0)
+  Always,
+};
+
 /// Every setting of the pipeline. Lengths given as 0 derive from each template's support radius
 /// delta (TemplatePriors::delta, 5% of its diagonal by default) times the instance's scale.
 struct ReconstructOptions {
@@ -109,6 +116,11 @@ struct ReconstructOptions {
   /// and the 24-object scenes (the 50k-point one's sweep 2.7 -> 2.4 s); 1 lost one on scene 2
   /// and one on the 50k-point scene.
   int sweep_per_place = 2;
+  /// The competition (challenge_seeds, challenge_point_pairs) for the sweep's objects too.
+  /// Measured: on the noisy clouds, where verification alone tells templates apart badly, F1
+  /// 0.87 -> 0.92 on the quick harness's scene 3 and 0.32 -> 0.67 on 3b; on the clean quick
+  /// harness and sizes scenes the same objects, but the 50k-point scene's sweep took 1.4 s longer.
+  SweepChallenge sweep_challenge = SweepChallenge::Noisy;
   double sweep_link_spacings = 3.0;  ///< a cluster links points closer than this many mean point spacings (1 / sqrt(density))
   RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
   double removal_fraction = 0.5;
