@@ -45,7 +45,7 @@ NoiseEstimate estimate_noise(const Points& positions, const NoiseEstimationOptio
     sample.push_back(n <= o.samples ? k : static_cast<std::int32_t>(rng.next() % static_cast<std::uint64_t>(n)));
   NoiseEstimate est;
   est.radius = o.radius;
-  for (int round = 0; round < 6; ++round) {
+  for (int round = 0;; ++round) {
     std::vector<double> spread(sample.size());
     tbb::parallel_for(std::size_t{0}, sample.size(), [&](std::size_t k) {
       spread[k] = normal_spread(positions, tree.radius(positions.row(sample[k]).transpose(), static_cast<float>(est.radius)),
@@ -54,10 +54,10 @@ NoiseEstimate estimate_noise(const Points& positions, const NoiseEstimationOptio
     spread.erase(std::remove_if(spread.begin(), spread.end(), [](double s) { return s < 0.0; }), spread.end());
     est.measured = static_cast<std::int32_t>(spread.size());
     est.sigma = spread.empty() ? 0.0 : quantile(spread, o.quantile);
-    if (round == 5) break;
     // Too few neighbours in most balls also means a ball narrower than the noise (the points
     // spread through a slab), or a sparse cloud.
-    if (2 * est.measured >= static_cast<std::int32_t>(sample.size()) && est.radius >= o.radius_sigmas * est.sigma) break;
+    const bool wide_enough = 2 * est.measured >= static_cast<std::int32_t>(sample.size()) && est.radius >= o.radius_sigmas * est.sigma;
+    if (wide_enough || round == 5) break;
     // A ball narrower than the noise caps the spread near a quarter of its radius: double it.
     est.radius *= 2.0;
   }

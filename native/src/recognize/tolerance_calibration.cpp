@@ -72,25 +72,24 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     std::vector<double> draw(scan.cloud.size());
     detail::Rng rng(o.seed ^ 0xCA1Bull);
     for (auto& d : draw) d = rng.uniform();
-    const auto thinned = [&](const Indices& from, double density) {
-      if (density <= 0.0 || own <= 1.2 * density) return from;
+    // The rows of from (indices into the scan) whose draw keeps them at density.
+    const auto kept_rows = [&](const Indices& from, double density) {
+      Indices rows(from.size());
+      std::iota(rows.begin(), rows.end(), 0);
+      if (density <= 0.0 || own <= 1.2 * density) return rows;
       Indices kept;
-      for (const std::int32_t i : from)
-        if (draw[static_cast<std::size_t>(i)] < density / own) kept.push_back(i);
-      return kept.size() >= 50 ? kept : from;
+      for (const std::int32_t r : rows)
+        if (draw[static_cast<std::size_t>(from[static_cast<std::size_t>(r)])] < density / own) kept.push_back(r);
+      return kept.size() >= 50 ? kept : rows;
     };
     Indices all(scan.cloud.size());
     std::iota(all.begin(), all.end(), 0);
-    const Indices at_scene = thinned(all, cloud_density);
+    const Indices at_scene = kept_rows(all, cloud_density);
     std::vector<std::int32_t> view;
     for (const std::int32_t i : at_scene) view.push_back(scan.view[static_cast<std::size_t>(i)]);
     PointCloud scene_like = select_points(scan.cloud, at_scene);
     scene_like.normals = estimate_scan_normals(scene_like.positions, view, scan.viewpoints, so.normal_k);
-    Indices inner;  // the second thinning, as rows of scene_like
-    const Indices at_recognition = thinned(at_scene, recognition);
-    for (std::size_t k = 0, r = 0; k < at_scene.size() && r < at_recognition.size(); ++k)
-      if (at_scene[k] == at_recognition[r]) inner.push_back(static_cast<std::int32_t>(k)), ++r;
-    PointCloud cloud = select_points(scene_like, inner);
+    PointCloud cloud = select_points(scene_like, kept_rows(at_scene, recognition));
     // The scene's wider normals, but not its plane projection (so the gates allow for the whole
     // sigma): projecting the template scans as well found fewer objects on four of five noisy
     // development clouds and as many on the fifth (docs/reconstruct.md).
