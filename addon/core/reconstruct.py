@@ -38,6 +38,7 @@ class ReconstructOptions:
     sweep: bool = True  #: after the patch search, search leftover clusters by point-pair voting (finds sparsely scanned objects)
     max_patch_points: float = 6.0  #: thin a denser cloud to about this many points per support sphere of the smallest template (0 = every point)
     noise: float = -1.0  #: sigma of the cloud's position noise; < 0 = measured on the cloud, 0 = none (widens the distance tests, smooths normals and points)
+    sparse_normal_points: float = 3.0  #: a cloud with fewer points per disc of the smallest delta gets adaptive-neighbourhood normals; 0 = never
     seed: int = 1  #: seeds the analysis, seed rounds and RANSAC: the same inputs give the same result on any thread count
     build_solids: bool = True  #: reconstruct(): build each object's closed mesh (MLS + contouring)
 

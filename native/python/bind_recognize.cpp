@@ -69,6 +69,7 @@ void for_each_option(AllOptions& o, Fn&& fn) {
   num("sweep", s.sweep);
   num("max_patch_points", s.max_patch_points);
   num("noise", s.noise);
+  num("sparse_normal_points", s.sparse_normal_points);
   // One seed for the analysis and the search, as the CLI does.
   fn("seed", [&]() { return py::cast(s.seed); }, [&](py::handle v) { s.seed = an.seed = v.cast<std::uint64_t>(); });
   num("build_solids", s.build_solids);
@@ -242,6 +243,7 @@ class Reconstructor {
     stats["stop_reason"] = s.stop_reason;
     stats["sweep_clusters"] = s.sweep_clusters, stats["sweep_objects"] = s.sweep_objects;
     stats["recognition_points"] = s.recognition_points, stats["noise"] = s.noise, stats["noise_allowed"] = s.noise_allowed;
+    stats["sparse_normals"] = s.sparse_normals;
     d["stats"] = stats;
     const ReconstructTimings& t = r.timings;
     py::dict timings;

@@ -3,12 +3,12 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 #include "cloud/detail/check_positions.h"
 #include "cloud/detail/neighbourhood_scatter.h"
+#include "cloud/detail/plane_fit.h"
 #include "infermod/core/error.h"
 #include "infermod/spatial/kd_tree.h"
 #include "spatial/detail/spatial_order.h"
@@ -19,26 +19,6 @@ namespace {
 
 constexpr std::size_t kChunk = 65536;
 const char* const kStage = "estimating normals";
-
-// Closed-form 3x3 eigen-decomposition, checked: its eigenvector is trusted only when the
-// residual |C v - l0 v| is tiny against the gap l1 - l0 (the residual over the gap bounds the
-// angle error). Otherwise (near-degenerate spectra: isotropic or line-like neighbourhoods, or
-// coincident points) the slower iterative solver decides. On 1M sphere points the closed form
-// is ~2.4x faster and agrees with the iterative one to 1e-15; thin planes far from the origin
-// agree as well because the covariance is centred in double first.
-Eigen::Vector3f smallest_eigenvector(const Eigen::Matrix3d& cov) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver;
-  solver.computeDirect(cov, Eigen::ComputeEigenvectors);
-  const Eigen::Vector3d values = solver.eigenvalues();  // ascending
-  Eigen::Vector3d n = solver.eigenvectors().col(0);
-  const double residual = (cov * n - values[0] * n).norm();
-  if (!(residual <= 1e-6 * (values[1] - values[0])) || !n.allFinite()) {
-    solver.compute(cov, Eigen::ComputeEigenvectors);
-    // A zero covariance (all neighbours coincide) still yields a unit vector, as good as any.
-    n = solver.eigenvectors().col(0);
-  }
-  return n.normalized().cast<float>();
-}
 
 // Points order[begin .. end); visiting them along a space-filling curve keeps the neighbour
 // rows of consecutive queries in cache.
@@ -51,7 +31,7 @@ void estimate_range(const KdTree& tree, const Points& positions, int k, float ra
       const std::int32_t i = order[s];
       tree.knn(positions.row(i).transpose(), k, neighbours, squared);
       if (radius > 0.0f && squared.back() < radius * radius) neighbours = tree.radius(positions.row(i).transpose(), radius);
-      normals.row(i) = smallest_eigenvector(detail::neighbourhood_scatter(positions, neighbours)).transpose();
+      normals.row(i) = detail::scatter_plane(detail::neighbourhood_scatter(positions, neighbours)).normal.transpose();
     }
   });
 }

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "../sampling/detail/random.h"
+#include "infermod/cloud/estimate_adaptive_normals.h"
 #include "infermod/cloud/estimate_noise.h"
 #include "infermod/cloud/estimate_normals.h"
 #include "infermod/cloud/orient_normals.h"
@@ -57,6 +58,8 @@ void validate_options(const ReconstructOptions& o) {
   INFERMOD_CHECK(o.repeat_distance_fraction >= 0.0 && o.repeat_angle_degrees >= 0.0, "repeat_distance_fraction and repeat_angle_degrees must be >= 0");
   INFERMOD_CHECK(o.root_support_fraction >= 0.0, "root_support_fraction must be >= 0");
   INFERMOD_CHECK(std::isfinite(o.noise), "noise must be finite (< 0 = measured), got " << o.noise);
+  INFERMOD_CHECK(o.sweep_small_cluster_points >= 0 && o.sweep_small_cluster_poses >= 1, "sweep_small_cluster_points must be >= 0 and sweep_small_cluster_poses >= 1");
+  INFERMOD_CHECK(o.sparse_normal_points >= 0.0, "sparse_normal_points must be >= 0, got " << o.sparse_normal_points);
   INFERMOD_CHECK(o.noise_floor_fraction >= 0.0 && o.noise_distance_sigmas >= 0.0 && o.noise_normal_sigmas > 0.0,
                  "noise_floor_fraction and noise_distance_sigmas must be >= 0, noise_normal_sigmas > 0");
 }
@@ -124,6 +127,16 @@ double prepare_noisy_cloud(PointCloud& cloud, double sigma, const ReconstructOpt
   const double left = o.noise_after_smoothing * sigma;
   cloud.normals = smoothed_normals(cloud, o.noise_normal_sigmas * left);
   return left;
+}
+
+bool renormal_sparse_cloud(PointCloud& cloud, double cloud_density, const std::vector<TemplateModel>& models, const ReconstructOptions& o) {
+  INFERMOD_CHECK(!models.empty(), "renormal_sparse_cloud: no templates");
+  if (o.sparse_normal_points <= 0.0 || cloud.size() < 16 || !cloud.has_normals()) return false;
+  double min_delta = models.front().priors.delta;
+  for (const auto& m : models) min_delta = std::min(min_delta, m.priors.delta);
+  if (cloud_density * 3.14159265358979323846 * min_delta * min_delta >= o.sparse_normal_points) return false;
+  cloud.normals = orient_normals_like(cloud.positions, estimate_adaptive_normals(cloud.positions), cloud.normals);
+  return true;
 }
 
 double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const ReconstructOptions& options) {
@@ -630,8 +643,12 @@ struct SceneReconstructor::Impl {
       progress.step(0.99, "point-pair sweep: " + std::to_string(kept.size()) + " objects, cluster of " + std::to_string(pts.size()) +
                               " points, " + std::to_string(sweep_clusters.size() - 1) + " more clusters");
       std::vector<std::vector<PoseVote>> votes(models.size());
+      // A small cluster's votes are few (the right pose of a 30-point object may win with 8),
+      // so their ranking says less: more of them are tried.
+      PointPairOptions ppo = o.point_pairs;
+      if (static_cast<std::int32_t>(pts.size()) < o.sweep_small_cluster_points) ppo.max_poses = std::max(ppo.max_poses, o.sweep_small_cluster_poses);
       tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t m) {
-        votes[m] = vote_poses(pair_models[m], cloud.positions, cloud.normals, pts, o.point_pairs);
+        votes[m] = vote_poses(pair_models[m], cloud.positions, cloud.normals, pts, ppo);
       });
       std::vector<Hypothesis> tries;
       for (std::size_t m = 0; m < models.size(); ++m)
@@ -767,12 +784,12 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   }
   progress.step(0.0, "indexing the cloud");
   s.tree = std::make_unique<KdTree>(s.cloud.positions);
+  const double input_density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
   // Beyond the dissertation: a cloud far denser than recognition needs is thinned on a voxel
   // grid first (every query then costs less); the indices handed out stay the input's.
   if (options.max_patch_points > 0.0 && s.cloud.size() > 1000) {
-    const double full_density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
     const double target = thinning_target(models, options);
-    if (recognition_density(full_density, models, options) < full_density) {
+    if (recognition_density(input_density, models, options) < input_density) {
       progress.step(0.0, "thinning the cloud");
       s.cloud = voxel_downsample(s.cloud, static_cast<float>(1.0 / std::sqrt(target)), &s.voxel_of);
       s.member_offsets.assign(s.cloud.size() + 1, 0);
@@ -793,6 +810,8 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
     progress.step(0.0, "smoothing a noisy cloud");
     s.noise = prepare_noisy_cloud(s.cloud, s.noise, options);
     s.tree = std::make_unique<KdTree>(s.cloud.positions);
+  } else if (renormal_sparse_cloud(s.cloud, input_density, models, options)) {
+    s.stats.sparse_normals = true;
   }
   s.stats.noise_allowed = s.noise;
   s.timings.prepare = since(t0);

@@ -96,6 +96,7 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     ReconstructOptions raw = o;
     raw.noise_smoothing_sigmas = 0.0;
     const double allowed = noise > 0.0 ? prepare_noisy_cloud(cloud, noise, raw) : 0.0;
+    if (noise <= 0.0) renormal_sparse_cloud(cloud, cloud_density, models, o);
     const auto wide = [&](double length) { return std::max(length, o.noise_distance_sigmas * allowed); };
     KdTree tree(cloud.positions);
     std::vector<std::uint8_t> active(cloud.size(), 1);

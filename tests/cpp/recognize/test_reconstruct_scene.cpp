@@ -146,6 +146,72 @@ TEST(ReconstructScene, PointPairSweepFindsSparselyScannedObjects) {
   }
 }
 
+/// A box with three small cans (radius 3.3 cm) touching it and a second box nearby, scanned
+/// from 5 views at resolution x resolution rays.
+TestScene cluttered_cans(int resolution) {
+  TestScene s;
+  s.names = {"box", "can"};
+  s.templates = {box_template(), test::cylinder_mesh(0.033f, 0.1f, 40)};
+  s.object_template = {0, 1, 1, 1, 0};
+  const std::vector<Eigen::Vector3d> at = {{0, 0, 0}, {0.135, 0, 0}, {-0.03, 0.095, 0}, {0.07, -0.095, 0}, {0.05, 0.25, 0}};
+  std::vector<Mesh> posed;
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    s.poses.push_back(compose_pose(1.0, Eigen::AngleAxisd(i == 4 ? 0.4 : 0.0, Eigen::Vector3d::UnitZ()).toRotationMatrix(), at[i]));
+    Mesh m = s.templates[static_cast<std::size_t>(s.object_template[i])];
+    m.vertices = apply_pose(s.poses.back(), m.vertices);
+    posed.push_back(m);
+  }
+  ScanOptions so;
+  so.views = 5;
+  so.resolution = resolution;
+  so.normals = ScanNormals::Estimated;
+  s.scan = simulate_scan(posed, so);
+  return s;
+}
+
+/// Truth objects matched by a found object of their template within distance.
+int correct_objects(const TestScene& s, const std::vector<TemplateModel>& models, const ReconstructResult& r, double distance) {
+  int correct = 0;
+  for (std::size_t i = 0; i < s.poses.size(); ++i) {
+    const auto [k, d] = nearest_found(s, models, r, i);
+    correct += k >= 0 && d < distance && r.objects[static_cast<std::size_t>(k)].template_name == s.names[static_cast<std::size_t>(s.object_template[i])];
+  }
+  return correct;
+}
+
+TEST(ReconstructScene, SparseClutterGetsNormalsOfItsOwnSurfaces) {
+  // At 34 and 40 rays per side the cans hold 1-2 points per support disc, and the scanner's
+  // 16-nearest-point normals mix a can with the box and the floor beside it (measured: 1 and
+  // 4 of the 5 objects found with them).
+  int with = 0, without = 0;
+  for (const int resolution : {34, 40}) {
+    const TestScene s = cluttered_cans(resolution);
+    ReconstructOptions o;
+    o.build_solids = false;
+    const auto models = prepare(s, o);
+    const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+    EXPECT_TRUE(r.stats.sparse_normals) << resolution << " rays";
+    EXPECT_EQ(correct_objects(s, models, r, 0.015), 5) << resolution << " rays";
+    with += correct_objects(s, models, r, 0.015);
+    ReconstructOptions given = o;
+    given.sparse_normal_points = 0.0;
+    std::vector<TemplateModel> recalibrated = models;
+    for (auto& m : recalibrated) m.tol_root = m.tol_ring = 0.0;
+    const KdTree tree(s.scan.cloud.positions);
+    calibrate_tolerances(recalibrated, measure_cloud_density(s.scan.cloud.positions, tree), given);
+    const ReconstructResult g = reconstruct_scene(s.scan.cloud, recalibrated, given);
+    EXPECT_FALSE(g.stats.sparse_normals);
+    without += correct_objects(s, recalibrated, g, 0.015);
+  }
+  EXPECT_LT(without, with);
+  // A dense scan keeps the scanner's normals.
+  const TestScene dense = cluttered_cans(80);
+  ReconstructOptions o;
+  o.build_solids = false;
+  o.max_objects = 1;
+  EXPECT_FALSE(reconstruct_scene(dense.scan.cloud, prepare(dense, o), o).stats.sparse_normals);
+}
+
 TEST(ReconstructScene, ThinnedCloudStillReportsEveryInputPointOnce) {
   const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 200);
   ReconstructOptions o;

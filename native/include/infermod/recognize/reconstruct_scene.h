@@ -121,6 +121,13 @@ struct ReconstructOptions {
   /// 0.87 -> 0.92 on the quick harness's scene 3 and 0.32 -> 0.67 on 3b; on the clean quick
   /// harness and sizes scenes the same objects, but the 50k-point scene's sweep took 1.4 s longer.
   SweepChallenge sweep_challenge = SweepChallenge::Noisy;
+  /// A cluster with fewer active points than this gets sweep_small_cluster_poses voted poses
+  /// per template instead of point_pairs.max_poses. Measured on the 12.5%-density scan with
+  /// seeds 1, 2 and 3: 18 poses found 12, 11 and 11 of its 12 objects, 6 found 10, 11 and 11,
+  /// 12 found 10 (seed 1) and 24 put a wrong template at one (seed 3); the quick harness's
+  /// other scenes and the 24-object scene found the same objects (docs/reconstruct.md).
+  std::int32_t sweep_small_cluster_points = 200;
+  std::int32_t sweep_small_cluster_poses = 18;
   double sweep_link_spacings = 3.0;  ///< a cluster links points closer than this many mean point spacings (1 / sqrt(density))
   RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
   double removal_fraction = 0.5;
@@ -141,6 +148,14 @@ struct ReconstructOptions {
   /// noise_after_smoothing of the measured sigma. Measured on five noisy clouds (docs/reconstruct.md).
   double noise_smoothing_sigmas = 3.0;
   double noise_after_smoothing = 0.5;
+  /// Beyond the dissertation: a cloud with fewer points than this per disc of the smallest
+  /// delta (at its own density) gets new normals from adaptive neighbourhoods
+  /// (estimate_adaptive_normals), signed like the given ones; the 16 nearest points of a
+  /// point on a small object there reach onto its neighbours. Calibration gives the templates'
+  /// scans the same normals. 0 = the given normals always; noisy clouds are re-estimated anyway
+  /// (prepare_noisy_cloud). The harness scans hold about 10 points per such disc at full
+  /// density and 1.4 at 12.5% (docs/reconstruct.md, "Sparse clouds").
+  double sparse_normal_points = 3.0;
   bool build_solids = true;          ///< run Algorithm 4's MLS + contouring per object
   ObjectSolidOptions solid;
   std::uint64_t seed = 1;            ///< seed rounds and RANSAC; the same inputs and seed give the same result on any thread count
@@ -182,6 +197,7 @@ struct ReconstructStats {
   std::size_t recognition_points = 0;  ///< points recognition ran on (fewer than the input's when max_patch_points thinned it)
   double noise = 0.0;                  ///< sigma of the cloud's position noise, measured or given (ReconstructOptions::noise)
   double noise_allowed = 0.0;          ///< the sigma the distance tests allowed for, after prepare_noisy_cloud
+  bool sparse_normals = false;         ///< the normals were re-estimated for a sparse cloud (ReconstructOptions::sparse_normal_points)
   std::string stop_reason;
 };
 
@@ -252,6 +268,10 @@ double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& mo
 /// estimated again. Returns the sigma the distance tests then allow for. Calibration treats
 /// the templates' noisy scans the same way.
 double prepare_noisy_cloud(PointCloud& cloud, double sigma, const ReconstructOptions& options);
+/// Re-estimates the normals of a sparse cloud (ReconstructOptions::sparse_normal_points) at
+/// cloud_density, its density as measured, signed like the given ones. Returns whether it did.
+bool renormal_sparse_cloud(PointCloud& cloud, double cloud_density, const std::vector<TemplateModel>& models,
+                           const ReconstructOptions& options);
 /// Points per unit area of a cloud: the median over up to 2000 points of k / (pi r_k^2), r_k
 /// the distance to the k-th neighbour (k = 8).
 double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed = 1);

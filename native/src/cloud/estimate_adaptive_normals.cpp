@@ -1,0 +1,89 @@
+#include "infermod/cloud/estimate_adaptive_normals.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "cloud/detail/check_positions.h"
+#include "cloud/detail/plane_fit.h"
+#include "infermod/core/error.h"
+#include "infermod/spatial/kd_tree.h"
+#include "spatial/detail/spatial_order.h"
+
+namespace infermod {
+namespace {
+
+constexpr std::size_t kChunk = 65536;
+const char* const kStage = "estimating normals (adaptive neighbourhoods)";
+
+void check_options(const AdaptiveNormalOptions& o) {
+  INFERMOD_CHECK(!o.sizes.empty(), "estimate_adaptive_normals: give at least one neighbourhood size");
+  for (const int k : o.sizes) INFERMOD_CHECK(k >= 3, "estimate_adaptive_normals: neighbourhood sizes must be >= 3, got " << k);
+  INFERMOD_CHECK(o.min_line_ratio >= 0.0 && o.min_line_ratio < 1.0, "estimate_adaptive_normals: min_line_ratio must be in [0, 1), got " << o.min_line_ratio);
+}
+
+/// The normal of one point from its neighbours (nearest first, the point itself first). The
+/// scatter grows one neighbour at a time about the point itself (in double: the offsets are
+/// small), so every size costs one eigen-decomposition.
+Eigen::Vector3f adaptive_normal(const Points& positions, const Indices& neighbours, const std::vector<int>& sizes, double min_line_ratio) {
+  const Eigen::Vector3d origin = positions.row(neighbours[0]).transpose().cast<double>();
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  double best_variation = 2.0;
+  Eigen::Vector3f best = Eigen::Vector3f::UnitZ(), fallback = best;
+  std::size_t used = 0;
+  for (const int k : sizes) {
+    const std::size_t upto = std::min(neighbours.size(), static_cast<std::size_t>(k));
+    for (; used < upto; ++used) {
+      const Eigen::Vector3d d = positions.row(neighbours[used]).transpose().cast<double>() - origin;
+      sum += d;
+      outer += d * d.transpose();
+    }
+    if (used < 3) continue;
+    const Eigen::Matrix3d cov = outer - sum * sum.transpose() / static_cast<double>(used);
+    const detail::ScatterPlane plane = detail::scatter_plane(cov);
+    fallback = plane.normal;
+    const double total = plane.values.sum();
+    if (!(total > 0.0) || plane.values[1] < min_line_ratio * plane.values[2]) continue;
+    const double variation = plane.values[0] / total;
+    if (variation < best_variation) best_variation = variation, best = plane.normal;
+  }
+  return best_variation <= 1.0 ? best : fallback;
+}
+
+}  // namespace
+
+Points estimate_adaptive_normals(const Points& positions, const AdaptiveNormalOptions& options, Progress& progress) {
+  check_options(options);
+  INFERMOD_CHECK(positions.rows() >= 3, "estimate_adaptive_normals: need at least 3 points, got " << positions.rows());
+  detail::check_finite_positions(positions, "estimate_adaptive_normals");
+  progress.step(0.0, kStage);
+  std::vector<int> sizes = options.sizes;
+  std::sort(sizes.begin(), sizes.end());
+  sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+  const KdTree tree(positions);
+  const int k = static_cast<int>(std::min<Eigen::Index>(sizes.back(), positions.rows()));
+  const Indices order = detail::spatial_order(positions);
+  const std::size_t n = order.size();
+  Points normals(positions.rows(), 3);
+  // Chunks keep progress and cancellation on the calling thread while TBB works inside each.
+  for (std::size_t begin = 0; begin < n; begin += kChunk) {
+    progress.step(0.1 + 0.9 * static_cast<double>(begin) / static_cast<double>(n), kStage);
+    const std::size_t end = std::min(begin + kChunk, n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 256), [&](const tbb::blocked_range<std::size_t>& r) {
+      Indices neighbours;
+      std::vector<float> squared;
+      for (std::size_t s = r.begin(); s != r.end(); ++s) {
+        const std::int32_t i = order[s];
+        tree.knn(positions.row(i).transpose(), k, neighbours, squared);
+        normals.row(i) = adaptive_normal(positions, neighbours, sizes, options.min_line_ratio).transpose();
+      }
+    });
+  }
+  progress.report(1.0, kStage);
+  return normals;
+}
+
+}  // namespace infermod
