@@ -16,7 +16,7 @@ from common import OUT, REPO, git_revision, machine
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
 MODES = [("default", []), ("--dissertation", ["--dissertation"]), ("default, --no-sweep", ["--no-sweep"]),
          ("default, --max-patch-points 0", ["--max-patch-points", "0"]), ("default, --no-polish", ["--no-polish"]), ("default, --challenge-pairs 0", ["--challenge-pairs", "0"]),
-         ("default, normal weight 0", ["--normal-weight", "0"])]
+         ("default, normal weight 0", ["--normal-weight", "0"]), ("default, --no-viewpoint", ["--no-viewpoint"])]
 
 
 def run(exe, cloud, templates, out, extra):
@@ -50,16 +50,19 @@ def main():
         s = json.load(open(scene))
         base = os.path.dirname(scene)
         templates = [(t["name"], t["path"] if os.path.isabs(t["path"]) else os.path.join(base, t["path"])) for t in s["templates"]]
-        cases.append(("scene %s (%d objects)" % (key, len(s["objects"])), os.path.join(folder, "cloud.ply"), scene, templates, folder))
+        # A single view's scanner position, as the harness passes it (a PLY records none).
+        info = json.load(open(os.path.join(folder, "cloud.ply.json")))
+        view = ["--viewpoint", ",".join("%.9g" % x for x in info["viewpoints"][0])] if len(info["viewpoints"]) == 1 else []
+        cases.append(("scene %s (%d objects)" % (key, len(s["objects"])), os.path.join(folder, "cloud.ply"), scene, templates, folder, view))
     real = os.path.join(OUT, "harness", "real_bunny", "scene.json")
     if os.path.exists(real):
         cases.append(("real bunny scan", os.path.join(SHARED, "bunny", "bun000_scan.ply"), real,
-                      [("bunny", os.path.join(SHARED, "bunny", "bun_zipper.ply"))], os.path.dirname(real)))
+                      [("bunny", os.path.join(SHARED, "bunny", "bun_zipper.ply"))], os.path.dirname(real), []))
     rows = []
-    for name, cloud, truth, templates, folder in cases:
+    for name, cloud, truth, templates, folder, view in cases:
         for mode, extra in MODES:
             out = os.path.join(folder, "modes", mode.replace(" ", "_").replace(",", "").replace("-", ""))
-            secs = run(exe, cloud, templates, out, extra)
+            secs = run(exe, cloud, templates, out, view + extra)
             ev = evaluate(exe, truth, os.path.join(out, "RESULT.json"))
             rows.append((name, mode, secs, ev))
             print(name, mode, "%.1f s" % secs, "F1 %.2f" % ev["f1"], flush=True)
@@ -75,7 +78,8 @@ def main():
          "`--max-patch-points 0` the thinning of dense clouds (a thinned cloud gives seed patches too few points for "
          "the patch search, so there the sweep finds most objects), "
          "`--no-polish` the pose polish, `--challenge-pairs 0` the voted rivals in the competition, `normal weight 0` "
-         "the normal moments of the descriptor (docs/reconstruct.md).", "",
+         "the normal moments of the descriptor, `--no-viewpoint` the judging of a single view's candidates by what "
+         "its scanner could see (scene 4, the only single view, is given its viewpoint; docs/reconstruct.md).", "",
          "| cloud | mode | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed | duplicates |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, mode, secs, ev in rows:

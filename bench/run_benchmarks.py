@@ -140,11 +140,15 @@ class Cli:
         info["wall_seconds"] = time.perf_counter() - t
         labels = np.loadtxt(out[:-4] + ".labels.txt", dtype=np.int32, comments="#", ndmin=2)
         info["object_points"] = int(np.sum(labels[:, 0] >= 0))
+        info["seen_objects"] = sorted(int(i) for i in set(labels[:, 0].tolist()) if i >= 0)  # instances with scan points
         return info
 
-    def reconstruct(self, cloud, templates, out_dir, cache, solids=True):
-        """Runs `infermod reconstruct`; returns (wall seconds, RESULT.json as a dict)."""
+    def reconstruct(self, cloud, templates, out_dir, cache, solids=True, viewpoint=None):
+        """Runs `infermod reconstruct`; returns (wall seconds, RESULT.json as a dict). viewpoint:
+        the scanner position of a single-view cloud (a PLY records none)."""
         args = ["reconstruct", cloud, "--out", out_dir, "--priors-cache", cache]
+        if viewpoint is not None:
+            args += ["--viewpoint", ",".join("%.9g" % x for x in viewpoint)]
         for n, p in templates.items():
             args += ["--template", "%s=%s" % (n, p)]
         if not solids:
@@ -380,7 +384,10 @@ def main():
             row["peer"] = cli.eval(scene_path, rp, os.path.join(folder, "eval_open3d.json"))
             row["peer_s"] = secs
         bar.step("%s: peer recognition" % name)
-        row.update(run_infermod(cli, scene_path, cloud, tpaths, os.path.join(folder, "infermod"), work))
+        # A single view's scanner position is known to the harness, as a depth camera's is to its driver.
+        viewpoint = info["viewpoints"][0] if len(info["viewpoints"]) == 1 else None
+        row.update(run_infermod(cli, scene_path, cloud, tpaths, os.path.join(folder, "infermod"), work, viewpoint=viewpoint))
+        row["seen"] = info["seen_objects"]
         results.append(row)
 
     # Table 2: density series on scene 1's scan.
@@ -456,14 +463,24 @@ def main():
     print(open(os.path.join(args.out, "harness.md")).read())
 
 
-def run_infermod(cli, scene, cloud, templates, folder, work, solids=True):
+def run_infermod(cli, scene, cloud, templates, folder, work, solids=True, viewpoint=None):
     """infermod reconstruct + eval on one cloud: a dict of the measurements for the report."""
     out = folder
-    secs, res = cli.reconstruct(cloud, templates, out, os.path.join(work, "priors.bin"), solids=solids)
+    secs, res = cli.reconstruct(cloud, templates, out, os.path.join(work, "priors.bin"), solids=solids, viewpoint=viewpoint)
     ev = cli.eval(scene, os.path.join(out, "RESULT.json"), os.path.join(out, "eval.json"))
     found_by = [o.get("found_by", "patches") for o in res["objects"]]
     return {"infermod": ev, "infermod_s": secs, "infermod_timings": res["timings_s"], "infermod_stats": res["stats"],
             "infermod_found_by": "%d / %d" % (found_by.count("patches"), found_by.count("point pairs"))}
+
+
+def seen_f1(ev, seen):
+    """F1 with the truth objects the scan holds no point of left out (an object nobody could see
+    cannot be recognised); found objects count as before."""
+    matched = {f["truth"] for f in ev["found"] if f["outcome"] == "correct"}
+    tp = len(matched)
+    fp = ev["found_objects"] - tp
+    fn = len(set(seen) | matched) - tp
+    return 2.0 * tp / (2.0 * tp + fp + fn) if tp else 0.0
 
 
 def found_by_counts(out, r):
@@ -552,6 +569,12 @@ def write_report(args, exe, results, dens, surf, real, peers):
             why = skip_reason(r["points"], r["objects"], args.max_peer_points, results)
             L.append("| %s | Open3D FPFH+RANSAC+ICP | %s |" % (r["scene"], " | ".join([why] + ["-"] * 8)))
         L.append("| %s | infermod | %.1f | %s |" % (r["scene"], r["infermod_s"], fmt_rec(r["infermod"])))
+    for r in results:
+        unseen = r["objects"] - len(r.get("seen", range(r["objects"])))
+        if unseen > 0:
+            L += ["", "%s: the scan holds no point of %d of its %d objects; over the %d it does, F1 is %.2f for infermod%s." % (
+                r["scene"], unseen, r["objects"], r["objects"] - unseen, seen_f1(r["infermod"], r["seen"]),
+                " and %.2f for Open3D" % seen_f1(r["peer"], r["seen"]) if "peer" in r else "")]
     L += ["", "infermod's seconds are the whole `infermod reconstruct` run (read, template analysis or cache load, "
           "tolerance calibration, recognition, solids, writing). Stages:", "",
           "| scene | analysis s | calibration s | search s | structure s | competition s | sweep s | solids s | total s | seeds | hypotheses | found by patches / point pairs | stop |",

@@ -38,6 +38,8 @@ class ReconstructOptions:
     sweep: bool = True  #: after the patch search, search leftover clusters by point-pair voting (finds sparsely scanned objects)
     max_patch_points: float = 6.0  #: thin a denser cloud to about this many points per support sphere of the smallest template (0 = every point)
     noise: float = -1.0  #: sigma of the cloud's position noise; < 0 = measured on the cloud, 0 = none (widens the distance tests, smooths normals and points)
+    viewpoint: Optional[Tuple[float, float, float]] = None  #: the scanner position of a cloud from one view, if known
+    use_viewpoint: bool = True  #: a cloud with a viewpoint (one view): judge candidates by what the scanner could have seen of them
     sparse_normal_points: float = 3.0  #: a cloud with fewer points per disc of the smallest delta gets adaptive-neighbourhood normals; 0 = never
     seed: int = 1  #: seeds the analysis, seed rounds and RANSAC: the same inputs give the same result on any thread count
     build_solids: bool = True  #: reconstruct(): build each object's closed mesh (MLS + contouring)
@@ -49,6 +51,7 @@ class ReconstructOptions:
             raise ValueError("options.ground must be 'auto', 'on' or 'off', got %r" % (self.ground,))
         d = {f.name: getattr(self, f.name) for f in fields(self)}
         d["scales"] = [float(s) for s in self.scales]
+        d["viewpoint"] = None if self.viewpoint is None else [float(x) for x in self.viewpoint]
         return d
 
 
@@ -136,14 +139,18 @@ def _templates(templates) -> list:
     return out
 
 
-def _options(options) -> dict:
+def _options(options, cloud=None) -> dict:
     if options is None:
         options = ReconstructOptions()
     elif isinstance(options, dict):
         options = ReconstructOptions(**options)
     elif not isinstance(options, ReconstructOptions):
         raise TypeError("options must be a ReconstructOptions, a dict or None, got %r" % type(options).__name__)
-    return options.to_native()
+    d = options.to_native()
+    # A file's recorded sensor position (PCD VIEWPOINT) serves unless the options give one.
+    if d["viewpoint"] is None and isinstance(cloud, Cloud) and cloud.viewpoint is not None:
+        d["viewpoint"] = [float(x) for x in cloud.viewpoint]
+    return d
 
 
 def _result(d: dict, objects, normals_estimated: bool) -> ReconstructResult:
@@ -169,7 +176,7 @@ def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallb
     empty cloud, NaN values, an empty template list, a template more than 100 times larger
     than the cloud, or bad options; Cancelled when progress returns False or raises."""
     p, n, estimated = _cloud_arrays(cloud, normals, progress)
-    d = native().reconstruct(p, n, _templates(templates), _options(options), str(prior_cache or ""), progress)
+    d = native().reconstruct(p, n, _templates(templates), _options(options, cloud), str(prior_cache or ""), progress)
     return _result(d, [FoundObject._from_native(o) for o in d["objects"]], estimated)
 
 
@@ -190,7 +197,7 @@ class Reconstructor:
     def __init__(self, cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
                  normals=None, prior_cache: str = ""):
         p, n, self.normals_estimated = _cloud_arrays(cloud, normals, progress)
-        self._native = native().Reconstructor(p, n, _templates(templates), _options(options),
+        self._native = native().Reconstructor(p, n, _templates(templates), _options(options, cloud),
                                               str(prior_cache or ""), progress)
         self._kept = []
 

@@ -25,6 +25,7 @@ struct ReconstructArgs {
   ReconstructOptions options;
   std::string removal = "surface", ground = "auto";
   std::vector<double> scales;
+  std::vector<float> viewpoint;
   bool no_solids = false;
   int k = 16;
 };
@@ -44,6 +45,7 @@ int run_reconstruct(ReconstructArgs& a) {
   PointCloud cloud = std::move(file.cloud);
   INFERMOD_CHECK(!cloud.empty(), a.cloud << " holds no points");
   std::printf("read        %9zu points  %7.3f s  (%s)\n", cloud.size(), t.seconds(), file.info.format.c_str());
+  if (!a.viewpoint.empty()) cloud.viewpoint = Eigen::Vector3f(a.viewpoint[0], a.viewpoint[1], a.viewpoint[2]);
   double normals_s = 0.0;
   if (!cloud.has_normals()) {
     t = Stopwatch();
@@ -148,7 +150,7 @@ int run_reconstruct(ReconstructArgs& a) {
                 {"verification_failures", r.stats.verification_failures}, {"duplicates", r.stats.duplicates}, {"repeats", r.stats.repeats},
                 {"tolerance_steps", r.stats.tolerance_steps}, {"stop_reason", r.stats.stop_reason},
                 {"sweep_clusters", r.stats.sweep_clusters}, {"sweep_objects", r.stats.sweep_objects},
-                {"recognition_points", r.stats.recognition_points}, {"noise", r.stats.noise}, {"noise_allowed", r.stats.noise_allowed}, {"sparse_normals", r.stats.sparse_normals}};
+                {"recognition_points", r.stats.recognition_points}, {"noise", r.stats.noise}, {"noise_allowed", r.stats.noise_allowed}, {"sparse_normals", r.stats.sparse_normals}, {"viewpoint", r.stats.viewpoint}};
   const double secs = total.seconds();
   j["timings_s"] = {{"normals", normals_s}, {"analysis", analysis_s}, {"calibration", calibration_s},
                     {"prepare", r.timings.prepare}, {"ground", r.timings.ground}, {"search", r.timings.search},
@@ -211,8 +213,8 @@ Verb add_reconstruct_verb(CLI::App& app) {
     a->options.challenge_point_pairs = 0, a->options.tolerance_floor = 0.5, a->options.max_patch_points = 0.0;
     a->options.min_purity = 0.0, a->options.removal.mode = RemovalMode::BoundingBox, a->options.repeat_distance_fraction = 0.0;
     a->options.solid.surface.project = true, a->options.solid.thin_fraction = 0.1, a->options.noise = 0.0;
-    a->options.sparse_normal_points = 0.0;
-  }, "The dissertation's choices everywhere it made one: no noise allowance, the given normals on sparse clouds, moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, every hypothesis tried (also repeats of failed ones), MLS projection of the solids' samples, tolerances down to 50%, every point of the cloud, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
+    a->options.sparse_normal_points = 0.0, a->options.use_viewpoint = false;
+  }, "The dissertation's choices everywhere it made one: no noise allowance, the given normals on sparse clouds, no use of the viewpoint, moment signatures only, no sign flips, one alignment, no whole-template ICP before the walk, no competition, no point-pair sweep, no pose polish, no check of the coarse pose before the walk, every hypothesis tried (also repeats of failed ones), MLS projection of the solids' samples, tolerances down to 50%, every point of the cloud, no ground removal, no purity test, box removal (tolerances stay calibrated: the dissertation set them by hand)");
   sub->add_option("--min-patch-points", a->model.min_patch_points, "Grow delta until a fully seen patch holds this many cloud points (0 = keep delta)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--min-support", a->options.min_object_support, "Pose support a coarse pose needs before structure recognition")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--node-quantile", a->options.node_quantile, "Calibration quantile of the node match threshold")->capture_default_str()->check(CLI::Range(0.0, 1.0));
@@ -220,6 +222,9 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--max-contradiction", a->options.structure.max_contradiction_fraction, "Fail an object when more of its data-backed patches contradict the template")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--noise", a->options.noise, "Sigma of the cloud's position noise (length; < 0 = measured on the cloud, 0 = none): "
                   "distance tests widen to 2.5 sigma, normals are re-estimated over 3 sigma")->capture_default_str();
+  sub->add_option("--viewpoint", a->viewpoint, "Position X,Y,Z of the scanner, for a cloud from one view (a PCD file's VIEWPOINT is read): "
+                  "candidates are judged by what it could have seen of them")->delimiter(',')->expected(3);
+  sub->add_flag("!--no-viewpoint", a->options.use_viewpoint, "Ignore the viewpoint (verification by the whole template, as for several views)");
   sub->add_option("--sparse-normals", a->options.sparse_normal_points, "Re-estimate the normals (adaptive neighbourhoods) of a cloud with fewer points than this "
                   "per disc of the smallest delta (0 = never)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--min-coverage", a->options.min_coverage, "Fraction of a template's surface the cloud must support")->capture_default_str()->check(CLI::Range(0.0, 1.0));

@@ -27,6 +27,7 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 struct AllOptions {
   TemplateModelOptions model;
   ReconstructOptions scene;
+  std::optional<Eigen::Vector3f> viewpoint;  ///< the cloud's scanner position (one view), if known
 };
 
 /// The option fields by name: one table serves defaults, parsing and unknown-key errors.
@@ -70,6 +71,14 @@ void for_each_option(AllOptions& o, Fn&& fn) {
   num("max_patch_points", s.max_patch_points);
   num("noise", s.noise);
   num("sparse_normal_points", s.sparse_normal_points);
+  num("use_viewpoint", s.use_viewpoint);
+  fn("viewpoint", [&]() { return o.viewpoint ? py::cast(std::vector<float>{o.viewpoint->x(), o.viewpoint->y(), o.viewpoint->z()}) : py::object(py::none()); },
+     [&](py::handle v) {
+       if (v.is_none()) return o.viewpoint.reset();
+       const auto xyz = v.cast<std::vector<float>>();
+       INFERMOD_CHECK(xyz.size() == 3 && Eigen::Vector3f(xyz[0], xyz[1], xyz[2]).allFinite(), "option 'viewpoint' must be 3 finite numbers or None");
+       o.viewpoint = Eigen::Vector3f(xyz[0], xyz[1], xyz[2]);
+     });
   // One seed for the analysis and the search, as the CLI does.
   fn("seed", [&]() { return py::cast(s.seed); }, [&](py::handle v) { s.seed = an.seed = v.cast<std::uint64_t>(); });
   num("build_solids", s.build_solids);
@@ -135,6 +144,7 @@ class Reconstructor {
     INFERMOD_CHECK(py::len(templates) > 0, "reconstruct: the template list is empty");
     const AllOptions o = options_from_dict(options);
     options_ = o.scene;
+    cloud_.viewpoint = o.viewpoint;
     std::vector<TemplateInput> inputs;
     for (std::size_t i = 0; i < py::len(templates); ++i) {
       const py::tuple t = templates[i].cast<py::tuple>();
@@ -243,7 +253,7 @@ class Reconstructor {
     stats["stop_reason"] = s.stop_reason;
     stats["sweep_clusters"] = s.sweep_clusters, stats["sweep_objects"] = s.sweep_objects;
     stats["recognition_points"] = s.recognition_points, stats["noise"] = s.noise, stats["noise_allowed"] = s.noise_allowed;
-    stats["sparse_normals"] = s.sparse_normals;
+    stats["sparse_normals"] = s.sparse_normals, stats["viewpoint"] = s.viewpoint;
     d["stats"] = stats;
     const ReconstructTimings& t = r.timings;
     py::dict timings;

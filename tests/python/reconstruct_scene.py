@@ -57,7 +57,8 @@ def write_obj(path, v, f):
 def make_scene(folder, resolution=160, views=4, noise=0.0):
     """Writes the templates, SCENE.json and the scanned cloud (PLY with normals) into folder;
     returns the cloud's path. noise > 0: Gaussian noise of that fraction of each box's largest
-    side (the dissertation's Example 3), with PCA normals as a real scan's would be."""
+    side (the dissertation's Example 3), with PCA normals as a real scan's would be. The
+    scanner's report (viewpoints among it) is written beside the cloud as cloud.ply.json."""
     os.makedirs(folder, exist_ok=True)
     templates = []
     for name, size in BOXES.items():
@@ -74,7 +75,7 @@ def make_scene(folder, resolution=160, views=4, noise=0.0):
         raise RuntimeError("the infermod CLI is missing at %s: run build_addon.py first" % CLI)
     noisy = ["--noise", str(noise), "--noise-of", "own", "--normals", "estimated"] if noise else []
     subprocess.run([CLI, "scan", scene_path, "--out", cloud, "--views", str(views), "--resolution", str(resolution),
-                    "--seed", "3"] + noisy, check=True, capture_output=True)
+                    "--seed", "3", "--json", cloud + ".json"] + noisy, check=True, capture_output=True)
     return cloud
 
 

@@ -1,5 +1,6 @@
 """The Reconstruct binding on a synthetic scan with known poses (reconstruct_scene.py)."""
 import dataclasses
+import json
 import os
 import sys
 
@@ -85,6 +86,22 @@ def test_noise_is_measured_and_allowed_for(tmp_path, templates):
         assert fi is not None and err < 0.1, "truth object %d: %s" % (ti, "not found" if fi is None else "%.3f off" % err)
     clean = core.reconstruct(noisy, templates, options=core.ReconstructOptions(build_solids=False, noise=0.0))
     assert clean.stats["noise"] == 0.0 and len(clean.objects) < len(scene.INSTANCES)
+
+
+def test_one_view_is_judged_from_its_viewpoint(tmp_path, templates):
+    path = scene.make_scene(str(tmp_path), views=1)
+    with open(path + ".json") as fh:
+        viewpoint = tuple(json.load(fh)["viewpoints"][0])
+    one_view = core.read_point_cloud(path)
+    r = core.reconstruct(one_view, templates, options=core.ReconstructOptions(build_solids=False, viewpoint=viewpoint))
+    assert r.stats["viewpoint"]
+    assert r.objects, "nothing found in the single view"
+    truth = {ti: fi for ti, fi, err, _ in scene.match_found([(o.template, o.pose) for o in r.objects]) if fi is not None and err < 0.1}
+    assert len(truth) == len(r.objects), "an object that matches no box"
+    plain = core.reconstruct(one_view, templates, options=core.ReconstructOptions(build_solids=False, max_objects=1))
+    assert not plain.stats["viewpoint"]  # a PLY records no viewpoint
+    with pytest.raises(core.InfermodError, match="viewpoint"):
+        core.reconstruct(one_view, templates, options=core.ReconstructOptions(viewpoint=(0.0, float("nan"), 1.0)))
 
 
 def test_step_mode_reject_then_accept(cloud, templates):

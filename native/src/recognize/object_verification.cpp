@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "infermod/core/error.h"
+#include "infermod/recognize/visibility_map.h"
 
 namespace infermod {
 namespace {
@@ -35,6 +36,24 @@ double surface_distance(const TemplateModel& model, const Eigen::Vector3d& diff,
   const double side2 = diff.squaredNorm() - along * along;
   const double s = model.dense_spacing;
   return side2 <= s * s ? std::abs(along) : std::sqrt(side2 - s * s + along * along);
+}
+
+/// The Verification's visibility counts: the posed template's samples as the scanner saw them.
+void tally_visibility(const VisibilityMap& map, const TemplateModel& model, const Similarity& pose,
+                      const std::vector<std::uint8_t>& covered, const VerificationOptions& o, Verification& v) {
+  const Eigen::Vector3d& eye = map.viewpoint();
+  const auto step = static_cast<Eigen::Index>(std::max(1, o.visibility_stride));
+  for (Eigen::Index j = 0; j < model.dense.rows(); j += step) {
+    ++v.visibility_tested;
+    const Eigen::Vector3d x = pose.apply(model.dense.row(j).transpose());
+    const Eigen::Vector3d to_eye = eye - x;
+    if (pose.apply_normal(model.dense_normals.row(j).transpose()).dot(to_eye) <= o.min_facing_cosine * to_eye.norm()) continue;
+    const Visibility seen = map.classify(x, o.inside_depth);
+    if (seen == Visibility::Unknown || seen == Visibility::Hidden) continue;
+    ++v.visible;
+    if (covered[static_cast<std::size_t>(j)]) ++v.visible_covered;
+    if (seen == Visibility::Behind) ++v.seen_through;
+  }
 }
 
 }  // namespace
@@ -80,6 +99,7 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
     }
   }, true, o.stride);
   v.explained *= o.stride, v.violations *= o.stride, v.in_box *= o.stride, v.explained_in_box *= o.stride;
+  if (cloud.visibility) tally_visibility(*cloud.visibility, model, pose, supported, o, v);
   std::size_t covered = 0;
   for (const auto c : supported) covered += c;
   v.coverage = model.dense.rows() ? static_cast<double>(covered) / static_cast<double>(model.dense.rows()) : 0.0;

@@ -19,6 +19,7 @@
 #include "infermod/core/error.h"
 #include "infermod/recognize/pose_polish.h"
 #include "infermod/recognize/seed_octree.h"
+#include "infermod/recognize/visibility_map.h"
 
 namespace infermod {
 namespace {
@@ -59,6 +60,9 @@ void validate_options(const ReconstructOptions& o) {
   INFERMOD_CHECK(o.root_support_fraction >= 0.0, "root_support_fraction must be >= 0");
   INFERMOD_CHECK(std::isfinite(o.noise), "noise must be finite (< 0 = measured), got " << o.noise);
   INFERMOD_CHECK(o.sweep_small_cluster_points >= 0 && o.sweep_small_cluster_poses >= 1, "sweep_small_cluster_points must be >= 0 and sweep_small_cluster_poses >= 1");
+  INFERMOD_CHECK(o.min_visible_coverage >= 0.0 && o.min_visible_coverage <= 1.0 && o.min_visible_share >= 0.0 && o.min_visible_share <= 1.0 &&
+                     o.max_seen_through >= 0.0 && o.max_seen_through <= 1.0,
+                 "min_visible_coverage, min_visible_share and max_seen_through must be in [0, 1]");
   INFERMOD_CHECK(o.sparse_normal_points >= 0.0, "sparse_normal_points must be >= 0, got " << o.sparse_normal_points);
   INFERMOD_CHECK(o.noise_floor_fraction >= 0.0 && o.noise_distance_sigmas >= 0.0 && o.noise_normal_sigmas > 0.0,
                  "noise_floor_fraction and noise_distance_sigmas must be >= 0, noise_normal_sigmas > 0");
@@ -245,8 +249,11 @@ struct SceneReconstructor::Impl {
   Impl(const std::vector<TemplateModel>& m, const ReconstructOptions& opt)
       : models(m), o(opt), comparator(m.front().priors.options.omega, opt.kappa, opt.sign_flips, opt.normal_weight) {}
 
+  std::unique_ptr<VisibilityMap> visibility;  // with one known viewpoint only
+
   CloudView view() const {
     CloudView v{cloud.positions, cloud.normals, *tree, octree->active_mask()};
+    v.visibility = visibility.get();
     if (active_tree) v.active_tree = active_tree.get(), v.active_ids = &active_ids;
     return v;
   }
@@ -325,8 +332,17 @@ struct SceneReconstructor::Impl {
     return vo;
   }
 
+  /// Coverage of the whole template, or (with a viewpoint) of what the scanner could have seen
+  /// of it; fraction scales both limits (the check before the walk is looser).
+  bool covers(const Verification& v, double fraction) const {
+    if (v.coverage >= fraction * o.min_coverage) return true;
+    return v.visibility_tested > 0 && v.visible >= o.min_visible_share * v.visibility_tested &&
+           v.visible_coverage() >= fraction * o.min_visible_coverage;
+  }
+
   bool passes(const Verification& v) const {
-    return v.coverage >= o.min_coverage && v.purity() >= o.min_purity && v.violations <= o.max_violation_ratio * v.explained;
+    if (v.visibility_tested > 0 && v.seen_through > o.max_seen_through * v.visible) return false;
+    return covers(v, 1.0) && v.purity() >= o.min_purity && v.violations <= o.max_violation_ratio * v.explained;
   }
 
   Indices removed_points(const TemplateModel& model, const Similarity& pose, double delta) const {
@@ -420,7 +436,7 @@ struct SceneReconstructor::Impl {
       VerificationOptions quick = vo;
       quick.stride = o.precheck_stride;
       const Verification pre = verify_object(cv, model, start, quick);
-      if (pre.coverage < o.precheck_fraction * o.min_coverage || pre.purity() < o.precheck_fraction * o.min_purity) return st;
+      if (!covers(pre, o.precheck_fraction) || pre.purity() < o.precheck_fraction * o.min_purity) return st;
       if (beat_quality > -1e300 && pre.quality() < beat_quality - (1.0 - o.precheck_fraction) * std::abs(beat_quality)) return st;
       st.quality = pre.quality();
     }
@@ -839,6 +855,13 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   s.failed_starts.resize(models.size());
   s.initial_active = s.octree->active_count();
   s.density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
+  // Beyond the dissertation: a cloud from one known viewpoint is mapped as the scanner saw it
+  // (every point, the ground included: all are observations).
+  if (options.use_viewpoint && input.viewpoint && s.density > 0.0) {
+    s.visibility = std::make_unique<VisibilityMap>(s.cloud.positions, *input.viewpoint, s.density);
+    s.stats.viewpoint = !s.visibility->empty();
+    if (s.visibility->empty()) s.visibility.reset();
+  }
   if (s.o.hypothesis.min_support_distance <= 0.0 && s.density > 0.0) s.o.hypothesis.min_support_distance = 1.0 / std::sqrt(s.density);
   s.o.hypothesis.min_support_distance = s.wide(s.o.hypothesis.min_support_distance);
   double smallest = 1e300;
@@ -853,12 +876,14 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
     s.start.push_back(t);
   }
   // Fewer points than a tenth of the smallest template's surface would hold at this density
-  // cannot be another object.
+  // cannot be another object. From one viewpoint an object can show less, down to what the
+  // visibility test accepts: min_visible_coverage of min_visible_share of it.
   double smallest_surface = 1e300;
   for (const auto& m : models) smallest_surface = std::min(smallest_surface, m.priors.area * s.density);
+  const double least_seen = s.visibility ? options.min_visible_share * options.min_visible_coverage : 0.1;
   s.min_active = options.min_active_points > 0
                      ? options.min_active_points
-                     : std::max<std::int32_t>(8, static_cast<std::int32_t>(std::max(0.5 * smallest, 0.1 * smallest_surface)));
+                     : std::max<std::int32_t>(8, static_cast<std::int32_t>(std::max(0.5 * smallest, least_seen * smallest_surface)));
   if (options.challenge_point_pairs > 0) s.build_pair_models();
   s.timings.prepare = since(t0) - s.timings.ground;
   s.timings.total = since(t0);

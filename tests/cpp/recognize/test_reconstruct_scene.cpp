@@ -169,6 +169,29 @@ TestScene cluttered_cans(int resolution) {
   return s;
 }
 
+/// Box, cans and box of cluttered_cans and a fourth can behind the first box, scanned from one
+/// automatic viewpoint (PointCloud::viewpoint is set).
+TestScene single_view_cans(int resolution) {
+  TestScene s;
+  s.names = {"box", "can"};
+  s.templates = {box_template(), test::cylinder_mesh(0.033f, 0.1f, 40)};
+  s.object_template = {0, 1, 1, 1, 0, 1};
+  const std::vector<Eigen::Vector3d> at = {{0, 0, 0}, {0.135, 0, 0}, {-0.03, 0.095, 0}, {0.07, -0.095, 0}, {0.05, 0.25, 0}, {-0.15, 0, 0}};
+  std::vector<Mesh> posed;
+  for (std::size_t i = 0; i < at.size(); ++i) {
+    s.poses.push_back(compose_pose(1.0, Eigen::AngleAxisd(i == 4 ? 0.4 : 0.0, Eigen::Vector3d::UnitZ()).toRotationMatrix(), at[i]));
+    Mesh m = s.templates[static_cast<std::size_t>(s.object_template[i])];
+    m.vertices = apply_pose(s.poses.back(), m.vertices);
+    posed.push_back(m);
+  }
+  ScanOptions so;
+  so.views = 1;
+  so.resolution = resolution;
+  so.normals = ScanNormals::Estimated;
+  s.scan = simulate_scan(posed, so);
+  return s;
+}
+
 /// Truth objects matched by a found object of their template within distance.
 int correct_objects(const TestScene& s, const std::vector<TemplateModel>& models, const ReconstructResult& r, double distance) {
   int correct = 0;
@@ -210,6 +233,32 @@ TEST(ReconstructScene, SparseClutterGetsNormalsOfItsOwnSurfaces) {
   o.build_solids = false;
   o.max_objects = 1;
   EXPECT_FALSE(reconstruct_scene(dense.scan.cloud, prepare(dense, o), o).stats.sparse_normals);
+}
+
+TEST(ReconstructScene, OneViewIsJudgedByWhatTheScannerCouldSee) {
+  // Measured: with the viewpoint 6 of 6 objects at 160 rays per side and 4 correct of 5 found
+  // at 80; judged by the whole templates, 4 correct of 7 and 4 of 6.
+  int spurious_with = 0, spurious_without = 0;
+  for (const int resolution : {80, 160}) {
+    const TestScene s = single_view_cans(resolution);
+    ASSERT_TRUE(s.scan.cloud.viewpoint.has_value());
+    ReconstructOptions o;
+    o.build_solids = false;
+    const auto models = prepare(s, o);
+    const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+    EXPECT_TRUE(r.stats.viewpoint);
+    spurious_with += static_cast<int>(r.objects.size()) - correct_objects(s, models, r, 0.015);
+    if (resolution == 160) {
+      EXPECT_EQ(correct_objects(s, models, r, 0.015), 6);
+      EXPECT_EQ(r.objects.size(), 6u);
+    }
+    ReconstructOptions whole = o;
+    whole.use_viewpoint = false;
+    const ReconstructResult w = reconstruct_scene(s.scan.cloud, models, whole);
+    EXPECT_FALSE(w.stats.viewpoint);
+    spurious_without += static_cast<int>(w.objects.size()) - correct_objects(s, models, w, 0.015);
+  }
+  EXPECT_LT(spurious_with, spurious_without);
 }
 
 TEST(ReconstructScene, ThinnedCloudStillReportsEveryInputPointOnce) {

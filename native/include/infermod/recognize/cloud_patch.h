@@ -11,6 +11,8 @@
 
 namespace infermod {
 
+class VisibilityMap;
+
 /// The scene cloud as recognition reads it: positions, unit normals, a kd-tree over all points
 /// and which points are still active (not taken by an object).
 struct CloudView {
@@ -23,6 +25,9 @@ struct CloudView {
   /// points read it and so skip the removed ground and objects (most of a scan near an object).
   const KdTree* active_tree = nullptr;
   const Indices* active_ids = nullptr;
+  /// Optional: what the scanner saw from its one viewpoint (visibility_map.h). Pose support and
+  /// verification then judge a pose by the part of the template the scanner could have seen.
+  const VisibilityMap* visibility = nullptr;
 
   /// Cloud indices of the points within radius of centre, nearest first: every active one,
   /// and possibly some inactive ones (callers test active).

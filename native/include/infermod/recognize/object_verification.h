@@ -27,6 +27,11 @@ struct VerificationOptions {
   /// Look at every stride-th cloud point only and scale the counts back up (an estimate, for
   /// quick checks of many poses); >= 1.
   int stride = 1;
+  /// With a viewpoint (CloudView::visibility): every visibility_stride-th dense template sample
+  /// is looked at from it, those facing it at more than this cosine (grazing ones are sampled
+  /// too sparsely to count).
+  int visibility_stride = 2;
+  double min_facing_cosine = 0.2;
 };
 
 struct Verification {
@@ -35,6 +40,11 @@ struct Verification {
   double coverage = 0.0;        ///< fraction of the template's dense samples with an explained cloud point near them
   std::int32_t in_box = 0;      ///< active cloud points inside the posed bounding box
   std::int32_t explained_in_box = 0;  ///< of those, explained
+  /// With a viewpoint only (else all 0): template samples looked at from it, those of them
+  /// facing it and not hidden behind observed points (visible), of those the covered ones and
+  /// the ones the scanner looked through (it observed a surface behind them).
+  std::int32_t visibility_tested = 0, visible = 0, visible_covered = 0, seen_through = 0;
+  double visible_coverage() const { return visible ? static_cast<double>(visible_covered) / visible : 0.0; }
   /// explained / in_box, at most 1 (explained also counts points just outside the box, within
   /// the fit distance): a wrong template laid over part of another object leaves most of the
   /// points around it unexplained.

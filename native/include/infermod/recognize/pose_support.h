@@ -18,6 +18,8 @@ struct PoseSupport {
 
 /// Tests every (dense_count / samples)-th dense sample of model: mapped by pose, supported when
 /// an active cloud point lies within distance of it and its normal is within 60 degrees.
+/// With a viewpoint (CloudView::visibility) only the samples the scanner could have seen
+/// (facing it, not hidden behind observed points) are tested.
 PoseSupport pose_support(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, double distance,
                          int samples = 120);
 

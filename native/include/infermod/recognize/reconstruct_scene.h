@@ -55,7 +55,7 @@ struct ReconstructOptions {
   /// in the result are still the input's. Measured on the quick harness: 1.5-3 points per
   /// sphere still found every object. 0 = use every point.
   double max_patch_points = 6.0;
-  std::int32_t min_active_points = 0;  ///< stop when fewer points remain; 0 = a tenth of the smallest template's surface at the cloud's density
+  std::int32_t min_active_points = 0;  ///< stop when fewer points remain; 0 = a tenth of the smallest template's surface at the cloud's density (with a viewpoint: min_visible_share x min_visible_coverage of it)
   std::int32_t max_objects = 0;      ///< stop after this many objects; 0 = no limit
   std::int32_t seeds_per_batch = 128; ///< seeds searched in parallel before their hypotheses are tried in order
   StructureOptions structure;        ///< Algorithm 3 (min sample fraction, skew, match, contradictions, patch ICP)
@@ -92,6 +92,18 @@ struct ReconstructOptions {
   double min_coverage = 0.08;        ///< ... this fraction of its template surface explained by cloud points
   double min_purity = 0.75;          ///< ... and at least this fraction of the points in its box explained (Verification::purity; measured: right objects 0.82-0.99, wrong templates 0.2-0.7)
   double max_violation_ratio = 0.15; ///< ... and at most this many points inside it per explained point
+  /// Beyond the dissertation: for a cloud from one viewpoint (PointCloud::viewpoint), what the
+  /// scanner could have seen of a candidate (visibility_map.h) decides too. It passes the
+  /// coverage test also by covering min_visible_coverage of its samples the scanner could have
+  /// seen, when those are at least min_visible_share of all its samples, and it fails when the
+  /// scanner looked through more than max_seen_through of them. Pose support counts visible
+  /// samples only. Measured on the harness's single view at the true poses: visible coverage
+  /// 0.85-0.99 and looked through 0.01-0.15 on 11 objects (a can with 30 points: 0.50 and 0.50),
+  /// against 0.27-0.60 and 0.40-0.73 for wrong poses of the banana (docs/reconstruct.md).
+  bool use_viewpoint = true;
+  double min_visible_coverage = 0.7;
+  double min_visible_share = 0.04;
+  double max_seen_through = 0.3;
   double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
   double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
   double purity_shell_fraction = 1.0;      ///< purity counts the box's points within this fraction of delta of the surface, or inside (0 = the whole box)
@@ -197,6 +209,7 @@ struct ReconstructStats {
   std::size_t recognition_points = 0;  ///< points recognition ran on (fewer than the input's when max_patch_points thinned it)
   double noise = 0.0;                  ///< sigma of the cloud's position noise, measured or given (ReconstructOptions::noise)
   double noise_allowed = 0.0;          ///< the sigma the distance tests allowed for, after prepare_noisy_cloud
+  bool viewpoint = false;               ///< a viewpoint was known and used (ReconstructOptions::use_viewpoint)
   bool sparse_normals = false;         ///< the normals were re-estimated for a sparse cloud (ReconstructOptions::sparse_normal_points)
   std::string stop_reason;
 };

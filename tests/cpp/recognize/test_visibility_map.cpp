@@ -1,0 +1,43 @@
+// The scanner's-eye depth map against a plane seen from above: points on it, above it (the
+// scanner looked through them) and below it (hidden), and directions it holds nothing for.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "infermod/core/error.h"
+#include "infermod/recognize/visibility_map.h"
+
+using namespace infermod;
+
+namespace {
+
+/// A 1 m square of the plane z = 0 sampled every centimetre: 10,000 points per square metre.
+Points floor_grid() {
+  Points p(101 * 101, 3);
+  for (int i = 0; i <= 100; ++i)
+    for (int j = 0; j <= 100; ++j) p.row(i * 101 + j) << -0.5f + 0.01f * i, -0.5f + 0.01f * j, 0.0f;
+  return p;
+}
+
+}  // namespace
+
+TEST(VisibilityMap, PlaneSeenFromAbove) {
+  const VisibilityMap map(floor_grid(), Eigen::Vector3f(0.1f, 0.0f, 1.0f), 10000.0);
+  ASSERT_FALSE(map.empty());
+  EXPECT_EQ(map.classify({0.2, 0.15, 0.0}, 0.005), Visibility::Surface);
+  EXPECT_EQ(map.classify({0.2, 0.15, 0.003}, 0.005), Visibility::Surface);  // within the tolerance
+  EXPECT_EQ(map.classify({0.2, 0.15, 0.1}, 0.005), Visibility::Behind);     // free space above the floor
+  EXPECT_EQ(map.classify({-0.3, 0.2, -0.1}, 0.005), Visibility::Hidden);    // under the floor
+  EXPECT_EQ(map.classify({3.0, 0.0, 0.0}, 0.005), Visibility::Unknown);     // past the floor's edge
+  EXPECT_EQ(map.classify({0.1, 0.0, 2.0}, 0.005), Visibility::Unknown);     // behind the scanner
+}
+
+TEST(VisibilityMap, BadInputGivesClearErrors) {
+  const Points p = floor_grid();
+  EXPECT_THROW(VisibilityMap(Points(0, 3), Eigen::Vector3f(0, 0, 1), 1.0), Error);
+  EXPECT_THROW(VisibilityMap(p, Eigen::Vector3f(0, std::nanf(""), 1), 1.0), Error);
+  EXPECT_THROW(VisibilityMap(p, Eigen::Vector3f(0, 0, 1), 0.0), Error);
+  VisibilityMapOptions o;
+  o.max_off_axis_degrees = 90.0;
+  EXPECT_THROW(VisibilityMap(p, Eigen::Vector3f(0, 0, 1), 1.0, o), Error);
+}
