@@ -99,10 +99,13 @@ struct ReconstructOptions {
   /// scanner looked through more than max_seen_through of them. Pose support counts visible
   /// samples only. Measured on the harness's single view at the true poses: visible coverage
   /// 0.85-0.99 and looked through 0.01-0.15 on 11 objects (a can with 30 points: 0.50 and 0.50),
-  /// against 0.27-0.60 and 0.40-0.73 for wrong poses of the banana (docs/reconstruct.md).
+  /// against 0.27-0.60 and 0.40-0.73 for wrong poses of the banana. On eight development single
+  /// views (docs/reconstruct.md) 0.6 and 0.02 found 70 of the 96 objects and one wrong one;
+  /// 0.7 and 0.04 66 and none; 0.5 and 0.02 73 and six wrong; the limit of 0.2 or 0.4 on the
+  /// looked-through share changed at most one object.
   bool use_viewpoint = true;
-  double min_visible_coverage = 0.7;
-  double min_visible_share = 0.04;
+  double min_visible_coverage = 0.6;
+  double min_visible_share = 0.02;
   double max_seen_through = 0.3;
   double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
   double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
