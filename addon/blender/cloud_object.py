@@ -18,6 +18,7 @@ import numpy as np
 
 NORMAL_ATTRIBUTE = "infer_normal"
 COLOR_ATTRIBUTE = "infer_color"
+VIEWPOINT_PROPERTY = "infer_viewpoint"  #: object custom property: the sensor position of a single-view cloud
 NODE_GROUP_NAME = "infermod Mesh to Points"
 MODIFIER_NAME = "Mesh to Points"
 COLOR_MATERIAL_NAME = "infermod Point Colour"
@@ -27,12 +28,14 @@ _NODE_GROUP_TAG = ("infermod_node_group", 1)
 
 
 def create_cloud_object(context, name: str, positions: np.ndarray, normals: Optional[np.ndarray],
-                        colors: Optional[np.ndarray], radius: float):
+                        colors: Optional[np.ndarray], radius: float, viewpoint=None):
     """Links a new object named ``name`` into the active collection and makes it active.
 
     positions/normals/colors: (N, 3) float32 (normals and colors may be None); radius: the
-    display radius of each point in scene units. Returns the object. If anything fails midway,
-    the datablocks made so far are removed again before the exception propagates."""
+    display radius of each point in scene units; viewpoint: the sensor position (x, y, z) in
+    the same coordinates, kept as the custom property VIEWPOINT_PROPERTY (Reconstruct reads
+    it). Returns the object. If anything fails midway, the datablocks made so far are removed
+    again before the exception propagates."""
     n = int(positions.shape[0])
     made = []
     try:
@@ -55,6 +58,8 @@ def create_cloud_object(context, name: str, positions: np.ndarray, normals: Opti
 
         ob = bpy.data.objects.new(name, me)
         made.append((bpy.data.objects, ob))
+        if viewpoint is not None:
+            ob[VIEWPOINT_PROPERTY] = [float(x) for x in viewpoint]
         mod = ob.modifiers.new(MODIFIER_NAME, 'NODES')
         group = _mesh_to_points_group()
         mod.node_group = group

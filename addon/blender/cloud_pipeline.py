@@ -40,6 +40,7 @@ class PreparedCloud:
     points_read: int  #: points in the file (after the reader dropped NaN points)
     format: str  #: the reader's description, e.g. "pcd binary_compressed"
     seconds: float  #: wall time of the native work
+    viewpoint: Optional[tuple] = None  #: the sensor position the file records (PCD VIEWPOINT), if any
 
     def __len__(self) -> int:
         return int(self.positions.shape[0])
@@ -143,4 +144,5 @@ def prepare_cloud(path: str, opts: ImportOptions, progress: Optional[ProgressSin
 
     return PreparedCloud(positions=contiguous(p), normals=contiguous(n), colors=contiguous(c),
                          normals_source=source, points_read=points_read, format=cloud.format,
-                         seconds=time.perf_counter() - t0)
+                         seconds=time.perf_counter() - t0,
+                         viewpoint=None if cloud.viewpoint is None else tuple(float(x) for x in cloud.viewpoint))

@@ -12,7 +12,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix
 
-from .cloud_object import NORMAL_ATTRIBUTE
+from .cloud_object import NORMAL_ATTRIBUTE, VIEWPOINT_PROPERTY
 from .operators.analyze_template import mesh_arrays
 
 COLLECTION_NAME = "Reconstruction"
@@ -32,6 +32,7 @@ class Inputs:
     normals: object  #: (N, 3) float32 from the infer_normal attribute, or None (estimated)
     templates: list  #: [(object name, vertices, faces)] in each template object's object space
     template_meshes: dict  #: object name -> its mesh datablock name (for INSTANCE output)
+    viewpoint: object = None  #: (x, y, z) sensor position in the cloud's object space, from VIEWPOINT_PROPERTY, or None
 
 
 def gather(context, collection_name: str) -> Inputs:
@@ -70,7 +71,23 @@ def gather(context, collection_name: str) -> Inputs:
         meshes[t.name] = t.data.name
     if not templates:
         raise ValueError("the collection '%s' holds no mesh objects to use as templates" % collection_name)
-    return Inputs(ob.name, positions.reshape(-1, 3), normals, templates, meshes)
+    return Inputs(ob.name, positions.reshape(-1, 3), normals, templates, meshes, _viewpoint(ob))
+
+
+def _viewpoint(ob):
+    """The cloud object's recorded sensor position (set on import from a PCD VIEWPOINT), or
+    None; a property that is not three finite numbers is an error the user can fix."""
+    v = ob.get(VIEWPOINT_PROPERTY)
+    if v is None:
+        return None
+    try:
+        xyz = tuple(float(x) for x in v)
+    except (TypeError, ValueError):
+        xyz = ()
+    if len(xyz) != 3 or not all(np.isfinite(xyz)):
+        raise ValueError("the custom property %s of '%s' must be three numbers (the scanner position), got %r"
+                         % (VIEWPOINT_PROPERTY, ob.name, v if not hasattr(v, "to_list") else v.to_list()))
+    return xyz
 
 
 def _matrix(m) -> Matrix:

@@ -29,7 +29,9 @@ def start():
         state["invoke"] = bpy.ops.infermod.pile('INVOKE_DEFAULT', batch_size=1 if MODE == "esc" else 4,
                                                 frame_limit=200)
     state["polls"] = 0
-    bpy.app.timers.register(esc if MODE == "esc" else wait, first_interval=1.5)
+    # Esc as soon as the simulation is seen running (a fixed delay let a fast machine finish
+    # first); "finish" polls until it is done.
+    bpy.app.timers.register(esc if MODE == "esc" else wait, first_interval=0.05 if MODE == "esc" else 1.5)
 
 
 def wait():
@@ -42,6 +44,10 @@ def wait():
 
 
 def esc():
+    """Presses Esc once the run's rigid-body world exists (polled every 50 ms, up to 10 s)."""
+    state["polls"] += 1
+    if bpy.context.scene.rigidbody_world is None and state["polls"] < 200:
+        return 0.05
     state["mid_world"] = bpy.context.scene.rigidbody_world is not None
     win = bpy.context.window_manager.windows[0]
     win.event_simulate(type='ESC', value='PRESS')

@@ -47,7 +47,8 @@ def start():
     state["t0"] = time.perf_counter()
     with bpy.context.temp_override(window=win, area=area, region=area.regions[-1]):
         state["invoke"] = bpy.ops.infermod.reconstruct('INVOKE_DEFAULT', collection=coll.name, step=MODE == "step")
-    bpy.app.timers.register(esc if MODE == "esc" else poll, first_interval=1.0 if MODE == "esc" else 0.5)
+    # Esc early: a fast machine must not finish first (the analysis and calibration alone take longer).
+    bpy.app.timers.register(esc if MODE == "esc" else poll, first_interval=0.3 if MODE == "esc" else 0.5)
 
 
 def result_collection():

@@ -1,6 +1,8 @@
 """infermod.reconstruct inside Blender (issue 6): the synthetic scene of
 tests/python/reconstruct_scene.py imported as a point cloud, its two box templates as mesh
 objects in a collection, the operator run headless (execute), and its failure paths."""
+import importlib
+import json
 import os
 import sys
 import time
@@ -141,6 +143,39 @@ def failing(**kw):
         bpy.ops.infermod.reconstruct(**kw)
     assert snapshot() == before
     return str(e.value)
+
+
+def test_single_view_pcd_is_judged_from_its_viewpoint(addon, tmp_path):
+    path = scene.make_scene(str(tmp_path), views=1, file_name="cloud.pcd")
+    with open(path + ".json") as fh:
+        recorded = json.load(fh)["viewpoints"][0]
+    before = (set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.collections))
+    try:
+        assert bpy.ops.infermod.import_cloud(filepath=path) == {'FINISHED'}
+        cloud = bpy.context.view_layer.objects.active
+        assert list(cloud["infer_viewpoint"]) == pytest.approx(recorded, abs=1e-5)  # the PCD's VIEWPOINT
+        coll = make_templates()
+        bpy.context.view_layer.objects.active = cloud
+        snap = snapshot()
+        assert bpy.ops.infermod.reconstruct(collection=coll.name) == {'FINISHED'}
+        made = new_collections(snap)
+        assert len(made) == 1
+        assert importlib.import_module(addon[0] + ".blender.operators.reconstruct").last_result.stats["viewpoint"]
+        found = [(o["infer_template"], np.array(o.matrix_world)) for o in made[0].objects]
+        assert found, "nothing found in the single view"
+        matched = [fi for _, fi, err, _ in scene.match_found(found) if fi is not None and err < 0.1]
+        assert len(matched) == len(found), "an object that matches no box"
+        # a property that is not a position: the user is told, the scene stays as it was
+        bpy.context.view_layer.objects.active = cloud
+        cloud["infer_viewpoint"] = [1.0, 2.0]
+        assert "must be three numbers" in failing(collection=coll.name)
+    finally:
+        for ob in [o for o in bpy.data.objects if o not in before[0]]:
+            bpy.data.objects.remove(ob)
+        for me in [m for m in bpy.data.meshes if m not in before[1]]:
+            bpy.data.meshes.remove(me)
+        for c in [c for c in bpy.data.collections if c not in before[2]]:
+            bpy.data.collections.remove(c)
 
 
 def test_failures_leave_the_scene_unchanged(addon, setup):

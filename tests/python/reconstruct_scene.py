@@ -54,11 +54,12 @@ def write_obj(path, v, f):
         fh.writelines("f %d %d %d\n" % tuple(int(i) + 1 for i in t) for t in f)
 
 
-def make_scene(folder, resolution=160, views=4, noise=0.0):
-    """Writes the templates, SCENE.json and the scanned cloud (PLY with normals) into folder;
-    returns the cloud's path. noise > 0: Gaussian noise of that fraction of each box's largest
-    side (the dissertation's Example 3), with PCA normals as a real scan's would be. The
-    scanner's report (viewpoints among it) is written beside the cloud as cloud.ply.json."""
+def make_scene(folder, resolution=160, views=4, noise=0.0, file_name="cloud.ply"):
+    """Writes the templates, SCENE.json and the scanned cloud (with normals; file_name is its
+    name, a .pcd single view records its viewpoint) into folder; returns the cloud's path.
+    noise > 0: Gaussian noise of that fraction of each box's largest side (the dissertation's
+    Example 3), with PCA normals as a real scan's would be. The scanner's report (viewpoints
+    among it) is written beside the cloud, as file_name + ".json"."""
     os.makedirs(folder, exist_ok=True)
     templates = []
     for name, size in BOXES.items():
@@ -70,7 +71,7 @@ def make_scene(folder, resolution=160, views=4, noise=0.0):
     scene_path = os.path.join(folder, "SCENE.json")
     with open(scene_path, "w") as fh:
         json.dump(scene, fh, indent=1)
-    cloud = os.path.join(folder, "cloud.ply")
+    cloud = os.path.join(folder, file_name)
     if not os.path.exists(CLI):
         raise RuntimeError("the infermod CLI is missing at %s: run build_addon.py first" % CLI)
     noisy = ["--noise", str(noise), "--noise-of", "own", "--normals", "estimated"] if noise else []

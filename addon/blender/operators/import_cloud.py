@@ -73,7 +73,7 @@ class INFERMOD_OT_import_cloud(bpy.types.Operator, ImportHelper):
                                   progress=lambda f, _msg: wm.progress_update(int(1000 * f)))
             radius = self.point_radius if self.point_radius > 0.0 else auto_point_radius(cloud.positions)
             name = os.path.splitext(os.path.basename(self.filepath))[0] or "Cloud"
-            create_cloud_object(context, name, cloud.positions, cloud.normals, cloud.colors, radius)
+            create_cloud_object(context, name, cloud.positions, cloud.normals, cloud.colors, radius, cloud.viewpoint)
         except user_error_types() as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}

@@ -95,6 +95,7 @@ class INFERMOD_OT_reconstruct(bpy.types.Operator):
                             description="Reuse stored template analyses when the mesh and parameters are unchanged")
 
     _worker = None
+    _inputs = None
     _timer = None
 
     # --- the native calls, the same in both paths ----------------------------------------
@@ -103,7 +104,8 @@ class INFERMOD_OT_reconstruct(bpy.types.Operator):
         return core.ReconstructOptions(delta_fraction=self.delta_fraction, ring=self.ring, tol_root=self.tol_root,
                                        tol_ring=self.tol_ring, removal=self.removal, ground=self.ground,
                                        estimate_scale=self.estimate_scale, max_objects=self.max_objects, sweep=self.sweep,
-                                       seed=self.seed, build_solids=self.output == 'SOLID')
+                                       seed=self.seed, build_solids=self.output == 'SOLID',
+                                       viewpoint=self._inputs.viewpoint if self._inputs is not None else None)
 
     def _run_all(self, progress):
         i = self._inputs
@@ -135,8 +137,9 @@ class INFERMOD_OT_reconstruct(bpy.types.Operator):
         for o in result.objects:
             if o.solid_error:
                 self.report({'WARNING'}, "%s: no solid (%s); the template's mesh is used" % (o.template, o.solid_error))
-        self.report({'INFO'}, "Reconstruct: %d objects into '%s', %d points unexplained, in %.1f s (%s)" % (
-            len(made), coll.name, len(result.leftover), last_seconds, result.stats.get("stop_reason", "")))
+        self.report({'INFO'}, "Reconstruct: %d objects into '%s', %d points unexplained, in %.1f s (%s%s)" % (
+            len(made), coll.name, len(result.leftover), last_seconds, result.stats.get("stop_reason", ""),
+            "; judged from the scan's viewpoint" if result.stats.get("viewpoint") else ""))
         return {'FINISHED'}
 
     def _template_collection(self, context):
