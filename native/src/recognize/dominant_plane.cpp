@@ -1,7 +1,9 @@
 #include "infermod/recognize/dominant_plane.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "../sampling/detail/random.h"
 #include "infermod/core/error.h"
@@ -13,6 +15,19 @@ bool inlier(const PointCloud& c, std::int32_t i, const Eigen::Vector3d& n, doubl
   const Eigen::Vector3d x = c.positions.row(i).cast<double>().transpose();
   if (std::abs(n.dot(x) + d) > dist) return false;
   return !c.has_normals() || std::abs(c.normals.row(i).cast<double>().dot(n.transpose())) >= cos_n;
+}
+
+/// spread_sigmas robust sigmas of the distances of the points near the plane (within
+/// max_distance_factor x distance, normals agreeing), capped there.
+double widened_distance(const PointCloud& c, const Eigen::Vector3d& n, double d, const DominantPlaneOptions& o, double cos_n) {
+  if (o.spread_sigmas <= 0.0 || o.max_distance_factor <= 1.0) return o.distance;
+  const double reach = o.max_distance_factor * o.distance;
+  std::vector<double> dist;
+  for (std::int32_t i = 0; i < static_cast<std::int32_t>(c.size()); ++i)
+    if (inlier(c, i, n, d, reach, cos_n)) dist.push_back(std::abs(n.dot(c.positions.row(i).cast<double>().transpose()) + d));
+  if (dist.size() < 10) return o.distance;
+  std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2), dist.end());
+  return std::min(reach, std::max(o.distance, o.spread_sigmas * 1.4826 * dist[dist.size() / 2]));
 }
 
 }  // namespace
@@ -42,10 +57,16 @@ DominantPlane find_dominant_plane(const PointCloud& cloud, const DominantPlaneOp
     if (count > best) best = count, best_n = nn, best_d = d;
   }
   DominantPlane out;
-  for (int refit = 0; refit < 2; ++refit) {
+  double distance = o.distance;
+  for (int refit = 0; refit < 3; ++refit) {
+    if (refit == 2) {
+      const double widened = widened_distance(cloud, best_n, best_d, o, cos_n);
+      if (!(widened > distance)) break;
+      distance = widened;
+    }
     Indices in;
     for (std::int32_t i = 0; i < n; ++i)
-      if (inlier(cloud, i, best_n, best_d, o.distance, cos_n)) in.push_back(i);
+      if (inlier(cloud, i, best_n, best_d, distance, cos_n)) in.push_back(i);
     out.inliers = in;
     if (in.size() < 3) break;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();

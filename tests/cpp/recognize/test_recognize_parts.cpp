@@ -1,6 +1,8 @@
 // The building blocks of recognition, each against an independent expectation.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <Eigen/Geometry>
 #include <set>
 
@@ -120,6 +122,29 @@ TEST(DominantPlane, FindsTheFloorUnderClutter) {
   EXPECT_GT(std::abs(p.normal.z()), 0.999);
   EXPECT_EQ(p.inliers.size(), static_cast<std::size_t>(floor));
   for (const auto i : p.inliers) EXPECT_LT(i, floor);
+}
+
+TEST(DominantPlane, WidensToARoughFloor) {
+  // A table with Gaussian depth noise of 4 mm under a test distance of 3 mm: the fixed
+  // distance keeps about 55% of it; widened to 2.5 robust sigmas (10 mm) about 99%. The
+  // clutter 5 cm and more above it stays out either way.
+  PointCloud c;
+  const int floor = 4000, clutter = 1000;
+  c.positions.resize(floor + clutter, 3);
+  const Points r = random_points(floor + clutter, 11);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.004f);
+  for (int i = 0; i < floor; ++i) c.positions.row(i) << 4 * r(i, 0), 4 * r(i, 1), noise(rng);
+  for (int i = floor; i < floor + clutter; ++i) c.positions.row(i) << r(i, 0), r(i, 1), 0.05f + r(i, 2);
+  DominantPlaneOptions o;
+  o.distance = 0.003;
+  const DominantPlane widened = find_dominant_plane(c, o);
+  o.spread_sigmas = 0.0;
+  const DominantPlane fixed = find_dominant_plane(c, o);
+  EXPECT_LT(fixed.inliers.size(), static_cast<std::size_t>(0.7 * floor));
+  EXPECT_GT(widened.inliers.size(), static_cast<std::size_t>(0.97 * floor));
+  for (const auto i : widened.inliers) EXPECT_LT(i, floor);
+  EXPECT_GT(std::abs(widened.normal.z()), 0.999);
 }
 
 TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {

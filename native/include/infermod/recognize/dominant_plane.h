@@ -14,6 +14,12 @@ struct DominantPlaneOptions {
   int iterations = 300;              ///< RANSAC draws
   std::int32_t score_points = 20000; ///< draws are scored on at most this many points (a fixed random subset)
   std::uint64_t seed = 1;
+  /// Beyond a fixed distance: a real floor or table is rougher than a scanner's synthetic one
+  /// (depth noise, a warped board). After the fit, the inlier distance widens to spread_sigmas
+  /// robust sigmas (1.4826 x the median distance) of the points within max_distance_factor x
+  /// distance of the plane, up to that; 0 = keep distance.
+  double spread_sigmas = 2.5;
+  double max_distance_factor = 4.0;
 };
 
 struct DominantPlane {
