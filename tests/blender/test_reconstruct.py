@@ -51,12 +51,21 @@ def make_templates():
 @pytest.fixture
 def setup(addon, cloud_path):
     """The cloud (active) and the template collection; removes everything the test added."""
-    before = (set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.collections))
+    before = datablocks()
     assert bpy.ops.infermod.import_cloud(filepath=cloud_path) == {'FINISHED'}
     cloud = bpy.context.view_layer.objects.active
     coll = make_templates()
     bpy.context.view_layer.objects.active = cloud
     yield cloud, coll
+    remove_added(before)
+
+
+def datablocks():
+    return set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.collections)
+
+
+def remove_added(before):
+    """Removes the objects, meshes and collections added since datablocks() gave before."""
     for ob in [o for o in bpy.data.objects if o not in before[0]]:
         bpy.data.objects.remove(ob)
     for me in [m for m in bpy.data.meshes if m not in before[1]]:
@@ -149,7 +158,7 @@ def test_single_view_pcd_is_judged_from_its_viewpoint(addon, tmp_path):
     path = scene.make_scene(str(tmp_path), views=1, file_name="cloud.pcd")
     with open(path + ".json") as fh:
         recorded = json.load(fh)["viewpoints"][0]
-    before = (set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.collections))
+    before = datablocks()
     try:
         assert bpy.ops.infermod.import_cloud(filepath=path) == {'FINISHED'}
         cloud = bpy.context.view_layer.objects.active
@@ -170,12 +179,7 @@ def test_single_view_pcd_is_judged_from_its_viewpoint(addon, tmp_path):
         cloud["infer_viewpoint"] = [1.0, 2.0]
         assert "must be three numbers" in failing(collection=coll.name)
     finally:
-        for ob in [o for o in bpy.data.objects if o not in before[0]]:
-            bpy.data.objects.remove(ob)
-        for me in [m for m in bpy.data.meshes if m not in before[1]]:
-            bpy.data.meshes.remove(me)
-        for c in [c for c in bpy.data.collections if c not in before[2]]:
-            bpy.data.collections.remove(c)
+        remove_added(before)
 
 
 def test_failures_leave_the_scene_unchanged(addon, setup):

@@ -1,21 +1,16 @@
 #include "infermod/cloud/estimate_adaptive_normals.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 
 #include "cloud/detail/check_positions.h"
+#include "cloud/detail/neighbourhood_pass.h"
 #include "cloud/detail/plane_fit.h"
 #include "infermod/core/error.h"
-#include "infermod/spatial/kd_tree.h"
-#include "spatial/detail/spatial_order.h"
 
 namespace infermod {
 namespace {
 
-constexpr std::size_t kChunk = 65536;
 const char* const kStage = "estimating normals (adaptive neighbourhoods)";
 
 void check_options(const AdaptiveNormalOptions& o) {
@@ -63,26 +58,12 @@ Points estimate_adaptive_normals(const Points& positions, const AdaptiveNormalOp
   std::vector<int> sizes = options.sizes;
   std::sort(sizes.begin(), sizes.end());
   sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
-  const KdTree tree(positions);
   const int k = static_cast<int>(std::min<Eigen::Index>(sizes.back(), positions.rows()));
-  const Indices order = detail::spatial_order(positions);
-  const std::size_t n = order.size();
   Points normals(positions.rows(), 3);
-  // Chunks keep progress and cancellation on the calling thread while TBB works inside each.
-  for (std::size_t begin = 0; begin < n; begin += kChunk) {
-    progress.step(0.1 + 0.9 * static_cast<double>(begin) / static_cast<double>(n), kStage);
-    const std::size_t end = std::min(begin + kChunk, n);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(begin, end, 256), [&](const tbb::blocked_range<std::size_t>& r) {
-      Indices neighbours;
-      std::vector<float> squared;
-      for (std::size_t s = r.begin(); s != r.end(); ++s) {
-        const std::int32_t i = order[s];
-        tree.knn(positions.row(i).transpose(), k, neighbours, squared);
-        normals.row(i) = adaptive_normal(positions, neighbours, sizes, options.min_line_ratio).transpose();
-      }
-    });
-  }
-  progress.report(1.0, kStage);
+  detail::for_each_neighbourhood(positions, k, progress, kStage,
+                                 [&](std::int32_t i, const KdTree&, const Indices& neighbours, const std::vector<float>&) {
+                                   normals.row(i) = adaptive_normal(positions, neighbours, sizes, options.min_line_ratio).transpose();
+                                 });
   return normals;
 }
 

@@ -146,14 +146,16 @@ TEST(ReconstructScene, PointPairSweepFindsSparselyScannedObjects) {
   }
 }
 
-/// A box with three small cans (radius 3.3 cm) touching it and a second box nearby, scanned
-/// from 5 views at resolution x resolution rays.
-TestScene cluttered_cans(int resolution) {
+/// A box with three small cans (radius 3.3 cm) touching it and a second box nearby (and with
+/// fourth_can, a can behind the first box), scanned from views views at resolution x
+/// resolution rays; one view sets PointCloud::viewpoint.
+TestScene cans_around_a_box(int views, int resolution, bool fourth_can = false) {
   TestScene s;
   s.names = {"box", "can"};
   s.templates = {box_template(), test::cylinder_mesh(0.033f, 0.1f, 40)};
   s.object_template = {0, 1, 1, 1, 0};
-  const std::vector<Eigen::Vector3d> at = {{0, 0, 0}, {0.135, 0, 0}, {-0.03, 0.095, 0}, {0.07, -0.095, 0}, {0.05, 0.25, 0}};
+  std::vector<Eigen::Vector3d> at = {{0, 0, 0}, {0.135, 0, 0}, {-0.03, 0.095, 0}, {0.07, -0.095, 0}, {0.05, 0.25, 0}};
+  if (fourth_can) s.object_template.push_back(1), at.emplace_back(-0.15, 0, 0);
   std::vector<Mesh> posed;
   for (std::size_t i = 0; i < at.size(); ++i) {
     s.poses.push_back(compose_pose(1.0, Eigen::AngleAxisd(i == 4 ? 0.4 : 0.0, Eigen::Vector3d::UnitZ()).toRotationMatrix(), at[i]));
@@ -162,30 +164,7 @@ TestScene cluttered_cans(int resolution) {
     posed.push_back(m);
   }
   ScanOptions so;
-  so.views = 5;
-  so.resolution = resolution;
-  so.normals = ScanNormals::Estimated;
-  s.scan = simulate_scan(posed, so);
-  return s;
-}
-
-/// Box, cans and box of cluttered_cans and a fourth can behind the first box, scanned from one
-/// automatic viewpoint (PointCloud::viewpoint is set).
-TestScene single_view_cans(int resolution) {
-  TestScene s;
-  s.names = {"box", "can"};
-  s.templates = {box_template(), test::cylinder_mesh(0.033f, 0.1f, 40)};
-  s.object_template = {0, 1, 1, 1, 0, 1};
-  const std::vector<Eigen::Vector3d> at = {{0, 0, 0}, {0.135, 0, 0}, {-0.03, 0.095, 0}, {0.07, -0.095, 0}, {0.05, 0.25, 0}, {-0.15, 0, 0}};
-  std::vector<Mesh> posed;
-  for (std::size_t i = 0; i < at.size(); ++i) {
-    s.poses.push_back(compose_pose(1.0, Eigen::AngleAxisd(i == 4 ? 0.4 : 0.0, Eigen::Vector3d::UnitZ()).toRotationMatrix(), at[i]));
-    Mesh m = s.templates[static_cast<std::size_t>(s.object_template[i])];
-    m.vertices = apply_pose(s.poses.back(), m.vertices);
-    posed.push_back(m);
-  }
-  ScanOptions so;
-  so.views = 1;
+  so.views = views;
   so.resolution = resolution;
   so.normals = ScanNormals::Estimated;
   s.scan = simulate_scan(posed, so);
@@ -208,7 +187,7 @@ TEST(ReconstructScene, SparseClutterGetsNormalsOfItsOwnSurfaces) {
   // 4 of the 5 objects found with them).
   int with = 0, without = 0;
   for (const int resolution : {34, 40}) {
-    const TestScene s = cluttered_cans(resolution);
+    const TestScene s = cans_around_a_box(5, resolution);
     ReconstructOptions o;
     o.build_solids = false;
     const auto models = prepare(s, o);
@@ -228,7 +207,7 @@ TEST(ReconstructScene, SparseClutterGetsNormalsOfItsOwnSurfaces) {
   }
   EXPECT_LT(without, with);
   // A dense scan keeps the scanner's normals.
-  const TestScene dense = cluttered_cans(80);
+  const TestScene dense = cans_around_a_box(5, 80);
   ReconstructOptions o;
   o.build_solids = false;
   o.max_objects = 1;
@@ -240,7 +219,7 @@ TEST(ReconstructScene, OneViewIsJudgedByWhatTheScannerCouldSee) {
   // at 80; judged by the whole templates, 4 correct of 7 and 4 of 6.
   int spurious_with = 0, spurious_without = 0;
   for (const int resolution : {80, 160}) {
-    const TestScene s = single_view_cans(resolution);
+    const TestScene s = cans_around_a_box(1, resolution, true);
     ASSERT_TRUE(s.scan.cloud.viewpoint.has_value());
     ReconstructOptions o;
     o.build_solids = false;
