@@ -41,14 +41,11 @@ double surface_distance(const TemplateModel& model, const Eigen::Vector3d& diff,
 /// The Verification's visibility counts: the posed template's samples as the scanner saw them.
 void tally_visibility(const VisibilityMap& map, const TemplateModel& model, const Similarity& pose,
                       const std::vector<std::uint8_t>& covered, const VerificationOptions& o, Verification& v) {
-  const Eigen::Vector3d& eye = map.viewpoint();
   const auto step = static_cast<Eigen::Index>(std::max(1, o.visibility_stride));
   for (Eigen::Index j = 0; j < model.dense.rows(); j += step) {
     ++v.visibility_tested;
-    const Eigen::Vector3d x = pose.apply(model.dense.row(j).transpose());
-    const Eigen::Vector3d to_eye = eye - x;
-    if (pose.apply_normal(model.dense_normals.row(j).transpose()).dot(to_eye) <= o.min_facing_cosine * to_eye.norm()) continue;
-    const Visibility seen = map.classify(x, o.inside_depth);
+    const Visibility seen = map.classify_surface(pose.apply(model.dense.row(j).transpose()),
+                                                 pose.apply_normal(model.dense_normals.row(j).transpose()), o.inside_depth, o.min_facing_cosine);
     if (seen == Visibility::Unknown || seen == Visibility::Hidden) continue;
     ++v.visible;
     if (covered[static_cast<std::size_t>(j)]) ++v.visible_covered;

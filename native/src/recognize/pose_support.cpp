@@ -5,16 +5,6 @@
 #include "infermod/recognize/visibility_map.h"
 
 namespace infermod {
-namespace {
-
-bool could_be_seen(const VisibilityMap& map, const Eigen::Vector3d& x, const Eigen::Vector3d& n, double tolerance) {
-  const Eigen::Vector3d to_eye = map.viewpoint() - x;
-  if (n.dot(to_eye) <= 0.2 * to_eye.norm()) return false;
-  const Visibility seen = map.classify(x, tolerance);
-  return seen == Visibility::Surface || seen == Visibility::Behind;
-}
-
-}  // namespace
 
 PoseSupport pose_support(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, double distance,
                          int samples) {
@@ -28,7 +18,10 @@ PoseSupport pose_support(const CloudView& cloud, const TemplateModel& model, con
     const Eigen::Vector3f n = pose.apply_normal(model.dense_normals.row(i).transpose()).cast<float>();
     // With a viewpoint, samples the scanner could not have seen (facing away, or hidden
     // behind observed points) neither support nor count against the pose.
-    if (cloud.visibility && !could_be_seen(*cloud.visibility, y, n.cast<double>(), distance)) continue;
+    if (cloud.visibility) {
+      const Visibility seen = cloud.visibility->classify_surface(y, n.cast<double>(), distance);
+      if (seen == Visibility::Unknown || seen == Visibility::Hidden) continue;
+    }
     ++s.tested;
     cloud.knn_candidates(y.cast<float>(), 4, static_cast<float>(distance), idx, d2);
     for (std::size_t k = 0; k < idx.size(); ++k) {

@@ -95,4 +95,11 @@ Visibility VisibilityMap::classify(const Eigen::Vector3d& x, double tolerance) c
   return Visibility::Surface;
 }
 
+Visibility VisibilityMap::classify_surface(const Eigen::Vector3d& x, const Eigen::Vector3d& n, double tolerance,
+                                           double min_facing_cosine) const {
+  const Eigen::Vector3d to_eye = eye_ - x;
+  if (n.dot(to_eye) <= min_facing_cosine * to_eye.norm()) return Visibility::Hidden;
+  return classify(x, tolerance);
+}
+
 }  // namespace infermod

@@ -30,6 +30,10 @@ TEST(VisibilityMap, PlaneSeenFromAbove) {
   EXPECT_EQ(map.classify({-0.3, 0.2, -0.1}, 0.005), Visibility::Hidden);    // under the floor
   EXPECT_EQ(map.classify({3.0, 0.0, 0.0}, 0.005), Visibility::Unknown);     // past the floor's edge
   EXPECT_EQ(map.classify({0.1, 0.0, 2.0}, 0.005), Visibility::Unknown);     // behind the scanner
+  // A surface point: facing the scanner it is as above; facing away, or seen edge-on, hidden.
+  EXPECT_EQ(map.classify_surface({0.2, 0.15, 0.1}, {0, 0, 1}, 0.005), Visibility::Behind);
+  EXPECT_EQ(map.classify_surface({0.2, 0.15, 0.1}, {0, 0, -1}, 0.005), Visibility::Hidden);
+  EXPECT_EQ(map.classify_surface({0.2, 0.15, 0.1}, {1, 0, 0}, 0.005), Visibility::Hidden);
 }
 
 TEST(VisibilityMap, BadInputGivesClearErrors) {

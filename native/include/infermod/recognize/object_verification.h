@@ -28,8 +28,7 @@ struct VerificationOptions {
   /// quick checks of many poses); >= 1.
   int stride = 1;
   /// With a viewpoint (CloudView::visibility): every visibility_stride-th dense template sample
-  /// is looked at from it, those facing it at more than this cosine (grazing ones are sampled
-  /// too sparsely to count).
+  /// is looked at from it (VisibilityMap::classify_surface, with min_facing_cosine).
   int visibility_stride = 2;
   double min_facing_cosine = 0.2;
 };

@@ -40,6 +40,11 @@ class VisibilityMap {
   /// Where x lies against the first observed surface in its direction, within tolerance
   /// (length) of it counting as on it.
   Visibility classify(const Eigen::Vector3d& x, double tolerance) const;
+  /// classify for a surface point x with outward normal n (unit): Hidden also when the surface
+  /// faces away from the viewpoint or meets its line of sight at a cosine of min_facing_cosine
+  /// or less (grazing surfaces are sampled too sparsely to count).
+  Visibility classify_surface(const Eigen::Vector3d& x, const Eigen::Vector3d& n, double tolerance,
+                              double min_facing_cosine = 0.2) const;
   const Eigen::Vector3d& viewpoint() const { return eye_; }
   bool empty() const { return depth_.empty(); }
 
