@@ -99,11 +99,17 @@ double measure_cloud_density(const Points& positions, const KdTree& tree, std::u
 
 namespace {
 
+/// The smallest support radius of a non-empty library: the finest scale recognition looks at.
+double smallest_delta(const std::vector<TemplateModel>& models) {
+  double d = models.front().priors.delta;
+  for (const auto& m : models) d = std::min(d, m.priors.delta);
+  return d;
+}
+
 /// Points per unit area above which max_patch_points thins a cloud (0 = never).
 double thinning_target(const std::vector<TemplateModel>& models, const ReconstructOptions& o) {
   if (o.max_patch_points <= 0.0 || models.empty()) return 0.0;
-  double min_delta = models.front().priors.delta;
-  for (const auto& m : models) min_delta = std::min(min_delta, m.priors.delta);
+  const double min_delta = smallest_delta(models);
   return o.max_patch_points / (3.14159265358979323846 * min_delta * min_delta);
 }
 
@@ -112,8 +118,7 @@ double thinning_target(const std::vector<TemplateModel>& models, const Reconstru
 double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& models, const ReconstructOptions& o) {
   if (o.noise >= 0.0) return o.noise;
   INFERMOD_CHECK(!models.empty(), "scene_noise: no templates");
-  double min_delta = models.front().priors.delta;
-  for (const auto& m : models) min_delta = std::min(min_delta, m.priors.delta);
+  const double min_delta = smallest_delta(models);
   if (cloud.size() < 100) return 0.0;
   NoiseEstimationOptions no;
   no.radius = min_delta;
@@ -136,8 +141,7 @@ double prepare_noisy_cloud(PointCloud& cloud, double sigma, const ReconstructOpt
 bool renormal_sparse_cloud(PointCloud& cloud, double cloud_density, const std::vector<TemplateModel>& models, const ReconstructOptions& o) {
   INFERMOD_CHECK(!models.empty(), "renormal_sparse_cloud: no templates");
   if (o.sparse_normal_points <= 0.0 || cloud.size() < 16 || !cloud.has_normals()) return false;
-  double min_delta = models.front().priors.delta;
-  for (const auto& m : models) min_delta = std::min(min_delta, m.priors.delta);
+  const double min_delta = smallest_delta(models);
   if (cloud_density * 3.14159265358979323846 * min_delta * min_delta >= o.sparse_normal_points) return false;
   cloud.normals = orient_normals_like(cloud.positions, estimate_adaptive_normals(cloud.positions), cloud.normals);
   return true;
@@ -791,13 +795,11 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   }
   const Eigen::Vector3f lo = input.positions.colwise().minCoeff(), hi = input.positions.colwise().maxCoeff();
   const double extent = (hi - lo).norm();
-  double min_delta = models[0].priors.delta;
-  for (const auto& m : models) {
+  for (const auto& m : models)
     INFERMOD_CHECK(m.diameter <= 100.0 * std::max(extent, 1e-12),
                    "template " << m.name << " (diameter " << m.diameter << ") is more than 100 times larger than the cloud (extent "
                                << extent << "): check the units");
-    min_delta = std::min(min_delta, m.priors.delta);
-  }
+  const double min_delta = smallest_delta(models);
   progress.step(0.0, "indexing the cloud");
   s.tree = std::make_unique<KdTree>(s.cloud.positions);
   const double input_density = measure_cloud_density(s.cloud.positions, *s.tree, options.seed);
