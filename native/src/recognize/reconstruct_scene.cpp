@@ -8,6 +8,7 @@
 #include <deque>
 #include <iterator>
 #include <sstream>
+#include <unordered_map>
 
 #include "../sampling/detail/random.h"
 #include "infermod/cloud/estimate_adaptive_normals.h"
@@ -233,6 +234,8 @@ struct SceneReconstructor::Impl {
   bool sweep_started = false;
   std::vector<PointPairModel> pair_models;
   std::deque<Indices> sweep_clusters;
+  /// Once the pooled pass is queued: per point, the piece (linked cluster) it was in then.
+  std::vector<std::int32_t> pool_piece;
   std::vector<Hypothesis> sweep_runners_up;  ///< voted poses that also passed in the last pass, best first
   // Starting poses of patch hypotheses that failed since the last object was kept, per template.
   std::vector<std::vector<Hypothesis>> failed_starts;
@@ -607,6 +610,16 @@ struct SceneReconstructor::Impl {
   /// Clusters of active points, linked when closer than sweep_link_spacings mean spacings,
   /// largest first; clusters smaller than min_active are dropped.
   std::deque<Indices> active_clusters() const {
+    std::vector<Indices> found;
+    for (Indices& c : linked_pieces())
+      if (static_cast<std::int32_t>(c.size()) >= min_active) found.push_back(std::move(c));
+    std::stable_sort(found.begin(), found.end(), [](const Indices& a, const Indices& b) { return a.size() > b.size(); });
+    return {std::make_move_iterator(found.begin()), std::make_move_iterator(found.end())};
+  }
+
+  /// Every cluster of active points linked closer than sweep_link_spacings mean spacings, in
+  /// the order of their first point.
+  std::vector<Indices> linked_pieces() const {
     const auto& mask = octree->active_mask();
     const double spacing = density > 0.0 ? 1.0 / std::sqrt(density) : 0.25 * min_delta;
     const auto link = static_cast<float>(o.sweep_link_spacings * spacing);
@@ -620,10 +633,38 @@ struct SceneReconstructor::Impl {
       for (std::size_t k = 0; k < members.size(); ++k)
         for (const std::int32_t j : cv.candidates_within(cloud.positions.row(members[k]).transpose(), link))
           if (mask[static_cast<std::size_t>(j)] && !seen[static_cast<std::size_t>(j)]) seen[static_cast<std::size_t>(j)] = 1, members.push_back(j);
-      if (static_cast<std::int32_t>(members.size()) >= min_active) found.push_back(std::move(members));
+      found.push_back(std::move(members));
     }
-    std::stable_sort(found.begin(), found.end(), [](const Indices& a, const Indices& b) { return a.size() > b.size(); });
-    return {std::make_move_iterator(found.begin()), std::make_move_iterator(found.end())};
+    return found;
+  }
+
+  /// Queues the pooled pass (sweep_pool): every active point in one cluster, each point's piece
+  /// remembered so that candidates can be told to span two pieces.
+  bool queue_pooled_pass() {
+    if (!o.sweep_pool || !pool_piece.empty()) return false;
+    pool_piece.assign(static_cast<std::size_t>(cloud.size()), -1);
+    Indices all;
+    const std::vector<Indices> pieces = linked_pieces();
+    for (std::size_t p = 0; p < pieces.size(); ++p)
+      for (const std::int32_t i : pieces[p]) pool_piece[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(p), all.push_back(i);
+    if (pieces.size() < 2 || static_cast<std::int32_t>(all.size()) < min_active) return false;
+    std::sort(all.begin(), all.end());
+    sweep_clusters.push_back(std::move(all));
+    return true;
+  }
+
+  /// In the pooled pass: whether the object explains sweep_pool_share of its points in each of
+  /// at least two pieces.
+  bool spans_pieces(const ReconstructedObject& obj) const {
+    if (pool_piece.empty()) return true;
+    std::unordered_map<std::int32_t, std::size_t> in_piece;
+    for (const std::int32_t i : obj.removed_points)
+      if (const std::int32_t p = pool_piece[static_cast<std::size_t>(i)]; p >= 0) ++in_piece[p];
+    const double least = o.sweep_pool_share * static_cast<double>(obj.removed_points.size());
+    int large = 0;
+    for (const auto& [piece, count] : in_piece)
+      if (static_cast<double>(count) >= least) ++large;
+    return large >= 2;
   }
 
   void build_pair_models() {
@@ -651,7 +692,7 @@ struct SceneReconstructor::Impl {
       sweep_runners_up.clear();
       if (auto best = best_voted(tries)) return best;
     }
-    while (!sweep_clusters.empty()) {
+    while (!sweep_clusters.empty() || queue_pooled_pass()) {
       Indices pts;
       for (const std::int32_t i : sweep_clusters.front())
         if (octree->is_active(i)) pts.push_back(i);
@@ -711,7 +752,7 @@ struct SceneReconstructor::Impl {
       // A start left out at a place with better ones did not fail: it is not counted.
       if (starts[k].ok && !std::binary_search(chosen.begin(), chosen.end(), k)) continue;
       tally(attempts[k].outcome);
-      if (attempts[k].outcome == Outcome::Kept) passed.push_back(k);
+      if (attempts[k].outcome == Outcome::Kept && spans_pieces(*attempts[k].object)) passed.push_back(k);
     }
     if (passed.empty()) return std::nullopt;
     // Best quality first; ties go to the earlier hypothesis (deterministic).

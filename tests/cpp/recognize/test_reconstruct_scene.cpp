@@ -41,6 +41,34 @@ Mesh notched_template() {
   return prism_mesh({{0.04f, 0.04f}, {0.04f, 0.08f}, {-0.1f, 0.08f}, {-0.1f, 0}, {0.1f, 0}, {0.1f, 0.04f}}, 0.12f);
 }
 
+/// A tube of radius r bent along an arc of radius R over `sweep` radians, lying on the floor
+/// (axis in the z = r plane, centred on +x), closed by flat caps; outward wound.
+Mesh bent_tube(float R, float r, float sweep, int along = 48, int around = 16) {
+  Mesh m;
+  m.vertices.resize(along * around + 2, 3);
+  for (int i = 0; i < along; ++i) {
+    const float t = sweep * (static_cast<float>(i) / static_cast<float>(along - 1) - 0.5f);
+    const Eigen::Vector3f c(R * std::cos(t), R * std::sin(t), r), radial(std::cos(t), std::sin(t), 0);
+    for (int j = 0; j < around; ++j) {
+      const float a = 2.0f * 3.14159265f * static_cast<float>(j) / static_cast<float>(around);
+      m.vertices.row(i * around + j) = (c + r * (std::cos(a) * radial + std::sin(a) * Eigen::Vector3f::UnitZ())).transpose();
+    }
+  }
+  const int c0 = along * around, c1 = c0 + 1, last = (along - 1) * around;
+  m.vertices.row(c0) << R * std::cos(-0.5f * sweep), R * std::sin(-0.5f * sweep), r;
+  m.vertices.row(c1) << R * std::cos(0.5f * sweep), R * std::sin(0.5f * sweep), r;
+  std::vector<Eigen::Vector3i> f;
+  for (int i = 0; i + 1 < along; ++i)
+    for (int j = 0; j < around; ++j) {
+      const int a = i * around + j, b = i * around + (j + 1) % around;
+      f.push_back({a, a + around, b + around}), f.push_back({a, b + around, b});
+    }
+  for (int j = 0; j < around; ++j) f.push_back({c0, j, (j + 1) % around}), f.push_back({c1, last + (j + 1) % around, last + j});
+  m.faces.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (std::size_t k = 0; k < f.size(); ++k) m.faces.row(static_cast<Eigen::Index>(k)) = f[k].transpose();
+  return m;
+}
+
 struct TestScene {
   std::vector<Mesh> templates;
   std::vector<std::string> names;
@@ -238,6 +266,44 @@ TEST(ReconstructScene, OneViewIsJudgedByWhatTheScannerCouldSee) {
     spurious_without += static_cast<int>(w.objects.size()) - correct_objects(s, models, w, 0.015);
   }
   EXPECT_LT(spurious_with, spurious_without);
+}
+
+TEST(ReconstructScene, ObjectSeenInPiecesIsFoundFromAllOfThem) {
+  // A bent tube whose middle the scanner did not see (as behind an occluder): two end pieces,
+  // each smaller than the least an object may show (min_active_points, three quarters of the
+  // tube's points), too far apart to link into one cluster. Only the pooled pass over all
+  // leftover points votes on both together (measured: found at 40, 50 and 60 rays with the
+  // pass, at none of them without).
+  const Mesh tube = bent_tube(0.1f, 0.018f, 2.2f);
+  ASSERT_TRUE(mesh_topology(tube).watertight);
+  int with = 0, without = 0;
+  for (const int resolution : {40, 60}) {
+    TestScene s = scan_scene({"tube", "box"}, {tube, box_template()}, {0, 1}, 5, resolution);
+    const Eigen::Matrix4d to_tube = s.poses[0].inverse();
+    Indices seen;
+    int on_tube = 0;
+    for (Eigen::Index i = 0; i < s.scan.cloud.positions.rows(); ++i) {
+      if (s.scan.instance[static_cast<std::size_t>(i)] == 0) {
+        const Eigen::Vector3d q = (to_tube * s.scan.cloud.positions.row(i).cast<double>().transpose().homogeneous()).head<3>();
+        if (std::abs(std::atan2(q.y(), q.x())) < 0.25 * 2.2) continue;  // the hidden middle half
+        ++on_tube;
+      }
+      seen.push_back(static_cast<std::int32_t>(i));
+    }
+    s.scan.cloud = select_points(s.scan.cloud, seen);
+    ReconstructOptions o;
+    o.build_solids = false;
+    o.min_active_points = on_tube * 3 / 4;
+    const auto models = prepare(s, o);
+    const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+    EXPECT_EQ(correct_objects(s, models, r, 0.015), 2) << resolution << " rays";
+    EXPECT_EQ(r.objects.size(), 2u) << resolution << " rays";
+    with += correct_objects(s, models, r, 0.015);
+    ReconstructOptions apart = o;
+    apart.sweep_pool = false;
+    without += correct_objects(s, models, reconstruct_scene(s.scan.cloud, models, apart), 0.015);
+  }
+  EXPECT_LT(without, with);
 }
 
 TEST(ReconstructScene, ThinnedCloudStillReportsEveryInputPointOnce) {

@@ -144,6 +144,13 @@ struct ReconstructOptions {
   std::int32_t sweep_small_cluster_points = 200;
   std::int32_t sweep_small_cluster_poses = 18;
   double sweep_link_spacings = 3.0;  ///< a cluster links points closer than this many mean point spacings (1 / sqrt(density))
+  /// After the last cluster, one more pass votes over every leftover point at once, for an
+  /// object that an occluder split into pieces too far apart to link (on the single view, a
+  /// banana seen as two pieces 8.7 cm apart). It keeps only objects that explain at least
+  /// sweep_pool_share of their points in each of two or more of the pieces; a candidate inside
+  /// one piece was that piece's to find.
+  bool sweep_pool = true;
+  double sweep_pool_share = 0.1;
   RemovalOptions removal;            ///< mode; margin and distance 0 = removal_fraction x delta
   double removal_fraction = 0.5;
   GroundRemoval ground = GroundRemoval::Auto;
