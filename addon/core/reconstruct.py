@@ -36,6 +36,7 @@ class ReconstructOptions:
     ground: str = "auto"  #: remove the dominant plane first: "auto" (when it holds >= 30% of the points), "on", "off"
     max_objects: int = 0  #: stop after this many objects; 0 = no limit
     sweep: bool = True  #: after the patch search, search leftover clusters by point-pair voting (finds sparsely scanned objects)
+    rank_noisy_by_coverage: bool = True  #: in a noisy cloud, rival templates for one place are ranked by quality times coverage (False = quality alone)
     sweep_pool: bool = True  #: the sweep's last pass votes over all leftover points at once (objects an occluder split into pieces)
     max_patch_points: float = 6.0  #: thin a denser cloud to about this many points per support sphere of the smallest template (0 = every point)
     noise: float = -1.0  #: sigma of the cloud's position noise; < 0 = measured on the cloud, 0 = none (widens the distance tests, smooths normals and points)

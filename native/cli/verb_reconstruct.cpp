@@ -206,6 +206,8 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--sweep-challenge", a->sweep_challenge, "Rival templates compete for the sweep's objects too: never, noisy (when the cloud has position noise) or always")
       ->capture_default_str()->check(CLI::IsMember({"never", "noisy", "always"}));
   sub->add_flag("--no-sweep", [a](std::int64_t) { a->options.sweep = false; }, "Skip the point-pair sweep over leftover clusters after the patch search");
+  sub->add_flag("!--rank-by-quality", a->options.rank_noisy_by_coverage,
+                "In a noisy cloud, rank rival candidates by verification quality alone (default: quality times coverage)");
   sub->add_flag("--no-sweep-pool", [a](std::int64_t) { a->options.sweep_pool = false; },
                 "Skip the sweep's last pass, which votes over all leftover points at once (for objects an occluder split into pieces)");
   sub->add_flag("--dissertation", [a](std::int64_t) {

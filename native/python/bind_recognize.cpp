@@ -69,6 +69,7 @@ void for_each_option(AllOptions& o, Fn&& fn) {
   num("max_objects", s.max_objects);
   num("sweep", s.sweep);
   num("sweep_pool", s.sweep_pool);
+  num("rank_noisy_by_coverage", s.rank_noisy_by_coverage);
   num("max_patch_points", s.max_patch_points);
   num("noise", s.noise);
   num("sparse_normal_points", s.sparse_normal_points);

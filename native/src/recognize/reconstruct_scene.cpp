@@ -517,6 +517,10 @@ struct SceneReconstructor::Impl {
   /// accounts for the same place better (Verification::quality) replaces it. Similar templates
   /// (a box and a notched box) are told apart by which explains the data there, not by which
   /// seed happened to come first.
+  /// Whether rival candidates are ranked by quality times coverage (rank_noisy_by_coverage).
+  bool by_coverage() const { return o.rank_noisy_by_coverage && noise > 0.0; }
+  double rank(const Verification& v) const { return by_coverage() ? v.quality() * v.coverage : v.quality(); }
+
   ReconstructedObject challenge(ReconstructedObject best) const {
     if (o.challenge_seeds <= 0 && o.challenge_point_pairs <= 0) return best;
     const Indices& pts = best.removed_points;
@@ -580,9 +584,10 @@ struct SceneReconstructor::Impl {
       if ((c - centre).norm() > 0.2 * std::max(bm.diameter, am.diameter) &&
           shared_points(best.removed_points, a.object->removed_points) < 0.5 * static_cast<double>(best.removed_points.size()))
         continue;
-      if (a.object->verification.quality() > 1.1 * best.verification.quality() &&
-          a.object->verification.explained_in_box > best.verification.explained_in_box)
-        best = std::move(*a.object);
+      const bool better = by_coverage() ? rank(a.object->verification) > 1.1 * rank(best.verification)
+                                        : a.object->verification.quality() > 1.1 * best.verification.quality() &&
+                                              a.object->verification.explained_in_box > best.verification.explained_in_box;
+      if (better) best = std::move(*a.object);
     }
     return best;
   }
@@ -755,9 +760,9 @@ struct SceneReconstructor::Impl {
       if (attempts[k].outcome == Outcome::Kept && spans_pieces(*attempts[k].object)) passed.push_back(k);
     }
     if (passed.empty()) return std::nullopt;
-    // Best quality first; ties go to the earlier hypothesis (deterministic).
+    // Best rank first; ties go to the earlier hypothesis (deterministic).
     std::stable_sort(passed.begin(), passed.end(), [&](std::size_t a, std::size_t b) {
-      return attempts[a].object->verification.quality() > attempts[b].object->verification.quality();
+      return rank(attempts[a].object->verification) > rank(attempts[b].object->verification);
     });
     for (std::size_t r = 1; r < passed.size(); ++r) sweep_runners_up.push_back(tries[passed[r]]);
     ReconstructedObject best = std::move(*attempts[passed.front()].object);

@@ -136,6 +136,14 @@ struct ReconstructOptions {
   /// 0.87 -> 0.92 on the quick harness's scene 3 and 0.32 -> 0.67 on 3b; on the clean quick
   /// harness and sizes scenes the same objects, but the 50k-point scene's sweep took 1.4 s longer.
   SweepChallenge sweep_challenge = SweepChallenge::Noisy;
+  /// In a noisy cloud, rival candidates for one place (the sweep's passes and the competition)
+  /// are ranked by quality times coverage rather than by quality alone: the widened fit distance
+  /// lets a larger template explain a smaller object's points and its neighbours' edges, and
+  /// coverage, a share of the template's own surface, counts what it leaves unexplained. A
+  /// rival then replaces the candidate when it ranks 10% higher (by quality alone it must also
+  /// explain more points in its box). Measured on scene 3 with seeds 1-5: F1 0.92/0.83/0.78/
+  /// 0.87/0.96 -> 1.00/0.87/0.96/0.96/0.96 (docs/reconstruct.md).
+  bool rank_noisy_by_coverage = true;
   /// A cluster with fewer active points than this gets sweep_small_cluster_poses voted poses
   /// per template instead of point_pairs.max_poses. Measured on the 12.5%-density scan with
   /// seeds 1, 2 and 3: 18 poses found 12, 11 and 11 of its 12 objects, 6 found 10, 11 and 11,
