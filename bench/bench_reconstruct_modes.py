@@ -3,7 +3,7 @@ the same clouds: the harness's scenes (bench/run_benchmarks.py must have run fir
 bunny scan. Recognition only (no solids), scored by `infermod eval`. Writes
 bench/out/reconstruct_modes.md.
 
-    .venv/bin/python bench/bench_reconstruct_modes.py [--scenes 1 2 4 5]
+    .venv/bin/python bench/bench_reconstruct_modes.py [--scenes 1 2 3 4 5]
 """
 import argparse
 import json
@@ -16,7 +16,8 @@ from common import OUT, REPO, git_revision, machine
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
 MODES = [("default", []), ("--dissertation", ["--dissertation"]), ("default, --no-sweep", ["--no-sweep"]),
          ("default, --max-patch-points 0", ["--max-patch-points", "0"]), ("default, --no-polish", ["--no-polish"]), ("default, --challenge-pairs 0", ["--challenge-pairs", "0"]),
-         ("default, normal weight 0", ["--normal-weight", "0"]), ("default, --no-viewpoint", ["--no-viewpoint"])]
+         ("default, normal weight 0", ["--normal-weight", "0"]), ("default, --no-viewpoint", ["--no-viewpoint"]),
+         ("default, --no-sweep-pool", ["--no-sweep-pool"]), ("default, --rank-by-quality", ["--rank-by-quality"])]
 
 
 def run(exe, cloud, templates, out, extra):
@@ -38,7 +39,7 @@ def evaluate(exe, truth, result):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--scenes", nargs="*", default=["1", "2", "4", "5"])
+    ap.add_argument("--scenes", nargs="*", default=["1", "2", "3", "4", "5"])
     args = ap.parse_args()
     exe = os.path.join(REPO, "build", "native", "infermod")
     cases = []
@@ -79,7 +80,9 @@ def main():
          "the patch search, so there the sweep finds most objects), "
          "`--no-polish` the pose polish, `--challenge-pairs 0` the voted rivals in the competition, `normal weight 0` "
          "the normal moments of the descriptor, `--no-viewpoint` the judging of a single view's candidates by what "
-         "its scanner could see (scene 4, the only single view, is given its viewpoint; docs/reconstruct.md).", "",
+         "its scanner could see (scene 4, the only single view, is given its viewpoint), `--no-sweep-pool` the sweep's "
+         "last pass over all leftover points at once (for objects seen in pieces), `--rank-by-quality` the ranking "
+         "of rival candidates by quality times coverage in a noisy cloud (scene 3; docs/reconstruct.md).", "",
          "| cloud | mode | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed | duplicates |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, mode, secs, ev in rows:
