@@ -42,6 +42,8 @@ class ReconstructOptions:
     noise: float = -1.0  #: sigma of the cloud's position noise; < 0 = measured on the cloud, 0 = none (widens the distance tests, smooths normals and points)
     viewpoint: Optional[Tuple[float, float, float]] = None  #: the scanner position of a cloud from one view, if known
     use_viewpoint: bool = True  #: a cloud with a viewpoint (one view): judge candidates by what the scanner could have seen of them
+    empty_gap_cells: int = 1  #: with a viewpoint: a direction with no return this many map cells around counts as looked through (-1 = unknown)
+    max_below_ground: float = 0.1  #: a candidate with more of its template deeper under the removed ground plane than this share fails (1 = no test)
     sparse_normal_points: float = 3.0  #: a cloud with fewer points per disc of the smallest delta gets adaptive-neighbourhood normals; 0 = never
     seed: int = 1  #: seeds the analysis, seed rounds and RANSAC: the same inputs give the same result on any thread count
     build_solids: bool = True  #: reconstruct(): build each object's closed mesh (MLS + contouring)

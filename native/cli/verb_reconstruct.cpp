@@ -228,6 +228,10 @@ Verb add_reconstruct_verb(CLI::App& app) {
                   "distance tests widen to 2.5 sigma, normals are re-estimated over 3 sigma")->capture_default_str();
   sub->add_option("--viewpoint", a->viewpoint, "Position X,Y,Z of the scanner, for a cloud from one view (a PCD file's VIEWPOINT is read): "
                   "candidates are judged by what it could have seen of them")->delimiter(',')->expected(3);
+  sub->add_option("--empty-gap-cells", a->options.visibility.empty_gap_cells,
+                  "With a viewpoint: a direction with no observation in this many map cells around it counts as looked "
+                  "through (-1 = unknown; for a sensor with holes on dark or shiny surfaces)")
+      ->capture_default_str()->check(CLI::Range(-1, 100));
   sub->add_flag("!--no-viewpoint", a->options.use_viewpoint, "Ignore the viewpoint (verification by the whole template, as for several views)");
   sub->add_option("--sparse-normals", a->options.sparse_normal_points, "Re-estimate the normals (adaptive neighbourhoods) of a cloud with fewer points than this "
                   "per disc of the smallest delta (0 = never)")->capture_default_str()->check(CLI::NonNegativeNumber);

@@ -74,6 +74,8 @@ void for_each_option(AllOptions& o, Fn&& fn) {
   num("noise", s.noise);
   num("sparse_normal_points", s.sparse_normal_points);
   num("use_viewpoint", s.use_viewpoint);
+  num("empty_gap_cells", s.visibility.empty_gap_cells);
+  num("max_below_ground", s.max_below_ground);
   fn("viewpoint", [&]() { return o.viewpoint ? py::cast(std::vector<float>{o.viewpoint->x(), o.viewpoint->y(), o.viewpoint->z()}) : py::object(py::none()); },
      [&](py::handle v) {
        if (v.is_none()) return o.viewpoint.reset();

@@ -121,13 +121,14 @@ def test_step_mode_reject_then_accept(cloud, templates):
     d = scene.diameter(first.template)
     assert all(o.template != first.template or np.linalg.norm(o.pose[:3, 3] - first.pose[:3, 3]) > 0.1 * d
                for o in kept)
-    pairs = scene.match_found([(o.template, o.pose) for o in kept])
-    rejected = [ti for ti, fi, err, _ in pairs
-                if np.linalg.norm(scene.truth_poses()[ti][1][:3, 3] - first.pose[:3, 3]) < 0.1 * d]
+    # The other instances are matched without the rejected one (which would otherwise take the
+    # nearest found box of its template, however far).
+    truth = scene.truth_poses()
+    rejected = [ti for ti, (_, m) in enumerate(truth) if np.linalg.norm(m[:3, 3] - first.pose[:3, 3]) < 0.1 * d]
     assert len(rejected) == 1
-    for ti, fi, err, align in pairs:
-        if ti not in rejected:
-            assert fi is not None and err < 0.1 and align > 0.95, (ti, fi, err, align)
+    others = [t for ti, t in enumerate(truth) if ti not in rejected]
+    for ti, fi, err, align in scene.match_found([(o.template, o.pose) for o in kept], others):
+        assert fi is not None and err < 0.1 and align > 0.95, (ti, fi, err, align)
     v, f = r.solid(kept[0])
     assert len(f) > 0 and np.linalg.norm(v.mean(axis=0) - kept[0].pose[:3, 3]) < 0.1 * scene.diameter(kept[0].template)
     with pytest.raises(core.InfermodError, match="already accepted or rejected"):

@@ -65,6 +65,9 @@ void validate_options(const ReconstructOptions& o) {
                      o.max_seen_through >= 0.0 && o.max_seen_through <= 1.0,
                  "min_visible_coverage, min_visible_share and max_seen_through must be in [0, 1]");
   INFERMOD_CHECK(o.sparse_normal_points >= 0.0, "sparse_normal_points must be >= 0, got " << o.sparse_normal_points);
+  INFERMOD_CHECK(o.max_below_ground >= 0.0 && o.max_below_ground <= 1.0, "max_below_ground must be in [0, 1], got " << o.max_below_ground);
+  INFERMOD_CHECK(o.below_ground_depth_fraction >= 0.0, "below_ground_depth_fraction must be >= 0, got " << o.below_ground_depth_fraction);
+  INFERMOD_CHECK(o.sweep_pool_share >= 0.0 && o.sweep_pool_share <= 1.0, "sweep_pool_share must be in [0, 1], got " << o.sweep_pool_share);
   INFERMOD_CHECK(o.noise_floor_fraction >= 0.0 && o.noise_distance_sigmas >= 0.0 && o.noise_normal_sigmas > 0.0,
                  "noise_floor_fraction and noise_distance_sigmas must be >= 0, noise_normal_sigmas > 0");
 }
@@ -195,6 +198,8 @@ struct SceneReconstructor::Impl {
   std::uint64_t round_counter = 0;
   bool done = false;
   Indices ground;
+  /// The removed ground plane, its normal towards the side the objects are on (when removed).
+  std::optional<DominantPlane> ground_plane;
   ReconstructStats stats;
   ReconstructTimings timings;
   std::size_t initial_active = 0;
@@ -352,6 +357,31 @@ struct SceneReconstructor::Impl {
     return covers(v, 1.0) && v.purity() >= o.min_purity && v.violations <= o.max_violation_ratio * v.explained;
   }
 
+  /// Points the ground plane's normal to the side holding most of the other points.
+  void orient_ground_plane() {
+    DominantPlane& g = *ground_plane;
+    std::vector<std::uint8_t> on(static_cast<std::size_t>(cloud.size()), 0);
+    for (const std::int32_t i : ground) on[static_cast<std::size_t>(i)] = 1;
+    std::size_t above = 0, below = 0;
+    for (Eigen::Index i = 0; i < cloud.positions.rows(); ++i) {
+      if (on[static_cast<std::size_t>(i)]) continue;
+      (g.normal.dot(cloud.positions.row(i).transpose().cast<double>()) + g.offset >= 0.0 ? above : below) += 1;
+    }
+    if (below > above) g.normal = -g.normal, g.offset = -g.offset;
+  }
+
+  /// Whether more than max_below_ground of the posed template's samples lie deeper than
+  /// below_ground_depth_fraction x delta below the removed ground plane.
+  bool sinks_into_ground(const TemplateModel& model, const Similarity& pose, double delta) const {
+    if (!ground_plane || o.max_below_ground >= 1.0 || model.dense.rows() == 0) return false;
+    const double depth = wide(o.below_ground_depth_fraction * delta);
+    const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / 500);
+    std::size_t tested = 0, under = 0;
+    for (Eigen::Index j = 0; j < model.dense.rows(); j += step, ++tested)
+      under += ground_plane->normal.dot(pose.apply(model.dense.row(j).transpose())) + ground_plane->offset < -depth;
+    return static_cast<double>(under) > o.max_below_ground * static_cast<double>(tested);
+  }
+
   Indices removed_points(const TemplateModel& model, const Similarity& pose, double delta) const {
     RemovalOptions ro = o.removal;
     if (ro.margin <= 0.0) ro.margin = wide(o.removal_fraction * delta);
@@ -491,6 +521,7 @@ struct SceneReconstructor::Impl {
     const Eigen::Vector3d centre = pose.pose.apply(0.5 * (model.box_min + model.box_max));
     if (near_known(h.model, centre, model.diameter * pose.pose.scale)) { at.outcome = Outcome::Duplicate; return at; }
     if (overlaps_kept(model, pose.pose)) { at.outcome = Outcome::Duplicate; return at; }
+    if (sinks_into_ground(model, pose.pose, delta)) return at;
     const Verification v = verify_object(cv, model, pose.pose, vo);
     if (!passes(v)) return at;
     ReconstructedObject obj;
@@ -889,8 +920,9 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
     const DominantPlane plane = find_dominant_plane(s.cloud, dp);
     if (options.ground == GroundRemoval::On ||
         static_cast<double>(plane.inliers.size()) >= options.ground_min_fraction * static_cast<double>(s.cloud.size()))
-      s.ground = plane.inliers;
+      s.ground = plane.inliers, s.ground_plane = plane;
   }
+  if (s.ground_plane) s.orient_ground_plane();
   s.stats.ground_points = s.to_input(s.ground).size();
   s.timings.ground = since(tg);
 
@@ -906,7 +938,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   // Beyond the dissertation: a cloud from one known viewpoint is mapped as the scanner saw it
   // (every point, the ground included: all are observations).
   if (options.use_viewpoint && input.viewpoint && s.density > 0.0) {
-    s.visibility = std::make_unique<VisibilityMap>(s.cloud.positions, *input.viewpoint, s.density);
+    s.visibility = std::make_unique<VisibilityMap>(s.cloud.positions, *input.viewpoint, s.density, options.visibility);
     s.stats.viewpoint = !s.visibility->empty();
     if (s.visibility->empty()) s.visibility.reset();
   }

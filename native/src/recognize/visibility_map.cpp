@@ -29,6 +29,8 @@ VisibilityMap::VisibilityMap(const Points& positions, const Eigen::Vector3f& vie
   INFERMOD_CHECK(density > 0.0 && std::isfinite(density), "visibility map: density must be > 0, got " << density);
   INFERMOD_CHECK(o.cell_spacings > 0.0, "visibility map: cell_spacings must be > 0, got " << o.cell_spacings);
   INFERMOD_CHECK(o.max_off_axis_degrees > 0.0 && o.max_off_axis_degrees <= 85.0, "visibility map: max_off_axis_degrees must be in (0, 85]");
+  INFERMOD_CHECK(o.empty_gap_cells >= -1, "visibility map: empty_gap_cells must be >= -1, got " << o.empty_gap_cells);
+  empty_gap_cells_ = o.empty_gap_cells;
   eye_ = viewpoint.cast<double>();
   Eigen::Vector3d centroid = positions.colwise().mean().transpose().cast<double>();
   INFERMOD_CHECK((centroid - eye_).norm() > 0.0, "visibility map: the viewpoint lies at the cloud's centroid");
@@ -82,13 +84,25 @@ bool VisibilityMap::cell_of(const Eigen::Vector3d& d, std::size_t& cell) const {
   return true;
 }
 
+bool VisibilityMap::in_empty_gap(std::size_t cell) const {
+  if (empty_gap_cells_ < 0) return false;
+  const auto cu = static_cast<std::ptrdiff_t>(cell % nu_), cw = static_cast<std::ptrdiff_t>(cell / nu_);
+  for (std::ptrdiff_t dw = -empty_gap_cells_; dw <= empty_gap_cells_; ++dw)
+    for (std::ptrdiff_t du = -empty_gap_cells_; du <= empty_gap_cells_; ++du) {
+      const std::ptrdiff_t u = cu + du, w = cw + dw;
+      if (u < 0 || w < 0 || u >= static_cast<std::ptrdiff_t>(nu_) || w >= static_cast<std::ptrdiff_t>(nw_)) return false;
+      if (std::isfinite(depth_[static_cast<std::size_t>(w) * nu_ + static_cast<std::size_t>(u)])) return false;
+    }
+  return true;
+}
+
 Visibility VisibilityMap::classify(const Eigen::Vector3d& x, double tolerance) const {
   if (depth_.empty()) return Visibility::Unknown;
   const Eigen::Vector3d d = x - eye_;
   std::size_t cell = 0;
   if (!cell_of(d, cell)) return Visibility::Unknown;
   const double observed = depth_[cell];
-  if (!std::isfinite(observed)) return Visibility::Unknown;
+  if (!std::isfinite(observed)) return in_empty_gap(cell) ? Visibility::Behind : Visibility::Unknown;
   const double r = d.norm();
   if (observed < r - tolerance) return Visibility::Hidden;
   if (observed > r + tolerance) return Visibility::Behind;

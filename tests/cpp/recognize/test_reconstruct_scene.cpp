@@ -306,6 +306,64 @@ TEST(ReconstructScene, ObjectSeenInPiecesIsFoundFromAllOfThem) {
   EXPECT_LT(without, with);
 }
 
+/// A notched box on the floor and, between it and the one scanner, a thin pole that is not in
+/// the library; the pole's top stands in empty space (rays past it hit nothing).
+TestScene notched_box_behind_a_pole(int resolution, float pole_x) {
+  TestScene s;
+  s.names = {"notched"};
+  s.templates = {notched_template()};
+  s.object_template = {0};
+  s.poses.push_back(compose_pose(1.0, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()));
+  Mesh pole = test::cylinder_mesh(0.015f, 0.35f, 16);
+  pole.vertices = apply_pose(compose_pose(1.0, Eigen::Matrix3d::Identity(), Eigen::Vector3d(pole_x, -0.3, 0)), pole.vertices);
+  ScanOptions so;
+  so.viewpoints = {Eigen::Vector3f(0, -1.0f, 0.45f)};
+  so.targets = {Eigen::Vector3f(0, 0, 0.04f)};
+  so.resolution = resolution;
+  so.normals = ScanNormals::Estimated;
+  s.scan = simulate_scan({s.templates[0], pole}, so);
+  return s;
+}
+
+TEST(ReconstructScene, OneViewPutsNothingInTheFloorOrInEmptyAir) {
+  // One view sees neither under an object nor past a pole's top, so a pose sunk into the floor
+  // or floating beside the pole meets no observed point. The floor is solid (max_below_ground)
+  // and a direction with no return around it was looked through (empty_gap_cells). Measured:
+  // without the floor test the lowest corner went 4, 4 and 12 cm under the floor; without the
+  // empty-gap test a box floated at the pole's top (34-38 cm up) in two of the three.
+  int sunk = 0, floating = 0;
+  for (const auto& [resolution, pole_x] : std::vector<std::pair<int, float>>{{60, 0.03f}, {100, 0.0f}, {120, 0.0f}}) {
+    const TestScene s = notched_box_behind_a_pole(resolution, pole_x);
+    ReconstructOptions o;
+    o.build_solids = false;
+    const auto models = prepare(s, o);
+    const auto lowest = [&](const ReconstructResult& r) {
+      double z = 1.0;
+      for (const auto& ob : r.objects)
+        for (Eigen::Index v = 0; v < s.templates[0].vertices.rows(); ++v)
+          z = std::min(z, ob.pose.apply(s.templates[0].vertices.row(v).transpose().cast<double>()).z());
+      return z;
+    };
+    const auto highest_centre = [&](const ReconstructResult& r) {
+      double z = -1.0;
+      for (const auto& ob : r.objects) z = std::max(z, ob.pose.apply(0.5 * (models[0].box_min + models[0].box_max)).z());
+      return z;
+    };
+    const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+    ASSERT_FALSE(r.objects.empty()) << resolution << " rays";
+    EXPECT_GT(lowest(r), -0.01) << resolution << " rays";
+    EXPECT_LT(highest_centre(r), 0.1) << resolution << " rays";
+    ReconstructOptions no_floor = o;
+    no_floor.max_below_ground = 1.0;
+    sunk += lowest(reconstruct_scene(s.scan.cloud, models, no_floor)) < -0.01;
+    ReconstructOptions no_gap = o;
+    no_gap.visibility.empty_gap_cells = -1;
+    floating += highest_centre(reconstruct_scene(s.scan.cloud, models, no_gap)) > 0.2;
+  }
+  EXPECT_GE(sunk, 1);
+  EXPECT_GE(floating, 1);
+}
+
 TEST(ReconstructScene, ThinnedCloudStillReportsEveryInputPointOnce) {
   const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 200);
   ReconstructOptions o;

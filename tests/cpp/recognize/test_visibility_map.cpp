@@ -36,6 +36,29 @@ TEST(VisibilityMap, PlaneSeenFromAbove) {
   EXPECT_EQ(map.classify_surface({0.2, 0.15, 0.1}, {1, 0, 0}, 0.005), Visibility::Hidden);
 }
 
+TEST(VisibilityMap, AHoleWithNoReturnWasLookedThrough) {
+  // The floor with a 20 cm square cut out of it: the scanner's rays there hit nothing.
+  const Points all = floor_grid();
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index i = 0; i < all.rows(); ++i)
+    if (std::abs(all(i, 0) - 0.2f) > 0.1f || std::abs(all(i, 1)) > 0.1f) kept.push_back(i);
+  Points holed(static_cast<Eigen::Index>(kept.size()), 3);
+  for (std::size_t k = 0; k < kept.size(); ++k) holed.row(static_cast<Eigen::Index>(k)) = all.row(kept[k]);
+  const VisibilityMap map(holed, Eigen::Vector3f(0.1f, 0.0f, 1.0f), 10000.0);
+  EXPECT_EQ(map.classify({0.2, 0.0, 0.1}, 0.005), Visibility::Behind);   // above the hole's middle
+  EXPECT_EQ(map.classify({0.2, 0.0, -0.1}, 0.005), Visibility::Behind);  // nothing in front of it either
+  EXPECT_EQ(map.classify({0.2, 0.15, 0.1}, 0.005), Visibility::Behind);  // beside the hole: the floor behind
+  EXPECT_EQ(map.classify({3.0, 0.0, 0.0}, 0.005), Visibility::Unknown);  // off the map
+  // Just inside the hole's edge the cells around it hold floor points: not looked through.
+  for (const double x : {0.105, 0.11, 0.115}) EXPECT_NE(map.classify({x, 0.0, 0.0}, 0.005), Visibility::Behind) << x;
+  VisibilityMapOptions unknown;
+  unknown.empty_gap_cells = -1;
+  const VisibilityMap strict(holed, Eigen::Vector3f(0.1f, 0.0f, 1.0f), 10000.0, unknown);
+  EXPECT_EQ(strict.classify({0.2, 0.0, 0.1}, 0.005), Visibility::Unknown);
+  unknown.empty_gap_cells = -2;
+  EXPECT_THROW(VisibilityMap(holed, Eigen::Vector3f(0, 0, 1), 1.0, unknown), Error);
+}
+
 TEST(VisibilityMap, BadInputGivesClearErrors) {
   const Points p = floor_grid();
   EXPECT_THROW(VisibilityMap(Points(0, 3), Eigen::Vector3f(0, 0, 1), 1.0), Error);

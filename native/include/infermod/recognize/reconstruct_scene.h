@@ -17,6 +17,7 @@
 #include "infermod/recognize/point_pair_voting.h"
 #include "infermod/recognize/point_removal.h"
 #include "infermod/recognize/structure_recognition.h"
+#include "infermod/recognize/visibility_map.h"
 
 namespace infermod {
 
@@ -107,6 +108,7 @@ struct ReconstructOptions {
   double min_visible_coverage = 0.6;
   double min_visible_share = 0.02;
   double max_seen_through = 0.3;
+  VisibilityMapOptions visibility;  ///< the map of what the one scanner saw
   double verify_distance_fraction = 0.25;  ///< explained within this fraction of delta of the surface
   double inside_depth_fraction = 0.5;      ///< a violation is deeper inside than this fraction of delta
   double purity_shell_fraction = 1.0;      ///< purity counts the box's points within this fraction of delta of the surface, or inside (0 = the whole box)
@@ -163,6 +165,13 @@ struct ReconstructOptions {
   double removal_fraction = 0.5;
   GroundRemoval ground = GroundRemoval::Auto;
   double ground_min_fraction = 0.3;  ///< Auto: the plane must hold this share of the points (scan floors hold 50-80%; a flat side of one object, e.g. the real bunny's base, about 20%)
+  /// A candidate fails when more than max_below_ground of its template's samples lie deeper
+  /// than below_ground_depth_fraction x delta below the removed ground plane: a floor or table
+  /// is solid, and one view cannot see under an object, so nothing else contradicts a pose sunk
+  /// into it. A whole delta, because a box resting on the floor has a sixth of its samples on
+  /// the plane and a pose a few millimetres low would sink them all. 1 = no test.
+  double max_below_ground = 0.1;
+  double below_ground_depth_fraction = 1.0;
   double ground_distance_fraction = 0.3;  ///< plane inlier distance, fraction of the smallest delta
   /// Beyond the dissertation, which took the noise as known (Example 3): the sigma of the
   /// points' position noise (length). < 0 = measured on the cloud (scene_noise); 0 = none.

@@ -21,13 +21,20 @@ struct VisibilityMapOptions {
   /// Directions more than this far off the axis from the viewpoint to the cloud's centroid are
   /// not mapped (degrees, in (0, 85]); the map is a pinhole projection.
   double max_off_axis_degrees = 75.0;
+  /// A direction with no observation counts as looked through (the scanner saw nothing there,
+  /// out to its range) when every cell within this many cells of it is empty too, inside the
+  /// map; -1 = such directions are unknown. A gap of 2 x 1 + 1 = 3 cells is wider than a
+  /// scanned surface leaves between its points, yet a surface that returns nothing (black or
+  /// shiny) would read as free space, so it is a choice for range scanners and depth cameras
+  /// alike (docs/reconstruct.md has the measurements).
+  int empty_gap_cells = 1;
 };
 
 enum class Visibility {
-  Unknown,  ///< off the map or nothing observed in that direction
+  Unknown,  ///< off the map, or nothing observed in that direction but next to observations
   Hidden,   ///< something observed lies in front of it
   Surface,  ///< the first observed surface in that direction is here
-  Behind,   ///< the first observed surface lies behind it: the scanner looked through it
+  Behind,   ///< the first observed surface lies behind it, or none lies anywhere around it: the scanner looked through it
 };
 
 class VisibilityMap {
@@ -50,6 +57,8 @@ class VisibilityMap {
 
  private:
   bool cell_of(const Eigen::Vector3d& d, std::size_t& cell) const;
+  /// Whether every cell within empty_gap_cells_ of cell lies inside the map and is empty.
+  bool in_empty_gap(std::size_t cell) const;
 
   Eigen::Vector3d eye_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d axes_ = Eigen::Matrix3d::Identity();  ///< rows: two image axes, then the view axis
@@ -57,6 +66,7 @@ class VisibilityMap {
   double cell_ = 0.0;         ///< cell side in image-plane units (tangent of the angle)
   double u0_ = 0.0, w0_ = 0.0;
   std::size_t nu_ = 0, nw_ = 0;
+  int empty_gap_cells_ = 1;
   std::vector<float> depth_;  ///< per cell, distance from the eye to the nearest point (inf = none)
 };
 
