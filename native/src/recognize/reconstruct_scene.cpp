@@ -543,15 +543,15 @@ struct SceneReconstructor::Impl {
     return at;
   }
 
-  /// Local competition (beyond the dissertation): before an object is proposed, every template
-  /// gets hypotheses from seeds spread over the points the object explains, and a rival that
-  /// accounts for the same place better (Verification::quality) replaces it. Similar templates
-  /// (a box and a notched box) are told apart by which explains the data there, not by which
-  /// seed happened to come first.
   /// Whether rival candidates are ranked by quality times coverage (rank_noisy_by_coverage).
   bool by_coverage() const { return o.rank_noisy_by_coverage && noise > 0.0; }
   double rank(const Verification& v) const { return by_coverage() ? v.quality() * v.coverage : v.quality(); }
 
+  /// Local competition (beyond the dissertation): before an object is proposed, every template
+  /// gets hypotheses from seeds spread over the points the object explains, and a rival that
+  /// accounts for the same place better (rank(): Verification::quality, times coverage in a
+  /// noisy cloud) replaces it. Similar templates (a box and a notched box) are told apart by
+  /// which explains the data there, not by which seed happened to come first.
   ReconstructedObject challenge(ReconstructedObject best) const {
     if (o.challenge_seeds <= 0 && o.challenge_point_pairs <= 0) return best;
     const Indices& pts = best.removed_points;
