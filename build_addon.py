@@ -223,7 +223,7 @@ def bundle_libraries(module: Path) -> list:
 
 
 def copy_license(soname: str, path: str, libs_dir: Path) -> None:
-    """Puts the Debian package's copyright file beside a bundled library (their licences, e.g.
+    """Puts the Debian package's copyright file beside a bundled library (their licenses, e.g.
     oneTBB's Apache-2.0, ask for the notice to travel with the binary)."""
     for candidate in (os.path.realpath(path), path, "/usr" + path):
         r = subprocess.run(["dpkg", "-S", candidate], capture_output=True, text=True)
@@ -233,7 +233,7 @@ def copy_license(soname: str, path: str, libs_dir: Path) -> None:
             if copyright_file.is_file():
                 shutil.copy2(copyright_file, libs_dir / ("%s.copyright.txt" % soname))
                 return
-    print("warning: no licence file found for %s (not from a Debian package?)" % soname)
+    print("warning: no license file found for %s (not from a Debian package?)" % soname)
 
 
 def check_bundle(module: Path, bundled: list) -> None:

@@ -1,6 +1,6 @@
 """Template-analysis benchmark (issue 3): the full analysis of the Stanford bunny split per
 stage, and the App. A sampler against Open3D's sample_points_poisson_disk on time and evenness
-(coefficient of variation of the nearest-neighbour distance; lower is more even).
+(coefficient of variation of the nearest-neighbor distance; lower is more even).
 
 There is no peer for the analysis itself; the dissertation's setup stage took 16-68 s per data set.
 
@@ -24,7 +24,7 @@ STAGES = ["prepare", "sampling", "patches", "subsampling", "signatures", "featur
 
 
 def nn_cv(p):
-    """Coefficient of variation of each point's nearest-neighbour distance (brute force)."""
+    """Coefficient of variation of each point's nearest-neighbor distance (brute force)."""
     p = np.asarray(p, np.float64)
     d2 = ((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=2)
     np.fill_diagonal(d2, np.inf)

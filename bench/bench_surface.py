@@ -48,7 +48,7 @@ def surface_error(v):
 
 
 def closed_manifold(faces):
-    """True when every edge lies in exactly two faces and neighbours wind consistently."""
+    """True when every edge lies in exactly two faces and neighbors wind consistently."""
     f = np.asarray(faces, dtype=np.int64)
     if len(f) == 0:
         return False

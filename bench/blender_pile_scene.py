@@ -107,7 +107,7 @@ def main():
     order = [n for n in names for _ in range(counts[n])]
     rng.shuffle(order)
 
-    # Template centres and diameters (bounding box), and the simulation unit factor k.
+    # Template centers and diameters (bounding box), and the simulation unit factor k.
     info = {}
     for name, path, (vs, fs) in templates:
         mn = Vector([min(v[i] for v in vs) for i in range(3)])
@@ -130,8 +130,8 @@ def main():
     meshes = {}
     for name, path, (vs, fs) in templates:
         # The collision shape is the convex hull of the mesh (CONVEX_HULL), so simulate the hull
-        # itself: the same shape at a fraction of the vertices. Centred on the bounding-box centre:
-        # Blender puts the centre of mass at the origin.
+        # itself: the same shape at a fraction of the vertices. Centered on the bounding-box center:
+        # Blender puts the center of mass at the origin.
         c = info[name][0]
         bm = bmesh.new()
         for v in vs:
@@ -256,13 +256,13 @@ def main():
             break
         if frame % 100 == 0 or frame == a.bin_frames:
             zs = [o.matrix_world.translation for _, o in objs]
-            print("frame %d: %d moving; centres span %.3g x %.3g m, top centre %.3g m" % (
+            print("frame %d: %d moving; centers span %.3g x %.3g m, top center %.3g m" % (
                 frame, moving, (max(p.x for p in zs) - min(p.x for p in zs)) / k,
                 (max(p.y for p in zs) - min(p.y for p in zs)) / k, max(p.z for p in zs) / k))
     frames_run = frame
 
     # Heap extent (world bounding boxes of the hulls) and the most isolated object (nearest other
-    # centre, in mean diameters), both in scene units.
+    # center, in mean diameters), both in scene units.
     low = []
     mn, mx = [float("inf")] * 3, [-float("inf")] * 3
     for _, o in objs:
@@ -273,8 +273,8 @@ def main():
             mx[i] = max(mx[i], max(p[i] for p in wv))
     # stacked: lowest point more than 5% of a mean diameter above the ground (resting on others)
     stacked = sum(1 for z in low if z > 0.05)
-    centres = [o.matrix_world.translation for _, o in objs]
-    iso = max(min((c - d).length for d in centres if d is not c) for c in centres) if n > 1 else 0.0
+    centers = [o.matrix_world.translation for _, o in objs]
+    iso = max(min((c - d).length for d in centers if d is not c) for c in centers) if n > 1 else 0.0
     below = min(low) / k
     settle = {"objects": n, "moving": moving, "frames": frames_run, "fps": fps, "max_frames": a.frames,
               "rest_speed": a.rest_speed / k, "rest_angular": a.rest_angular,

@@ -23,7 +23,7 @@ SECTIONS = [
     ("blender_import_*", "Importing clouds in Blender (issue 2)",
      "Goal: 1M points import in a few seconds."),
     ("priors", "Template analysis (issue 3)",
-     "Goal: the Stanford bunny, 500 samples, delta = 5% of the diagonal, analysed in under 1 s on 2 cores "
+     "Goal: the Stanford bunny, 500 samples, delta = 5% of the diagonal, analyzed in under 1 s on 2 cores "
      "(the dissertation's setup stage: 16-68 s per data set)."),
     ("surface", "Solid surfaces: MLS + OpenVDB (issue 4)",
      "Goal: 100k samples to a closed mesh in under 1 s on 2 cores (the dissertation's solid stage: 9-54 s per object)."),

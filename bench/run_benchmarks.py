@@ -288,7 +288,7 @@ def suite(quick):
          dict(views=5, resolution=res), None),
     ]
     if not quick:
-        # resolutions chosen for the labelled sizes: 700 gave 1.55M points for scene 6 (and 1900 would give about
+        # resolutions chosen for the labeled sizes: 700 gave 1.55M points for scene 6 (and 1900 would give about
         # 15M for scene 7, by the same hit rate)
         rows.append(("6 large (~650k)", ycb, 60, None, dict(views=6, resolution=450), None))
         rows.append(("7 very large (~5M)", ycb, 120, None, dict(views=8, resolution=1100), None))
@@ -475,7 +475,7 @@ def run_infermod(cli, scene, cloud, templates, folder, work, solids=True, viewpo
 
 def seen_f1(ev, seen):
     """F1 with the truth objects the scan holds no point of left out (an object nobody could see
-    cannot be recognised); found objects count as before."""
+    cannot be recognized); found objects count as before."""
     matched = {f["truth"] for f in ev["found"] if f["outcome"] == "correct"}
     tp = len(matched)
     fp = ev["found_objects"] - tp
@@ -553,7 +553,7 @@ def write_report(args, exe, results, dens, surf, real, peers):
             L += ["", "Blender pile (%s): %d objects, %d at rest and %d still moving (speed above %.3g m/s or %.3g rad/s) "
                   "after %d frames at %d fps (limit %d); bin of %.3g m x %.3g m lifted away by frame %d; heap footprint "
                   "%.3g m x %.3g m, height %.3g m, %d objects resting on others rather than the ground, the most "
-                  "isolated object's nearest neighbour (centres) %.2f mean diameters away; the SCENE.json evaluated "
+                  "isolated object's nearest neighbor (centers) %.2f mean diameters away; the SCENE.json evaluated "
                   "against itself gives F1 = %.2f." % (
                       r["scene"], st["objects"], st["objects"] - st["moving"], st["moving"], st["rest_speed"],
                       st["rest_angular"], st["frames"], st["fps"], st["max_frames"], st["bin"][0], st["bin"][1],

@@ -52,12 +52,12 @@ def render_scene(path, objects):
             w = ob.matrix_world @ Vector(c)
             lo = Vector(map(min, lo, w))
             hi = Vector(map(max, hi, w))
-    centre, size = (lo + hi) / 2, (hi - lo).length
+    center, size = (lo + hi) / 2, (hi - lo).length
     cam_data = bpy.data.cameras.new("render camera")
     cam = bpy.data.objects.new("render camera", cam_data)
     scene.collection.objects.link(cam)
-    cam.location = centre + Vector((0.0, -0.9, 1.25)) * size
-    cam.rotation_euler = (centre - cam.location).to_track_quat('-Z', 'Y').to_euler()
+    cam.location = center + Vector((0.0, -0.9, 1.25)) * size
+    cam.rotation_euler = (center - cam.location).to_track_quat('-Z', 'Y').to_euler()
     scene.camera = cam
     scene.render.filepath = os.path.abspath(path)
     bpy.ops.render.render(write_still=True)

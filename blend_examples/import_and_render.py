@@ -1,5 +1,5 @@
 """Blender script behind the README's main job: install the built add-on, import a scan with
-it, render the points coloured by their estimated normal, and save the .blend.
+it, render the points colored by their estimated normal, and save the .blend.
 
 Run (scripts/example.sh does this with a sandboxed user folder):
     blender -b --factory-startup --python-exit-code 1 --python blend_examples/import_and_render.py -- \
@@ -31,8 +31,8 @@ def empty_scene():
 
 
 def normal_material():
-    """Emission coloured by infer_normal mapped from [-1, 1] to [0, 1] (the usual normal map)."""
-    mat = bpy.data.materials.new("normal colours")
+    """Emission colored by infer_normal mapped from [-1, 1] to [0, 1] (the usual normal map)."""
+    mat = bpy.data.materials.new("normal colors")
     mat.use_nodes = True
     nt = mat.node_tree
     nt.nodes.clear()
@@ -65,8 +65,8 @@ def set_display_material(ob, mat):
 def camera_at_sensor(scene, points):
     """A camera at the scanner's position (the cloud frame's origin: x right, y down, z ahead)
     looking at the cloud's centroid, with a field of view that just holds every point."""
-    centre = Vector(points.mean(axis=0).tolist())
-    ahead = centre.normalized()
+    center = Vector(points.mean(axis=0).tolist())
+    ahead = center.normalized()
     up = Vector((0.0, -1.0, 0.0))
     z_cam = -ahead
     y_cam = (up - up.dot(z_cam) * z_cam).normalized()

@@ -1,6 +1,6 @@
 """Blender script behind the README's Reconstruct picture: install the built add-on, import the
 example heap's scan with it, put the templates in a collection, run Infer > Reconstruct
-(infermod.reconstruct, headless, so it runs to the end without a modal loop), colour each found
+(infermod.reconstruct, headless, so it runs to the end without a modal loop), color each found
 object by its template, render, and save the .blend.
 
 Run (scripts/example.sh does this with a sandboxed user folder):
@@ -17,7 +17,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from render_common import install_addon, render  # noqa: E402
 from mathutils import Vector
 
-COLOURS = [(0.8, 0.35, 0.1, 1), (0.15, 0.45, 0.8, 1), (0.3, 0.7, 0.3, 1), (0.75, 0.7, 0.2, 1)]
+COLORS = [(0.8, 0.35, 0.1, 1), (0.15, 0.45, 0.8, 1), (0.3, 0.7, 0.3, 1), (0.75, 0.7, 0.2, 1)]
 
 
 def args():
@@ -54,27 +54,27 @@ def template_collection(folder):
     return coll
 
 
-def material(name, colour):
+def material(name, color):
     mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     bsdf = mat.node_tree.nodes.get("Principled BSDF")
-    bsdf.inputs["Base Color"].default_value = colour
+    bsdf.inputs["Base Color"].default_value = color
     return mat
 
 
 def stage(scene, objects):
     lo = Vector((min(o.matrix_world.translation.x for o in objects), min(o.matrix_world.translation.y for o in objects), 0))
     hi = Vector((max(o.matrix_world.translation.x for o in objects), max(o.matrix_world.translation.y for o in objects), 0))
-    centre, size = (lo + hi) / 2, max((hi - lo).length, 0.4)
+    center, size = (lo + hi) / 2, max((hi - lo).length, 0.4)
     floor = bpy.data.meshes.new("floor")
     s = 2 * size
-    floor.from_pydata([(centre.x - s, centre.y - s, 0), (centre.x + s, centre.y - s, 0), (centre.x + s, centre.y + s, 0),
-                       (centre.x - s, centre.y + s, 0)], [], [(0, 1, 2, 3)])
+    floor.from_pydata([(center.x - s, center.y - s, 0), (center.x + s, center.y - s, 0), (center.x + s, center.y + s, 0),
+                       (center.x - s, center.y + s, 0)], [], [(0, 1, 2, 3)])
     fo = bpy.data.objects.new("floor", floor)
     fo.data.materials.append(material("floor", (0.6, 0.6, 0.6, 1)))
     scene.collection.objects.link(fo)
     cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
-    target = centre + Vector((0, 0, sum(o.matrix_world.translation.z for o in objects) / len(objects)))
+    target = center + Vector((0, 0, sum(o.matrix_world.translation.z for o in objects) / len(objects)))
     cam.location = target + Vector((1.5 * size, -2.2 * size, 1.7 * size))
     cam.rotation_euler = (target - cam.location).to_track_quat('-Z', 'Y').to_euler()
     cam.data.angle = math.radians(45)
@@ -105,7 +105,7 @@ def main():
     seconds = time.perf_counter() - t
     out = next(c for c in bpy.data.collections if c not in before)
     names = sorted({o.get("infer_template", "?") for o in out.objects})
-    mats = {n: material(n, COLOURS[i % len(COLOURS)]) for i, n in enumerate(names)}
+    mats = {n: material(n, COLORS[i % len(COLORS)]) for i, n in enumerate(names)}
     for o in out.objects:
         o.data.materials.append(mats[o.get("infer_template", "?")])
         print("infermod: %-12s score %.3f at (%.3f, %.3f, %.3f)" % ((o.get("infer_template"), o.get("infer_score", 0.0))

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's main job on bundled data: (A) Reconstruct on a synthetic cluttered scene: three
-# templates (box, notched box, can) heaped, scanned by the synthetic scanner, recognised and
+# templates (box, notched box, can) heaped, scanned by the synthetic scanner, recognized and
 # rebuilt as one closed mesh per object, scored against the ground truth; (B) a real Kinect scan
 # of a milk carton (PCL's milk.pcd, no normals) -> normals estimated and oriented to the sensor
 # -> imported into Blender through the add-on and rendered to a PNG.
@@ -16,7 +16,7 @@ echo "== 1. Reconstruct: a heap of 8 objects from 3 templates, scanned from 5 vi
 scene="$out/scene"
 rm -rf "$scene" "$out/reconstruction"
 mkdir -p "$scene"
-python3 blend_examples/reconstruct_scene_templates.py "$scene/templates"
+python3 blend_examples/make_example_templates.py "$scene/templates"
 templates=(--template "box=$scene/templates/box.obj" --template "notched_box=$scene/templates/notched_box.obj"
            --template "can=$scene/templates/can.obj")
 "$cli" pile "${templates[@]}" --count 8 --seed 3 --out "$scene/scene.json" > /dev/null
@@ -40,11 +40,11 @@ grep "^infermod:" "$out/blender_reconstruct.log"
 echo; echo "== 4. a real scan: what the file holds"
 "$cli" info "$scan"
 
-echo; echo "== 5. normals (k-nearest-neighbour PCA, oriented to the PCD VIEWPOINT) -> PLY"
+echo; echo "== 5. normals (k-nearest-neighbor PCA, oriented to the PCD VIEWPOINT) -> PLY"
 "$cli" convert "$scan" "$out/milk_with_normals.ply" --estimate-normals
 "$cli" info "$out/milk_with_normals.ply"
 
-echo; echo "== 6. the add-on in Blender: import the scan, render it coloured by normal"
+echo; echo "== 6. the add-on in Blender: import the scan, render it colored by normal"
 rm -f "$out/milk_normals.png"
 if ! BLENDER_USER_SCRIPTS="$user_dir/scripts" BLENDER_USER_CONFIG="$user_dir/config" \
   blender -b --factory-startup --python-exit-code 1 --python blend_examples/import_and_render.py -- \

@@ -21,7 +21,7 @@ COLOR_ATTRIBUTE = "infer_color"
 VIEWPOINT_PROPERTY = "infer_viewpoint"  #: object custom property: the sensor position of a single-view cloud
 NODE_GROUP_NAME = "infermod Mesh to Points"
 MODIFIER_NAME = "Mesh to Points"
-COLOR_MATERIAL_NAME = "infermod Point Colour"
+COLOR_MATERIAL_NAME = "infermod Point Color"
 PLAIN_MATERIAL_NAME = "infermod Point"
 #: Bumped when the node group's layout changes, so an old group in a .blend is not reused.
 _NODE_GROUP_TAG = ("infermod_node_group", 1)
@@ -152,7 +152,7 @@ def _mesh_to_points_group():
 # --- materials -------------------------------------------------------------------------------
 
 def _color_material():
-    """Principled BSDF whose base colour is the ``infer_color`` point attribute (Cycles)."""
+    """Principled BSDF whose base color is the ``infer_color`` point attribute (Cycles)."""
     mat = bpy.data.materials.get(COLOR_MATERIAL_NAME)
     if mat is not None:
         return mat
@@ -164,7 +164,7 @@ def _color_material():
     attr.attribute_name = COLOR_ATTRIBUTE
     attr.location = (bsdf.location.x - 300, bsdf.location.y)
     mat.node_tree.links.new(attr.outputs["Color"], bsdf.inputs["Base Color"])
-    mat.diffuse_color = (0.8, 0.8, 0.8, 1.0)  # Workbench (Material colour) and the viewport
+    mat.diffuse_color = (0.8, 0.8, 0.8, 1.0)  # Workbench (Material color) and the viewport
     return mat
 
 

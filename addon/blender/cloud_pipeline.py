@@ -23,7 +23,7 @@ class ImportOptions:
     """What the import operator asks for; each field mirrors one operator property."""
 
     estimate_normals: bool = True  #: estimate normals when the file has none
-    k: int = 16  #: neighbours for normal estimation, orientation and outlier statistics
+    k: int = 16  #: neighbors for normal estimation, orientation and outlier statistics
     voxel_size: float = 0.0  #: voxel edge length for down-sampling, in file units; 0 = off
     remove_outliers: bool = False  #: drop statistical outliers (mean k-NN distance test)
     outlier_std_ratio: float = 2.0  #: outlier threshold, in standard deviations of that distance
@@ -78,7 +78,7 @@ def auto_point_radius(positions: np.ndarray) -> float:
     """A display radius of about half the typical point spacing of a surface scan.
 
     A scanned surface of bounding-box diagonal d carries N points on an area of roughly d^2/2,
-    so neighbours sit about d / sqrt(2 N) apart; half of that is the radius returned."""
+    so neighbors sit about d / sqrt(2 N) apart; half of that is the radius returned."""
     n = len(positions)
     if n == 0:
         return 0.01
@@ -94,7 +94,7 @@ def prepare_cloud(path: str, opts: ImportOptions, progress: Optional[ProgressSin
     Raises core.InfermodError (unreadable file, bad parameter), ValueError (arguments, or
     nothing left after clean-up) or core.NativeModuleError (the binary did not load)."""
     if opts.k < 3:
-        raise ValueError("k (neighbours) must be at least 3, got %d" % opts.k)
+        raise ValueError("k (neighbors) must be at least 3, got %d" % opts.k)
     if opts.voxel_size < 0.0:
         raise ValueError("voxel size must be 0 (off) or positive, got %g" % opts.voxel_size)
     stages = _Stages(progress, {"Reading": 2, "Down-sampling": 1, "Removing outliers": 2,
@@ -127,7 +127,7 @@ def prepare_cloud(path: str, opts: ImportOptions, progress: Optional[ProgressSin
     elif n is None and opts.estimate_normals:
         # orient="auto" done as two calls, so each gets its own stretch of the progress bar:
         # towards the file's viewpoint when it records one (a PCD sensor origin), else by
-        # propagation over the neighbour graph.
+        # propagation over the neighbor graph.
         n = core.estimate_normals(p, k=opts.k, orient="none", progress=stages.callback("Estimating normals"))
         stages.done("Estimating normals")
         if cloud.viewpoint is not None:

@@ -115,7 +115,7 @@ def read_mesh(path: str):
 
 def estimate_normals(positions, k: int = 16, viewpoint=None, orient: str = "auto",
                      progress: Optional[ProgressCallback] = None) -> np.ndarray:
-    """Unit normals from k-nearest-neighbour PCA, then oriented.
+    """Unit normals from k-nearest-neighbor PCA, then oriented.
 
     orient: "viewpoint" (towards ``viewpoint``, the sensor position), "propagation"
     (minimum-spanning-tree propagation, outward for closed scans), "none" (sign arbitrary) or
@@ -168,7 +168,7 @@ __all__ += ["mls_project", "SurfaceMesh", "mesh_from_samples"]
 
 
 def mls_project(points, normals, queries=None, h: float = 0.0, h_factor: float = 2.0, c: float = 0.1,
-                support: float = 2.0, max_neighbours: int = 256, max_iterations: int = 10,
+                support: float = 2.0, max_neighbors: int = 256, max_iterations: int = 10,
                 tolerance: float = 1e-3, bracket: float = 2.0,
                 progress: Optional[ProgressCallback] = None):
     """Projects points onto the moving-least-squares surface of oriented samples (Amenta and
@@ -178,15 +178,15 @@ def mls_project(points, normals, queries=None, h: float = 0.0, h_factor: float =
     queries: points to project, (Q, 3); None projects the samples themselves (smoothing them).
     h: Gaussian kernel width of Eq. B.8, a length; 0 = h_factor x the sample spacing (k-NN).
     c: weight of the tangential distance in Eq. B.9 (0 = plane distance only, 1 = Euclidean).
-    support: samples farther than support x h are ignored; max_neighbours caps their number.
-    max_iterations, tolerance: line minimisations per point; stop when a step < tolerance x h.
+    support: samples farther than support x h are ignored; max_neighbors caps their number.
+    max_iterations, tolerance: line minimizations per point; stop when a step < tolerance x h.
     bracket: Brent's method searches [-bracket x h, bracket x h] along the MLS normal.
     Raises InfermodError for degenerate input (fewer than 10 samples, samples on one line,
     zero normals) and ValueError for arrays of the wrong shape or with NaN."""
     p = _points(points, "points")
     n = _points(normals, "normals", len(p))
     q = None if queries is None else _points(queries, "queries")
-    r = native().mls_project(p, n, q, float(h), float(h_factor), float(c), float(support), int(max_neighbours),
+    r = native().mls_project(p, n, q, float(h), float(h_factor), float(c), float(support), int(max_neighbors),
                              int(max_iterations), float(tolerance), float(bracket), progress)
     return r["points"], r["normals"]
 
@@ -265,7 +265,7 @@ class AnalysisParams:
 
 @dataclass
 class Priors:
-    """An analysed template: one prior (patch) per sample, and the neighbour graph (Fig. 18).
+    """An analyzed template: one prior (patch) per sample, and the neighbor graph (Fig. 18).
 
     Per-sample arrays have S rows. Concatenated per-patch lists use offsets: the faces of patch i
     are ``patch_faces[patch_offsets[i]:patch_offsets[i+1]]`` (likewise subsamples, rings)."""
@@ -349,7 +349,7 @@ def analyze(vertices, faces, params=None, progress: Optional[ProgressCallback] =
     placement and repulsion relaxation, App. A); per sample its patch (faces within delta whose
     normals deviate less than alpha, Eq. 3.1), sub-samples inside the support sphere, canonical
     frame, moment signature (Eqs. 3.2-3.3), feature-density weight (Eq. 3.5) and ambient-occlusion
-    weight (Eq. 3.6); and the neighbour graph with relative frames and rings.
+    weight (Eq. 3.6); and the neighbor graph with relative frames and rings.
 
     vertices (V, 3) float32, faces (F, 3) int; params an AnalysisParams (or dict), overridden by
     keyword arguments (``analyze(v, f, samples=500)``). Seeded and deterministic. Zero-area faces
@@ -365,7 +365,7 @@ def analyze_cached(cache_path: str, name: str, vertices, faces, params=None,
                    progress: Optional[ProgressCallback] = None, **overrides):
     """analyze(), through the prior library file at cache_path: when it holds an entry called
     name for the same mesh and parameters (a hash of both), that entry is returned; otherwise the
-    template is analysed and the file rewritten. A missing, stale (other format version) or
+    template is analyzed and the file rewritten. A missing, stale (other format version) or
     corrupt file is never trusted: it is rebuilt.
 
     Returns (priors, reused: bool, problem: str), problem saying why an existing file was not
@@ -396,7 +396,7 @@ def sample_surface(vertices, faces, count: int = 0, spacing: float = 0.0, iterat
 
 
 # --- generate (Ch. IV): in its own module, re-exported here -----------------------------------
-from .generation import (Annotations, GenerateParams, Generated, generate, hilbert_curve,  # noqa: E402
+from .generate import (Annotations, GenerateParams, Generated, generate, hilbert_curve,  # noqa: E402
                          turtle_walk, random_walk, default_curve_step, check_curve, annotations_from_json,
                          annotations_to_json, mesh_quality)
 

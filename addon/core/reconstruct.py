@@ -1,5 +1,5 @@
 """The Reconstruct pipeline (dissertation Ch. III B.2-B.3, Algorithms 2-4) on numpy arrays:
-recognise analysed templates in a scene cloud, one object at a time, and build one closed
+recognize analyzed templates in a scene cloud, one object at a time, and build one closed
 solid per object found. Re-exported by ``infermod.core``; no ``bpy`` here."""
 from __future__ import annotations
 
@@ -44,7 +44,7 @@ class ReconstructOptions:
     use_viewpoint: bool = True  #: a cloud with a viewpoint (one view): judge candidates by what the scanner could have seen of them
     empty_gap_cells: int = 1  #: with a viewpoint: a direction with no return this many map cells around counts as looked through (-1 = unknown)
     max_below_ground: float = 0.1  #: a candidate with more of its template deeper under the removed ground plane than this share fails (1 = no test)
-    sparse_normal_points: float = 3.0  #: a cloud with fewer points per disc of the smallest delta gets adaptive-neighbourhood normals; 0 = never
+    sparse_normal_points: float = 3.0  #: a cloud with fewer points per disc of the smallest delta gets adaptive-neighborhood normals; 0 = never
     seed: int = 1  #: seeds the analysis, seed rounds and RANSAC: the same inputs give the same result on any thread count
     build_solids: bool = True  #: reconstruct(): build each object's closed mesh (MLS + contouring)
 
@@ -61,7 +61,7 @@ class ReconstructOptions:
 
 @dataclass
 class FoundObject:
-    """One recognised object."""
+    """One recognized object."""
 
     template: str  #: the template's name
     pose: np.ndarray  #: (4, 4) float64 template -> cloud similarity, x_cloud = s R x + t
@@ -165,15 +165,15 @@ def _result(d: dict, objects, normals_estimated: bool) -> ReconstructResult:
 
 def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
                 normals=None, prior_cache: str = "") -> ReconstructResult:
-    """Recognises the templates in the cloud and keeps every object found (the automatic mode).
+    """Recognizes the templates in the cloud and keeps every object found (the automatic mode).
 
     cloud: a Cloud or (N, 3) positions; normals (N, 3) pointing out of the objects (towards
     the scanner) come from ``normals``, else the Cloud's, else are estimated. templates:
     {name: (vertices (V, 3), faces (F, 3))} or [(name, vertices, faces)], in the cloud's units.
     options: ReconstructOptions (or a dict of its fields). prior_cache: a prior library file;
-    templates analysed before with the same parameters are not analysed again.
+    templates analyzed before with the same parameters are not analyzed again.
 
-    Order (as ``infermod reconstruct``): each template is oriented outward and analysed
+    Order (as ``infermod reconstruct``): each template is oriented outward and analyzed
     (Algorithm 1), the cloud's density measured, each template's starting tolerances
     calibrated on synthetic scans of itself, then the scene loop runs and (build_solids) each
     object's closed mesh is built. Raises ValueError for malformed arrays, InfermodError for an

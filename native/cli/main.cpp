@@ -4,11 +4,11 @@
 #include <exception>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "verbs.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"infermod: recognise template meshes in point clouds and rebuild them as solids"};
+  CLI::App app{"infermod: recognize template meshes in point clouds and rebuild them as solids"};
   app.set_version_flag("--version", std::string("infermod ") + INFERMOD_VERSION);
   app.require_subcommand(1);
 

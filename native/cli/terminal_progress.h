@@ -2,7 +2,7 @@
 #include <chrono>
 #include <string>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 
 namespace infermod::cli {
 

@@ -1,5 +1,5 @@
 // `infermod analyze TEMPLATE --out PRIORS.bin`: the template analysis of Algorithm 1 (samples,
-// patches, signatures, weights, neighbour graph), saved as a prior library.
+// patches, signatures, weights, neighbor graph), saved as a prior library.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 #include "infermod/priors/prior_library.h"
 #include "terminal_progress.h"
@@ -99,7 +99,7 @@ int run_analyze(AnalyzeArgs& a) {
 Verb add_analyze_verb(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   auto& o = args->options;
-  auto* sub = app.add_subcommand("analyze", "Analyse a template mesh into priors (samples, patches, signatures, weights, graph)");
+  auto* sub = app.add_subcommand("analyze", "Analyze a template mesh into priors (samples, patches, signatures, weights, graph)");
   sub->add_option("template", args->in, "Template mesh (.ply or .obj)")->required();
   sub->add_option("--out", args->out, "Prior library to write (added to it when it exists)")->required();
   sub->add_option("--json", args->json, "Also write counts, timings and weight statistics as JSON");

@@ -8,7 +8,7 @@
 #include "infermod/cloud/orient_normals.h"
 #include "infermod/cloud/remove_statistical_outliers.h"
 #include "infermod/cloud/voxel_downsample.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 #include "terminal_progress.h"
 #include "verbs.h"
@@ -90,15 +90,15 @@ Verb add_convert_verb(CLI::App& app) {
   auto* sub = app.add_subcommand("convert", "Convert a point cloud between PLY, PCD and XYZ, with optional clean-up and normals");
   sub->add_option("input", a->in, "Input cloud (.ply .pcd .xyz .pts .txt .csv .asc)")->required()->check(CLI::ExistingFile);
   sub->add_option("output", a->out, "Output cloud; format from the extension")->required();
-  sub->add_flag("--estimate-normals", a->estimate, "Estimate normals by k-nearest-neighbour PCA (replaces any in the file)");
-  sub->add_option("--k", a->k, "Neighbours for normal estimation and propagation")->capture_default_str()->check(CLI::Range(3, 1000));
+  sub->add_flag("--estimate-normals", a->estimate, "Estimate normals by k-nearest-neighbor PCA (replaces any in the file)");
+  sub->add_option("--k", a->k, "Neighbors for normal estimation and propagation")->capture_default_str()->check(CLI::Range(3, 1000));
   sub->add_option("--orient", a->orient, "Normal orientation: auto (viewpoint if known, else propagation), viewpoint, propagation, none")
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "viewpoint", "propagation", "none"}));
   sub->add_option("--viewpoint", a->viewpoint, "Sensor position X,Y,Z to orient normals towards")->delimiter(',')->expected(3);
   sub->add_option("--voxel", a->voxel, "Voxel-grid down-sampling cell size (0 = off)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--remove-outliers", a->remove_outliers, "Drop statistical outliers");
-  sub->add_option("--outlier-k", a->outlier_k, "Neighbours for the outlier test")->capture_default_str()->check(CLI::Range(1, 1000));
+  sub->add_option("--outlier-k", a->outlier_k, "Neighbors for the outlier test")->capture_default_str()->check(CLI::Range(1, 1000));
   sub->add_option("--outlier-std", a->outlier_std, "Outlier threshold in standard deviations")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--ascii", a->ascii, "Write ASCII instead of binary (PLY, PCD)");
   return {sub, [a]() { return run_convert(*a); }};

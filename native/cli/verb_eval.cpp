@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/eval/evaluate_result.h"
 #include "infermod/scan/scene_json.h"
 #include "terminal_progress.h"

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/generate/generate_object.h"
 #include "infermod/io/obj.h"
 #include "infermod/io/ply.h"
@@ -164,7 +164,7 @@ Verb add_generate_verb(CLI::App& app) {
   sub->add_option("--seed", a->options.seed, "Seed of sampling, generated curves and interchange picks")->capture_default_str();
   sub->add_option("--sample-spacing", a->options.sample_spacing, "Surface sample spacing (0 = diagonal / 50)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--node-spacing", a->options.node_spacing, "Patch (graph node) spacing (0 = diagonal / 10)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  sub->add_option("--support", a->options.support_required, "Fitted neighbours a patch needs before it is validated")->capture_default_str()->check(CLI::Range(1, 64));
+  sub->add_option("--support", a->options.support_required, "Fitted neighbors a patch needs before it is validated")->capture_default_str()->check(CLI::Range(1, 64));
   sub->add_option("--strip-width", a->options.strip_width, "Articulation strip width (0 = 1.5 x sample spacing)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--voxel", a->options.mesh.grid.voxel_size, "Voxel size of the solid (0 = 1.5 x sample spacing x stretch)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-projection", [a](std::int64_t) { a->options.mesh.project = false; },

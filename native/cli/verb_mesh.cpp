@@ -6,7 +6,7 @@
 #include <string>
 
 #include "infermod/cloud/estimate_oriented_normals.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/obj.h"
 #include "infermod/io/ply.h"
 #include "infermod/io/read_file.h"
@@ -87,7 +87,7 @@ Verb add_mesh_verb(CLI::App& app) {
                   "Drop components enclosing less than this fraction of the largest")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_flag("--no-projection", [a](std::int64_t) { a->options.project = false; }, "Samples already lie on the surface: skip the MLS projection");
   sub->add_flag("--estimate-normals", a->estimate, "Estimate and orient normals first (needed when the file has none)");
-  sub->add_option("--k", a->k, "Neighbours for --estimate-normals")->capture_default_str()->check(CLI::Range(3, 1000));
+  sub->add_option("--k", a->k, "Neighbors for --estimate-normals")->capture_default_str()->check(CLI::Range(3, 1000));
   sub->add_flag("--ascii", a->ascii, "Write ASCII PLY");
   return {sub, [a]() { return run_mesh(*a); }};
 }

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 #include "infermod/scan/pile_scene.h"
 #include "infermod/scan/scene_json.h"

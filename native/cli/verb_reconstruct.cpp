@@ -1,4 +1,4 @@
-// `infermod reconstruct CLOUD --template NAME=PATH ... --out DIR`: recognise the templates in a
+// `infermod reconstruct CLOUD --template NAME=PATH ... --out DIR`: recognize the templates in a
 // scene cloud and write one closed mesh per object found, with RESULT.json (docs/formats.md).
 #include <algorithm>
 #include <filesystem>
@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "infermod/cloud/estimate_oriented_normals.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/ply.h"
 #include "infermod/io/read_file.h"
 #include "infermod/recognize/reconstruct_scene.h"
@@ -88,8 +88,8 @@ int run_reconstruct(ReconstructArgs& a) {
     if (m.holes_filled) std::printf("            %-16s %d holes closed\n", "", m.holes_filled);
   }
   const double analysis_s = t.seconds();
-  const bool analysed_any = std::any_of(models.begin(), models.end(), [](const TemplateModel& m) { return !m.priors_reused; });
-  if (!a.priors_cache.empty() && analysed_any) library.save(a.priors_cache);
+  const bool analyzed_any = std::any_of(models.begin(), models.end(), [](const TemplateModel& m) { return !m.priors_reused; });
+  if (!a.priors_cache.empty() && analyzed_any) library.save(a.priors_cache);
 
   // Calibration needs the scene's density and noise; measure them on the cloud.
   t = Stopwatch();
@@ -166,12 +166,12 @@ int run_reconstruct(ReconstructArgs& a) {
 
 Verb add_reconstruct_verb(CLI::App& app) {
   auto a = std::make_shared<ReconstructArgs>();
-  auto* sub = app.add_subcommand("reconstruct", "Recognise templates in a scene cloud; one closed mesh per object found");
+  auto* sub = app.add_subcommand("reconstruct", "Recognize templates in a scene cloud; one closed mesh per object found");
   sub->add_option("cloud", a->cloud, "Scene point cloud (.ply .pcd .xyz ...); normals are estimated when absent")->required()->check(CLI::ExistingFile);
   sub->add_option("--template", a->templates, "NAME=PATH of a template mesh (.obj .ply); repeat for several")->required();
   sub->add_option("--out", a->out, "Output folder for the meshes and RESULT.json")->required();
   sub->add_option("--report", a->report, "RESULT.json path (default OUT/RESULT.json)");
-  sub->add_option("--priors-cache", a->priors_cache, "Prior library file: templates analysed before are not analysed again");
+  sub->add_option("--priors-cache", a->priors_cache, "Prior library file: templates analyzed before are not analyzed again");
   auto& an = a->model.analysis;
   sub->add_option("--delta", an.delta, "Support radius delta (length; 0 = --delta-fraction x template diagonal)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--delta-fraction", an.delta_fraction, "delta as a fraction of each template's diagonal")->capture_default_str()->check(CLI::PositiveNumber);
@@ -189,7 +189,7 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--ground", a->ground, "Remove the dominant plane first: auto, on, off")->capture_default_str()->check(CLI::IsMember({"auto", "on", "off"}));
   sub->add_option("--max-objects", a->options.max_objects, "Stop after this many objects (0 = no limit)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", a->options.seed, "Random seed")->capture_default_str();
-  sub->add_option("--k", a->k, "Neighbours for normal estimation when the cloud has none")->capture_default_str()->check(CLI::Range(3, 1000));
+  sub->add_option("--k", a->k, "Neighbors for normal estimation when the cloud has none")->capture_default_str()->check(CLI::Range(3, 1000));
   sub->add_flag("--no-solids", a->no_solids, "Skip the MLS solids (poses only)");
   sub->add_option("--min-purity", a->options.min_purity, "Fraction of the points in an object's box it must explain")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   sub->add_option("--normal-weight", a->options.normal_weight, "Weight of the normal moments in the descriptor (0 = the dissertation's moment signature)")->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -233,7 +233,7 @@ Verb add_reconstruct_verb(CLI::App& app) {
                   "through (-1 = unknown; for a sensor with holes on dark or shiny surfaces)")
       ->capture_default_str()->check(CLI::Range(-1, 100));
   sub->add_flag("!--no-viewpoint", a->options.use_viewpoint, "Ignore the viewpoint (verification by the whole template, as for several views)");
-  sub->add_option("--sparse-normals", a->options.sparse_normal_points, "Re-estimate the normals (adaptive neighbourhoods) of a cloud with fewer points than this "
+  sub->add_option("--sparse-normals", a->options.sparse_normal_points, "Re-estimate the normals (adaptive neighborhoods) of a cloud with fewer points than this "
                   "per disc of the smallest delta (0 = never)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--min-coverage", a->options.min_coverage, "Fraction of a template's surface the cloud must support")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   return {sub, [a]() {

@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 #include "infermod/scan/scene_json.h"
 #include "infermod/scan/simulate_scan.h"
@@ -23,7 +23,7 @@ struct ScanArgs {
   bool no_ground = false, ascii = false;
 };
 
-// Lines "x y z" (look at the scene centre) or "x y z tx ty tz"; '#' starts a comment.
+// Lines "x y z" (look at the scene center) or "x y z tx ty tz"; '#' starts a comment.
 void read_viewpoints(const std::string& path, ScanOptions& o) {
   std::ifstream in(path);
   INFERMOD_CHECK(in, "--viewpoints " << path << ": cannot open the file");

@@ -5,7 +5,7 @@
 #include "infermod/cloud/orient_normals.h"
 #include "infermod/cloud/remove_statistical_outliers.h"
 #include "infermod/cloud/voxel_downsample.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod::python {
 

@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod::python {
 

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/geometry/point_cloud.h"
 
 namespace infermod::python {

@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "bind_common.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/eval/mesh_quality.h"
 #include "infermod/generate/generate_object.h"
 

@@ -1,7 +1,7 @@
 #include <pybind11/stl.h>
 
 #include "bind_common.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 
 namespace infermod::python {

@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "bind_common.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/priors/analyze_template.h"
 #include "infermod/priors/prior_library.h"
 #include "infermod/sampling/uniform_sampling.h"

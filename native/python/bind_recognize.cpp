@@ -12,7 +12,7 @@
 
 #include "bind_common.h"
 #include "infermod/cloud/estimate_oriented_normals.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/recognize/reconstruct_scene.h"
 #include "infermod/recognize/template_model.h"
 
@@ -183,7 +183,7 @@ class Reconstructor {
     }
     auto t = Clock::now();
     for (std::size_t i = 0; i < inputs.size(); ++i) {
-      prog.step(0.3 * static_cast<double>(i) / static_cast<double>(inputs.size()), "analysing template " + inputs[i].name);
+      prog.step(0.3 * static_cast<double>(i) / static_cast<double>(inputs.size()), "analyzing template " + inputs[i].name);
       models_.push_back(prepare_template(inputs[i].name, std::move(inputs[i].mesh), o.model,
                                          prior_cache.empty() ? nullptr : &library, prog, density));
     }

@@ -1,7 +1,7 @@
 // Binding of the surface module: MLS projection and meshing. Docstrings live in
 // addon/core/__init__.py.
 #include "bind_common.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/surface/mesh_from_samples.h"
 #include "infermod/surface/mls_project.h"
 
@@ -9,14 +9,14 @@ namespace infermod::python {
 
 namespace {
 
-MlsOptions mls_options(float h, float h_factor, float c, float support, int max_neighbours, int max_iterations,
+MlsOptions mls_options(float h, float h_factor, float c, float support, int max_neighbors, int max_iterations,
                        float tolerance, float bracket) {
   MlsOptions o;
   o.h = h;
   o.h_factor = h_factor;
   o.c = c;
   o.support = support;
-  o.max_neighbours = max_neighbours;
+  o.max_neighbors = max_neighbors;
   o.max_iterations = max_iterations;
   o.tolerance = tolerance;
   o.bracket = bracket;
@@ -28,12 +28,12 @@ MlsOptions mls_options(float h, float h_factor, float c, float support, int max_
 void bind_surface(py::module_& m) {
   const MlsOptions dm;
   m.def("mls_project", [](const py::array& points, const py::array& normals, const py::object& queries, float h,
-                          float h_factor, float c, float support, int max_neighbours, int max_iterations, float tolerance,
+                          float h_factor, float c, float support, int max_neighbors, int max_iterations, float tolerance,
                           float bracket, py::object progress) {
     const Points p = points_from_array(points, "points");
     const Points n = points_from_array(normals, "normals");
     const Points q = queries.is_none() ? p : points_from_array(queries.cast<py::array>(), "queries");
-    const MlsOptions o = mls_options(h, h_factor, c, support, max_neighbours, max_iterations, tolerance, bracket);
+    const MlsOptions o = mls_options(h, h_factor, c, support, max_neighbors, max_iterations, tolerance, bracket);
     PyProgress prog(std::move(progress));
     MlsResult r;
     {
@@ -51,7 +51,7 @@ void bind_surface(py::module_& m) {
     return out;
   }, py::arg("points"), py::arg("normals"), py::arg("queries") = py::none(), py::arg("h") = dm.h,
      py::arg("h_factor") = dm.h_factor, py::arg("c") = dm.c, py::arg("support") = dm.support,
-     py::arg("max_neighbours") = dm.max_neighbours, py::arg("max_iterations") = dm.max_iterations,
+     py::arg("max_neighbors") = dm.max_neighbors, py::arg("max_iterations") = dm.max_iterations,
      py::arg("tolerance") = dm.tolerance, py::arg("bracket") = dm.bracket, py::arg("progress") = py::none());
 
   const MeshFromSamplesOptions dmesh;

@@ -16,7 +16,7 @@ SMALL_PLY = os.path.join(TEST_DATA, "small_cloud_normals_colors.ply")
 # --- helpers ---------------------------------------------------------------------------------
 
 def read_ascii_ply(path):
-    """An independent reader for the small test file: (positions, normals, uchar colours)."""
+    """An independent reader for the small test file: (positions, normals, uchar colors)."""
     with open(path) as f:
         lines = f.read().splitlines()
     end = lines.index("end_header")
@@ -40,11 +40,11 @@ def write_xyz(path, points):
     np.savetxt(path, points, fmt="%.7f")
 
 
-def sphere(n, radius, centre, seed):
+def sphere(n, radius, center, seed):
     rng = np.random.default_rng(seed)
     d = rng.normal(size=(n, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
-    return np.asarray(centre) + radius * d, d
+    return np.asarray(center) + radius * d, d
 
 
 def import_cloud(path, **kw):
@@ -120,7 +120,7 @@ def test_file_import_menu_has_entry(addon):
 
 # --- imports ---------------------------------------------------------------------------------
 
-def test_small_cloud_keeps_file_normals_and_colours(addon, addon_core, clean_scene):
+def test_small_cloud_keeps_file_normals_and_colors(addon, addon_core, clean_scene):
     P, N, C = read_ascii_ply(SMALL_PLY)
     # The trap: Blender's own vertex normals of loose vertices are normalize(position).
     radial = P / np.linalg.norm(P, axis=1, keepdims=True)
@@ -132,7 +132,7 @@ def test_small_cloud_keeps_file_normals_and_colours(addon, addon_core, clean_sce
     np.testing.assert_allclose(vector_attribute(ob, "infer_normal"), N, atol=1e-6)
 
     rgba = color_attribute(ob, "infer_color")
-    expected = addon_core.read_point_cloud(SMALL_PLY).colors  # the core's colour convention
+    expected = addon_core.read_point_cloud(SMALL_PLY).colors  # the core's color convention
     np.testing.assert_allclose(rgba[:, :3], expected, atol=1e-6)
     np.testing.assert_array_equal(rgba[:, 3], 1.0)
     # ... and that convention is monotonic in the file's bytes, channel by channel.
@@ -150,12 +150,12 @@ def test_small_cloud_keeps_file_normals_and_colours(addon, addon_core, clean_sce
     assert clouds, "no evaluated point cloud for the imported object"
     assert len(clouds[0].data.points) == 300
     assert {"infer_normal", "infer_color"} <= set(clouds[0].data.attributes.keys())
-    assert clouds[0].data.materials[0].name == "infermod Point Colour"
+    assert clouds[0].data.materials[0].name == "infermod Point Color"
 
 
 def test_normals_are_estimated_when_the_file_has_none(addon, clean_scene, tmp_path):
-    centre = (1.5, -0.5, 2.0)  # off the origin, so Blender's own vertex normals would be wrong
-    P, radial = sphere(3000, 0.4, centre, seed=3)
+    center = (1.5, -0.5, 2.0)  # off the origin, so Blender's own vertex normals would be wrong
+    P, radial = sphere(3000, 0.4, center, seed=3)
     path = tmp_path / "sphere.xyz"
     write_xyz(path, P)
     ob = import_cloud(path, k=16)
@@ -186,16 +186,16 @@ def test_too_few_points_for_normals_still_import(addon, clean_scene, tmp_path):
 
 
 def test_voxel_downsampling_and_outlier_removal(addon, clean_scene, tmp_path):
-    centre = np.array([0.0, 1.0, 0.0])
-    P, _ = sphere(4000, 0.5, centre, seed=5)
+    center = np.array([0.0, 1.0, 0.0])
+    P, _ = sphere(4000, 0.5, center, seed=5)
     rng = np.random.default_rng(6)
-    far = centre + rng.uniform(3.0, 5.0, size=(20, 3)) * rng.choice([-1.0, 1.0], size=(20, 3))
+    far = center + rng.uniform(3.0, 5.0, size=(20, 3)) * rng.choice([-1.0, 1.0], size=(20, 3))
     path = tmp_path / "noisy.xyz"
     write_xyz(path, np.vstack([P, far]))
 
     ob = import_cloud(path, remove_outliers=True, estimate_normals=False)
     kept = positions(ob)
-    assert np.linalg.norm(kept - centre, axis=1).max() < 0.6, "an outlier survived"
+    assert np.linalg.norm(kept - center, axis=1).max() < 0.6, "an outlier survived"
     assert len(kept) >= 0.95 * 4000
 
     ob = import_cloud(path, voxel_size=0.1, estimate_normals=False)

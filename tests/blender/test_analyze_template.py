@@ -1,4 +1,4 @@
-"""The template-analysis operator inside Blender (issue 3): overlays of the samples coloured by
+"""The template-analysis operator inside Blender (issue 3): overlays of the samples colored by
 feature and occlusion weight, the cache, and failure without side effects."""
 import bpy
 import numpy as np
@@ -17,7 +17,7 @@ def weights(ob):
     return a
 
 
-def colours(ob):
+def colors(ob):
     attr = ob.data.attributes["infer_color"]
     a = np.empty(len(attr.data) * 4, dtype=np.float32)
     attr.data.foreach_get("color", a)
@@ -62,8 +62,8 @@ def test_cube_overlays_show_corner_features(addon, clean_scene):
     assert w.max() == pytest.approx(1.0)
     corner_distance = np.linalg.norm(np.abs(local) - 1.0, axis=1)
     assert corner_distance[np.argmax(w)] < 0.15 * np.sqrt(12)
-    # Lighter is higher: the colour is monotone in the weight.
-    c = colours(feat)[:, 0]
+    # Lighter is higher: the color is monotone in the weight.
+    c = colors(feat)[:, 0]
     order = np.argsort(w)
     assert np.all(np.diff(c[order]) >= -1e-6)
     wo = weights(occl)

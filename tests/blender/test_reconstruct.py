@@ -1,5 +1,5 @@
 """infermod.reconstruct inside Blender (issue 6): the synthetic scene of
-tests/python/reconstruct_scene.py imported as a point cloud, its two box templates as mesh
+tests/python/box_scene.py imported as a point cloud, its two box templates as mesh
 objects in a collection, the operator run headless (execute), and its failure paths."""
 import importlib
 import json
@@ -13,7 +13,7 @@ import pytest
 from mathutils import Matrix
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
-import reconstruct_scene as scene  # noqa: E402
+import box_scene as scene  # noqa: E402
 
 TEMPLATES = "infermod test templates"
 

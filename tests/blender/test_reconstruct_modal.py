@@ -13,7 +13,7 @@ import pytest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "python"))
-import reconstruct_scene as scene  # noqa: E402
+import box_scene as scene  # noqa: E402
 
 
 @pytest.fixture(scope="module")

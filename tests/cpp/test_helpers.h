@@ -32,8 +32,8 @@ inline std::string temp_path(const std::string& name) {
   return (dir / name).string();
 }
 
-/// n points uniformly distributed on a sphere (radius, centre) with exact outward normals.
-inline PointCloud sphere_cloud(int n, float radius = 1.0f, Eigen::Vector3f centre = Eigen::Vector3f::Zero(),
+/// n points uniformly distributed on a sphere (radius, center) with exact outward normals.
+inline PointCloud sphere_cloud(int n, float radius = 1.0f, Eigen::Vector3f center = Eigen::Vector3f::Zero(),
                                unsigned seed = 1) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.0f, 1.0f);
@@ -44,7 +44,7 @@ inline PointCloud sphere_cloud(int n, float radius = 1.0f, Eigen::Vector3f centr
     Eigen::Vector3f d(g(rng), g(rng), g(rng));
     d.normalize();
     c.normals.row(i) = d.transpose();
-    c.positions.row(i) = (centre + radius * d).transpose();
+    c.positions.row(i) = (center + radius * d).transpose();
   }
   return c;
 }

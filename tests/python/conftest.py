@@ -27,9 +27,9 @@ def shared_data():
     return get
 
 
-def sphere(n, radius=1.0, centre=(0.0, 0.0, 0.0), seed=0):
+def sphere(n, radius=1.0, center=(0.0, 0.0, 0.0), seed=0):
     """n points uniformly on a sphere and their exact outward normals."""
     rng = np.random.default_rng(seed)
     d = rng.normal(size=(n, 3))
     d /= np.linalg.norm(d, axis=1, keepdims=True)
-    return (np.asarray(centre) + radius * d).astype(np.float32), d.astype(np.float32)
+    return (np.asarray(center) + radius * d).astype(np.float32), d.astype(np.float32)

@@ -6,12 +6,12 @@ from infermod import core
 from conftest import sphere
 
 
-def outward_fraction(p, n, centre=(0.0, 0.0, 0.0)):
-    return float(np.mean(np.einsum("ij,ij->i", n, p - np.asarray(centre, dtype=np.float32)) > 0))
+def outward_fraction(p, n, center=(0.0, 0.0, 0.0)):
+    return float(np.mean(np.einsum("ij,ij->i", n, p - np.asarray(center, dtype=np.float32)) > 0))
 
 
 def test_sphere_normals_point_outward_by_propagation():
-    p, exact = sphere(20000, radius=2.0, centre=(1.0, -3.0, 0.5), seed=5)
+    p, exact = sphere(20000, radius=2.0, center=(1.0, -3.0, 0.5), seed=5)
     n = core.estimate_normals(p, k=16)
     assert n.shape == p.shape and n.dtype == np.float32
     np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-4)

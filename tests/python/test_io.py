@@ -7,7 +7,7 @@ from conftest import sphere
 
 
 @pytest.mark.parametrize("name,ascii", [("c.ply", False), ("c.ply", True), ("c.pcd", False), ("c.pcd", True), ("c.xyz", True)])
-def test_round_trip_keeps_positions_normals_and_colours(tmp_path, name, ascii):
+def test_round_trip_keeps_positions_normals_and_colors(tmp_path, name, ascii):
     p, n = sphere(500, seed=3)
     colors = np.random.default_rng(1).integers(0, 256, size=(500, 3)).astype(np.float32) / 255.0
     path = str(tmp_path / name)
@@ -16,7 +16,7 @@ def test_round_trip_keeps_positions_normals_and_colours(tmp_path, name, ascii):
     assert len(c) == 500
     np.testing.assert_allclose(c.positions, p, atol=1e-5)
     np.testing.assert_allclose(c.normals, n, atol=1e-5)
-    # colours travel as 8-bit values in every format
+    # colors travel as 8-bit values in every format
     np.testing.assert_allclose(c.colors, colors, atol=0.5 / 255 + 1e-6)
     assert c.positions.dtype == np.float32 and c.positions.flags.c_contiguous
 

@@ -91,8 +91,8 @@ def test_frames_map_subsamples_to_canonical_position_and_edges_chain_frames():
         assert np.allclose(p.edge_relative[e] @ p.frames[i], p.frames[j], atol=1e-8)
         assert np.allclose(p.edge_offsets[e], p.samples[j].astype(np.float64) - p.samples[i], atol=1e-6)
     nodes, dist = p.ring(5)
-    neighbours = set(p.edges[p.edges[:, 0] == 5, 1]) | set(p.edges[p.edges[:, 1] == 5, 0])
-    assert set(nodes[dist == 1]) == neighbours
+    neighbors = set(p.edges[p.edges[:, 0] == 5, 1]) | set(p.edges[p.edges[:, 1] == 5, 0])
+    assert set(nodes[dist == 1]) == neighbors
     assert set(dist) <= {1, 2}
 
 

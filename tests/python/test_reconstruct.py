@@ -1,4 +1,4 @@
-"""The Reconstruct binding on a synthetic scan with known poses (reconstruct_scene.py)."""
+"""The Reconstruct binding on a synthetic scan with known poses (box_scene.py)."""
 import dataclasses
 import json
 import os
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import reconstruct_scene as scene  # noqa: E402
+import box_scene as scene  # noqa: E402
 
 from infermod import core  # noqa: E402
 
@@ -58,8 +58,8 @@ def test_reconstruct_finds_every_box_at_its_pose(result, cloud):
         assert o.removed_points.max() < len(cloud)
         # the solid: a closed mesh around the posed box
         assert o.vertices.dtype == np.float32 and o.faces.dtype == np.int32 and len(o.faces) > 0
-        centre = o.vertices.mean(axis=0)
-        assert np.linalg.norm(centre - o.pose[:3, 3]) < 0.1 * scene.diameter(o.template)
+        center = o.vertices.mean(axis=0)
+        assert np.linalg.norm(center - o.pose[:3, 3]) < 0.1 * scene.diameter(o.template)
     assert not result.normals_estimated
     assert {t["name"] for t in result.templates} == set(scene.BOXES)
     assert all(t["tol_root"] > 0 and t["tol_ring"] > 0 for t in result.templates)

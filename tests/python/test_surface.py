@@ -55,7 +55,7 @@ def test_mesh_from_samples_sphere_is_closed_outward_and_accurate():
     assert v.dtype == np.float32 and f.dtype == np.int32
     undirected, directed = edge_counts(f)
     assert (undirected == 2).all(), "every edge must lie in exactly two faces"
-    assert (directed == 1).all(), "neighbouring faces must wind consistently"
+    assert (directed == 1).all(), "neighboring faces must wind consistently"
     volume = signed_volume(v, f)
     assert volume == pytest.approx(4.0 / 3.0 * np.pi, rel=0.01)
     assert np.abs(np.linalg.norm(v, axis=1) - 1).max() < 0.01

@@ -1,5 +1,5 @@
-"""infermod.analyze_template: the active mesh analysed into priors (Algorithm 1), shown
-as two point overlays, the samples coloured by feature-density weight (Eq. 3.5) and by
+"""infermod.analyze_template: the active mesh analyzed into priors (Algorithm 1), shown
+as two point overlays, the samples colored by feature-density weight (Eq. 3.5) and by
 ambient-occlusion weight (Eq. 3.6), lighter meaning higher (the pictures of Fig. 16): what the
 matcher will trust.
 
@@ -32,7 +32,7 @@ def cache_path() -> str:
 
 
 def weight_colors(w: np.ndarray) -> np.ndarray:
-    """(N,) weights in [0, 1] as (N, 3) linear grey, lighter = higher (0 stays faintly visible)."""
+    """(N,) weights in [0, 1] as (N, 3) linear gray, lighter = higher (0 stays faintly visible)."""
     g = (0.03 + 0.97 * np.clip(np.asarray(w, np.float64), 0.0, 1.0)).astype(np.float32)
     return np.repeat(g[:, None], 3, axis=1)
 
@@ -49,7 +49,7 @@ def mesh_arrays(ob):
 
 
 class INFERMOD_OT_analyze_template(bpy.types.Operator):
-    """Analyse the active mesh as a template (samples, patches, signatures, weights, neighbour graph) and show its samples coloured by feature and by occlusion weight"""
+    """Analyze the active mesh as a template (samples, patches, signatures, weights, neighbor graph) and show its samples colored by feature and by occlusion weight"""
 
     bl_idname = "infermod.analyze_template"
     bl_label = "Analyze Template"
@@ -90,7 +90,7 @@ class INFERMOD_OT_analyze_template(bpy.types.Operator):
         try:
             v, f = mesh_arrays(ob)
             if len(f) == 0:
-                raise ValueError("'%s' has no faces to analyse" % ob.name)
+                raise ValueError("'%s' has no faces to analyze" % ob.name)
             progress = lambda fr, _msg: wm.progress_update(int(1000 * fr))
             if self.use_cache:
                 priors, reused, _problem = core.analyze_cached(cache_path(), ob.name, v, f, params, progress)
@@ -123,7 +123,7 @@ class INFERMOD_OT_analyze_template(bpy.types.Operator):
             other.select_set(False)
         ob.select_set(True)
         context.view_layer.objects.active = ob
-        self.report({'INFO'}, "Analysed '%s': %d priors, %d graph edges, delta %.4g%s in %.2f s" % (
+        self.report({'INFO'}, "Analyzed '%s': %d priors, %d graph edges, delta %.4g%s in %.2f s" % (
             ob.name, len(priors), len(priors.edges), priors.delta, " (cached)" if reused else "",
             time.perf_counter() - t0))
         return {'FINISHED'}

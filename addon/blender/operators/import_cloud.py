@@ -30,12 +30,12 @@ class INFERMOD_OT_import_cloud(bpy.types.Operator, ImportHelper):
 
     estimate_normals: BoolProperty(
         name="Estimate Normals",
-        description="Estimate normals (k-nearest-neighbour PCA) when the file has none; oriented "
+        description="Estimate normals (k-nearest-neighbor PCA) when the file has none; oriented "
                     "towards the file's viewpoint when it records one, else by propagation",
         default=True)
     k: IntProperty(
-        name="Neighbours",
-        description="Neighbours used for normal estimation and outlier statistics",
+        name="Neighbors",
+        description="Neighbors used for normal estimation and outlier statistics",
         default=16, min=3, max=256)
     voxel_size: FloatProperty(
         name="Voxel Size",
@@ -43,7 +43,7 @@ class INFERMOD_OT_import_cloud(bpy.types.Operator, ImportHelper):
         default=0.0, min=0.0, soft_max=1.0, precision=4, subtype='DISTANCE')
     remove_outliers: BoolProperty(
         name="Remove Outliers",
-        description="Drop points whose mean distance to their neighbours is more than two "
+        description="Drop points whose mean distance to their neighbors is more than two "
                     "standard deviations above the average",
         default=False)
     point_radius: FloatProperty(

@@ -196,7 +196,7 @@ class INFERMOD_OT_push(_JobOperator, bpy.types.Operator):
     bl_label = "Push"
     __annotations__ = {
         "point": FloatVectorProperty(name="Point", default=(0.0, 0.0, -0.3), subtype='TRANSLATION',
-                                     description="Where the pusher starts (its centre)"),
+                                     description="Where the pusher starts (its center)"),
         "direction": FloatVectorProperty(name="Direction", default=(0.0, 0.0, 1.0), subtype='DIRECTION'),
         "distance": FloatProperty(name="Distance", default=0.5, min=0.0, unit='LENGTH',
                                   description="How far the pusher travels before it goes back"),

@@ -1,4 +1,4 @@
-"""infermod.reconstruct: recognise the template collection's meshes in the active point cloud
+"""infermod.reconstruct: recognize the template collection's meshes in the active point cloud
 and add one object per object found, in a new "Reconstruction" collection.
 
 What runs where: the native work (template analysis, calibration, the scene loop, the solids)
@@ -18,7 +18,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from ... import core
-from .. import reconstruct_scene as rs
+from .. import reconstruct_data as rs
 from ..errors import user_error_types
 from .analyze_template import cache_path
 
@@ -66,7 +66,7 @@ class _Worker:
 
 
 class INFERMOD_OT_reconstruct(bpy.types.Operator):
-    """Recognise the template collection's meshes in the active point cloud and add one object per object found (its solid, or an instance of the template), in a new collection"""
+    """Recognize the template collection's meshes in the active point cloud and add one object per object found (its solid, or an instance of the template), in a new collection"""
 
     bl_idname = "infermod.reconstruct"
     bl_label = "Reconstruct"

@@ -21,7 +21,7 @@ def speeds(prev: np.ndarray, cur: np.ndarray, radii: np.ndarray, dt: float) -> n
     """Per-body speed estimate in m/s from two stacks of 4x4 world matrices (N, 4, 4).
 
     Linear speed of the origin plus angular speed times the body's radius (so a body spinning
-    in place counts as moving). ``radii`` (N,) in metres, ``dt`` seconds between the poses."""
+    in place counts as moving). ``radii`` (N,) in meters, ``dt`` seconds between the poses."""
     lin = np.linalg.norm(cur[:, :3, 3] - prev[:, :3, 3], axis=1)
     # rotation change R_cur R_prev^T; its angle from the trace (scale removed column-wise)
     def rot(m):
@@ -58,7 +58,7 @@ def batches(count: int, batch_size: int) -> List[range]:
 
 def drop_offsets(sizes: Sequence[float], jitter: float, seed: int) -> np.ndarray:
     """(N, 2) xy offsets for one batch: a square grid of cells as wide as the largest object,
-    centred on the heap, plus a seeded jitter of up to ``jitter`` times the cell size."""
+    centered on the heap, plus a seeded jitter of up to ``jitter`` times the cell size."""
     n = len(sizes)
     if n == 0:
         return np.zeros((0, 2))

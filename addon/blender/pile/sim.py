@@ -167,7 +167,7 @@ def set_collision_margin(ob):
 
     Bullet rounds every convex shape by its margin (Blender embeds it by shrinking the hull), so
     with 4 cm a 20 cm box resting on an edge or corner shows its mesh 1.7 or 2.9 cm below the
-    ground it touches. A margin proportional to the size keeps that below a millimetre or two."""
+    ground it touches. A margin proportional to the size keeps that below a millimeter or two."""
     rb = ob.rigid_body
     rb.use_margin = True
     rb.collision_margin = min(max(0.01 * max(ob.dimensions), 0.001), 0.04)
@@ -289,9 +289,9 @@ def passive_shape(ob) -> str:
     if used in ('CONVEX_HULL', 'MESH'):
         return used
     d = sorted(ob.dimensions)
-    centred = max(abs(sum(c[i] for c in ob.bound_box)) / 8 for i in range(3)) <= 1e-3 * max(d[2], 1e-9)
-    if centred and (d[2] > 0 and d[0] <= 0.02 * d[2] or ob.name.startswith("infermod_ground")):
-        return 'BOX'  # Blender's BOX is the bounding box centred on the origin
+    centered = max(abs(sum(c[i] for c in ob.bound_box)) / 8 for i in range(3)) <= 1e-3 * max(d[2], 1e-9)
+    if centered and (d[2] > 0 and d[0] <= 0.02 * d[2] or ob.name.startswith("infermod_ground")):
+        return 'BOX'  # Blender's BOX is the bounding box centered on the origin
     return 'MESH'
 
 
@@ -304,7 +304,7 @@ def add_ground(scene, z, half_size):
     bm.to_mesh(me)
     bm.free()
     ob = bpy.data.objects.new("infermod_ground", me)
-    ob.location.z = z - 0.5  # centred on its origin: Blender's BOX shape is centred there
+    ob.location.z = z - 0.5  # centered on its origin: Blender's BOX shape is centered there
     scene.collection.objects.link(ob)
     return ob
 
@@ -427,13 +427,13 @@ class Job:
         offsets = logic.drop_offsets(sizes, self.jitter, self.st.seed + index)
         for ob, off in zip(batch, offsets):
             lo, hi = world_bbox(ob)
-            centre = (lo + hi) / 2
-            ob.location += Vector((c[0] + off[0] - centre[0], c[1] + off[1] - centre[1],
+            center = (lo + hi) / 2
+            ob.location += Vector((c[0] + off[0] - center[0], c[1] + off[1] - center[1],
                                    top + self.gap - lo[2]))
         bpy.context.view_layer.update()
 
     def _add_push_field(self):
-        """A kinematic paddle (a box ``size`` wide, centred at ``point``) that travels
+        """A kinematic paddle (a box ``size`` wide, centered at ``point``) that travels
         ``distance`` along ``direction`` over the push frames and back over as many again:
         the dissertation's push under a pile. (Force fields were tried first: in 3.4 and 4.5
         headless they did not move rigid bodies at all.)"""

@@ -7,18 +7,18 @@
 #include <cmath>
 
 #include "cloud/detail/check_positions.h"
-#include "cloud/detail/neighbourhood_scatter.h"
-#include "infermod/core/error.h"
+#include "cloud/detail/neighborhood_scatter.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
-#include "sampling/detail/random.h"
+#include "infermod/base/random.h"
 
 namespace infermod {
 namespace {
 
-// Standard deviation of the neighbours along their least principal axis, or -1 for too few.
-double normal_spread(const Points& positions, const Indices& neighbours, std::int32_t min_neighbours) {
-  if (static_cast<std::int32_t>(neighbours.size()) < min_neighbours) return -1.0;
-  const Eigen::Matrix3d cov = detail::neighbourhood_scatter(positions, neighbours) / static_cast<double>(neighbours.size() - 1);
+// Standard deviation of the neighbors along their least principal axis, or -1 for too few.
+double normal_spread(const Points& positions, const Indices& neighbors, std::int32_t min_neighbors) {
+  if (static_cast<std::int32_t>(neighbors.size()) < min_neighbors) return -1.0;
+  const Eigen::Matrix3d cov = detail::neighborhood_scatter(positions, neighbors) / static_cast<double>(neighbors.size() - 1);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov, Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
 }
@@ -35,12 +35,12 @@ NoiseEstimate estimate_noise(const Points& positions, const NoiseEstimationOptio
   INFERMOD_CHECK(positions.rows() >= 3, "estimate_noise: need at least 3 points, got " << positions.rows());
   INFERMOD_CHECK(o.radius > 0.0 && std::isfinite(o.radius), "estimate_noise: radius must be > 0, got " << o.radius);
   INFERMOD_CHECK(o.quantile > 0.0 && o.quantile < 1.0, "estimate_noise: quantile must be in (0, 1), got " << o.quantile);
-  INFERMOD_CHECK(o.samples >= 1 && o.min_neighbours >= 4 && o.radius_sigmas > 0.0, "estimate_noise: bad options");
+  INFERMOD_CHECK(o.samples >= 1 && o.min_neighbors >= 4 && o.radius_sigmas > 0.0, "estimate_noise: bad options");
   detail::check_finite_positions(positions, "estimate_noise");
   const KdTree tree(positions);
   const auto n = static_cast<std::int32_t>(positions.rows());
   std::vector<std::int32_t> sample;
-  detail::Rng rng(o.seed);
+  Rng rng(o.seed);
   for (std::int32_t k = 0; k < std::min(n, o.samples); ++k)
     sample.push_back(n <= o.samples ? k : static_cast<std::int32_t>(rng.next() % static_cast<std::uint64_t>(n)));
   NoiseEstimate est;
@@ -49,12 +49,12 @@ NoiseEstimate estimate_noise(const Points& positions, const NoiseEstimationOptio
     std::vector<double> spread(sample.size());
     tbb::parallel_for(std::size_t{0}, sample.size(), [&](std::size_t k) {
       spread[k] = normal_spread(positions, tree.radius(positions.row(sample[k]).transpose(), static_cast<float>(est.radius)),
-                                o.min_neighbours);
+                                o.min_neighbors);
     });
     spread.erase(std::remove_if(spread.begin(), spread.end(), [](double s) { return s < 0.0; }), spread.end());
     est.measured = static_cast<std::int32_t>(spread.size());
     est.sigma = spread.empty() ? 0.0 : quantile(spread, o.quantile);
-    // Too few neighbours in most balls also means a ball narrower than the noise (the points
+    // Too few neighbors in most balls also means a ball narrower than the noise (the points
     // spread through a slab), or a sparse cloud.
     const bool wide_enough = 2 * est.measured >= static_cast<std::int32_t>(sample.size()) && est.radius >= o.radius_sigmas * est.sigma;
     if (wide_enough || round == 5) break;

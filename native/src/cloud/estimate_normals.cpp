@@ -4,10 +4,10 @@
 #include <cmath>
 
 #include "cloud/detail/check_positions.h"
-#include "cloud/detail/neighbourhood_pass.h"
-#include "cloud/detail/neighbourhood_scatter.h"
+#include "cloud/detail/neighborhood_pass.h"
+#include "cloud/detail/neighborhood_scatter.h"
 #include "cloud/detail/plane_fit.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 
 namespace infermod {
@@ -25,14 +25,14 @@ Points estimate_normals(const Points& positions, const NormalEstimationOptions& 
   detail::check_finite_positions(positions, "estimate_normals");
   progress.step(0.0, kStage);
 
-  // More neighbours than points would only repeat the whole cloud; KdTree clamps k anyway.
+  // More neighbors than points would only repeat the whole cloud; KdTree clamps k anyway.
   const int k = static_cast<int>(std::min<Eigen::Index>(options.k, positions.rows()));
   const auto radius = static_cast<float>(options.radius);
   Points normals(positions.rows(), 3);
-  detail::for_each_neighbourhood(positions, k, progress, kStage,
-                                 [&](std::int32_t i, const KdTree& tree, Indices& neighbours, const std::vector<float>& squared) {
-                                   if (radius > 0.0f && squared.back() < radius * radius) neighbours = tree.radius(positions.row(i).transpose(), radius);
-                                   normals.row(i) = detail::scatter_plane(detail::neighbourhood_scatter(positions, neighbours)).normal.transpose();
+  detail::for_each_neighborhood(positions, k, progress, kStage,
+                                 [&](std::int32_t i, const KdTree& tree, Indices& neighbors, const std::vector<float>& squared) {
+                                   if (radius > 0.0f && squared.back() < radius * radius) neighbors = tree.radius(positions.row(i).transpose(), radius);
+                                   normals.row(i) = detail::scatter_plane(detail::neighborhood_scatter(positions, neighbors)).normal.transpose();
                                  });
   return normals;
 }

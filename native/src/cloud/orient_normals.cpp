@@ -10,9 +10,9 @@
 #include <numeric>
 
 #include "cloud/detail/check_positions.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
-#include "spatial/detail/spatial_order.h"
+#include "infermod/spatial/spatial_order.h"
 
 namespace infermod {
 
@@ -55,9 +55,9 @@ namespace {
 const char* const kStage = "orienting normals";
 constexpr Eigen::Index kChunk = 65536;
 
-// Neighbour lists without the point itself: row i holds the k nearest other points of i.
+// Neighbor lists without the point itself: row i holds the k nearest other points of i.
 // positions are already in spatial order, so consecutive queries stay in cache.
-NeighborIndices neighbour_graph(const Points& positions, int k, Progress& progress) {
+NeighborIndices neighbor_graph(const Points& positions, int k, Progress& progress) {
   const KdTree tree(positions);
   const Eigen::Index n = positions.rows();
   const Eigen::Index kk = std::min<Eigen::Index>(k, n - 1);
@@ -104,7 +104,7 @@ std::uint64_t edge_key(float weight, float squared_length) {
 
 // Strict total order, so any sorting algorithm and thread count yield the same sequence. On
 // flat regions many float weights are equal; preferring the shorter edge then propagates
-// through the nearest neighbours rather than by index accident.
+// through the nearest neighbors rather than by index accident.
 struct EdgeBefore {
   bool operator()(const Edge& x, const Edge& y) const {
     if (x.key != y.key) return x.key < y.key;
@@ -119,7 +119,7 @@ bool lists(const NeighborIndices& graph, Eigen::Index row, std::int32_t j) {
   return false;
 }
 
-// Each undirected edge of the symmetrised kNN graph once: i->j is kept when i < j, or when
+// Each undirected edge of the symmetrized kNN graph once: i->j is kept when i < j, or when
 // j does not list i (then no j->i will produce it).
 bool owns_edge(const NeighborIndices& graph, Eigen::Index i, std::int32_t j) {
   return i < j || !lists(graph, j, static_cast<std::int32_t>(i));
@@ -191,7 +191,7 @@ std::vector<Edge> spanning_forest(std::vector<Edge>& edges, DisjointSets& sets, 
   return tree;
 }
 
-// Compressed adjacency of the forest: the neighbours of v are target[start[v] .. start[v+1]).
+// Compressed adjacency of the forest: the neighbors of v are target[start[v] .. start[v+1]).
 struct Adjacency {
   std::vector<std::size_t> start;
   std::vector<std::uint32_t> target;
@@ -289,14 +289,14 @@ Points orient_normals_by_propagation(const Points& positions, const Points& norm
   if (n == 0) return normals;
 
   // Everything below works on a Morton-ordered copy: graph rows, normals and union-find entries
-  // of neighbouring points then share cache lines (about 2x faster on 1M shuffled points).
-  const Indices order = detail::spatial_order(positions);
+  // of neighboring points then share cache lines (about 2x faster on 1M shuffled points).
+  const Indices order = spatial_order(positions);
   const Points sorted_positions = rows_in_order(positions, order);
   Points oriented = rows_in_order(normals, order);
   std::vector<Edge> tree;
   DisjointSets sets(n);
   {
-    const NeighborIndices graph = neighbour_graph(sorted_positions, options.k, progress);
+    const NeighborIndices graph = neighbor_graph(sorted_positions, options.k, progress);
     progress.step(0.4, kStage);
     std::vector<Edge> edges = weighted_edges(sorted_positions, oriented, graph);
     progress.step(0.5, kStage);

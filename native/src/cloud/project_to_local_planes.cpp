@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "cloud/detail/check_positions.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 
 namespace infermod {

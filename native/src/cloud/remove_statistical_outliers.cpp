@@ -7,9 +7,9 @@
 #include <cmath>
 
 #include "cloud/detail/check_positions.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
-#include "spatial/detail/spatial_order.h"
+#include "infermod/spatial/spatial_order.h"
 
 namespace infermod {
 
@@ -18,13 +18,13 @@ namespace {
 // Mean Euclidean distance from each point to its k nearest other points. Clouds of k points
 // or fewer use every other point. The nearest hit is always at distance 0 (the point or a
 // coincident twin), so dropping it removes the point itself either way.
-std::vector<double> mean_neighbour_distances(const Points& positions, int k) {
+std::vector<double> mean_neighbor_distances(const Points& positions, int k) {
   const KdTree tree(positions);
   const Eigen::Index n = positions.rows();
   const int query = static_cast<int>(std::min<Eigen::Index>(static_cast<Eigen::Index>(k) + 1, n));
   std::vector<double> mean(static_cast<std::size_t>(n), 0.0);
   // Queries along a space-filling curve keep consecutive searches in cache.
-  const Indices order = detail::spatial_order(positions);
+  const Indices order = spatial_order(positions);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.size(), 1024), [&](const tbb::blocked_range<std::size_t>& r) {
     Indices found;
     std::vector<float> squared;
@@ -49,7 +49,7 @@ Indices statistical_inliers(const Points& positions, const StatisticalOutlierOpt
   const Eigen::Index n = positions.rows();
   if (n == 0) return {};
 
-  const std::vector<double> mean = mean_neighbour_distances(positions, options.k);
+  const std::vector<double> mean = mean_neighbor_distances(positions, options.k);
   // Serial sums: a parallel reduction would make the threshold depend on the thread count.
   double sum = 0.0;
   for (const double d : mean) sum += d;

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/bounds.h"
 
 namespace infermod {

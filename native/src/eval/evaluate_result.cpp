@@ -3,7 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 
 namespace infermod {

@@ -7,7 +7,7 @@
 #include <memory>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/ray_caster.h"
 #include "infermod/surface/remove_small_components.h"
 
@@ -66,7 +66,7 @@ InterpenetrationResult interpenetration_volume(const std::vector<Mesh>& meshes, 
       for (auto i : {a, b})
         if (!casters[i]) casters[i] = std::make_unique<RayCaster>(meshes[i].vertices, meshes[i].faces);
       const double cell = cell_fraction * std::min((mx[a] - mn[a]).norm(), (mx[b] - mn[b]).norm());
-      // Columns at cell centres, offset by an irrational fraction so they avoid axis-aligned edges.
+      // Columns at cell centers, offset by an irrational fraction so they avoid axis-aligned edges.
       const int nx = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / cell)));
       const int ny = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / cell)));
       const double cx = (hi.x() - lo.x()) / nx, cy = (hi.y() - lo.y()) / ny;

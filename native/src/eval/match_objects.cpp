@@ -9,7 +9,7 @@
 #include <numeric>
 
 #include "eval/detail/surface_points.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 
 namespace infermod {
@@ -71,14 +71,14 @@ namespace {
 
 struct TemplateGeometry {
   Points model, reference;   // samples in template coordinates
-  Eigen::Vector3d centre;    // bounding-box centre
+  Eigen::Vector3d center;    // bounding-box center
   double diameter = 0;
 };
 
 struct PosedTruth {
   int tmpl = -1;
   PoseParts parts;
-  Eigen::Vector3d centre;
+  Eigen::Vector3d center;
   double diameter = 0;
   std::unique_ptr<KdTree> tree;
 };
@@ -126,7 +126,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
       g->reference = detail::surface_points(m, o.reference_points, o.seed + 2 * t + 1);
       const Eigen::Vector3d lo = m.vertices.colwise().minCoeff().transpose().cast<double>();
       const Eigen::Vector3d hi = m.vertices.colwise().maxCoeff().transpose().cast<double>();
-      g->centre = 0.5 * (lo + hi);
+      g->center = 0.5 * (lo + hi);
       g->diameter = mesh_diameter(m);
       geo[t] = std::move(g);
     }
@@ -139,7 +139,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     tr[j].tmpl = geometry(truth[j].template_name, what);
     tr[j].parts = decompose_pose(truth[j].pose, what + ".pose");
     const TemplateGeometry& g = *geo[tr[j].tmpl];
-    tr[j].centre = posed_point(truth[j].pose, g.centre);
+    tr[j].center = posed_point(truth[j].pose, g.center);
     tr[j].diameter = tr[j].parts.scale * g.diameter;
     tr[j].tree = std::make_unique<KdTree>(apply_pose(truth[j].pose, g.reference));
   }
@@ -150,7 +150,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     const std::string what = "result objects[" + std::to_string(i) + "]";
     ft[i] = geometry(found[i].template_name, what);
     fp[i] = decompose_pose(found[i].pose, what + ".pose");
-    fc[i] = posed_point(found[i].pose, geo[ft[i]]->centre);
+    fc[i] = posed_point(found[i].pose, geo[ft[i]]->center);
   }
 
   MatchResult r;
@@ -170,7 +170,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     m.found = static_cast<int>(i);
     m.add_s = adds / tr[j].diameter;
     m.rotation_error_deg = rotation_angle_deg(fp[i].rotation, tr[j].parts.rotation);
-    m.translation_error = (fc[i] - tr[j].centre).norm();
+    m.translation_error = (fc[i] - tr[j].center).norm();
   };
 
   // Pass 1: correct matches, by decreasing score.
@@ -180,7 +180,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     double best_adds = HUGE_VAL;
     for (std::size_t j = 0; j < truth.size(); ++j) {
       if (explained[j] || tr[j].tmpl != ft[i]) continue;
-      if ((fc[i] - tr[j].centre).norm() > 2 * tr[j].diameter) continue;  // ADD-S could not be below threshold
+      if ((fc[i] - tr[j].center).norm() > 2 * tr[j].diameter) continue;  // ADD-S could not be below threshold
       const double d = add_s(geo[ft[i]]->model, found[i].pose, *tr[j].tree);
       if (d < best_adds) best_adds = d, best = static_cast<int>(j);
     }
@@ -196,7 +196,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     int near = -1;
     double nd = HUGE_VAL;
     for (std::size_t j = 0; j < truth.size(); ++j) {
-      const double d = (fc[i] - tr[j].centre).norm() / tr[j].diameter;
+      const double d = (fc[i] - tr[j].center).norm() / tr[j].diameter;
       if (d < nd) nd = d, near = static_cast<int>(j);
     }
     if (near < 0 || nd >= o.location) {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "eval/detail/weld.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/ray_caster.h"
 
 namespace infermod {
@@ -86,7 +86,7 @@ MeshTopology mesh_topology(const Mesh& mesh) {
     if (fs.size() < 2) continue;
     DisjointSets fan(fs.size());
     // Two faces around v are joined when they share another vertex (i.e. an edge at v).
-    std::vector<std::pair<std::int32_t, std::int32_t>> other;  // (neighbour vertex, local face)
+    std::vector<std::pair<std::int32_t, std::int32_t>> other;  // (neighbor vertex, local face)
     for (std::size_t k = 0; k < fs.size(); ++k)
       for (auto w : faces[fs[k]])
         if (w != static_cast<std::int32_t>(v)) other.push_back({w, static_cast<std::int32_t>(k)});
@@ -138,7 +138,7 @@ std::size_t count_self_intersections(const Mesh& mesh) {
     const Eigen::Vector3f u = d / len;
     float t0 = 1e-4f * len;
     const float t1 = (1 - 1e-4f) * len;
-    // Skip hits on incident faces (e.g. when the edge runs inside a coplanar neighbour).
+    // Skip hits on incident faces (e.g. when the edge runs inside a coplanar neighbor).
     for (int guard = 0; guard < 8 && t0 < t1; ++guard) {
       const RayHit h = caster.cast(o, u, t0, t1);
       if (!h.hit) break;

@@ -46,7 +46,7 @@ SceneSurfaceMetrics scene_surface_metrics(const Mesh& surface, const std::vector
   r.topology = mesh_topology(surface);
   r.objects = objects.size();
 
-  // Truth samples, labelled by object.
+  // Truth samples, labeled by object.
   const int per = std::max(200, o.samples / static_cast<int>(objects.size()));
   std::vector<double> diam(objects.size());
   Points truth(static_cast<Eigen::Index>(per) * objects.size(), 3);

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 
@@ -110,7 +110,7 @@ ResolvedAnnotations resolve_annotations(const Points& vertices, const Faces& fac
   r.axis_min = lo[r.axis];
   r.axis_max = hi[r.axis];
   INFERMOD_CHECK(r.axis_max > r.axis_min, "template: it has no extent along its primary axis");
-  r.centre = Eigen::Vector2d(0.5 * (lo[r.axis_b] + hi[r.axis_b]), 0.5 * (lo[r.axis_c] + hi[r.axis_c]));
+  r.center = Eigen::Vector2d(0.5 * (lo[r.axis_b] + hi[r.axis_b]), 0.5 * (lo[r.axis_c] + hi[r.axis_c]));
 
   const auto nf = static_cast<std::size_t>(faces.rows());
   auto whole_faces = [&](const std::vector<std::int32_t>& ids) {
@@ -156,7 +156,7 @@ ResolvedAnnotations resolve_annotations(const Points& vertices, const Faces& fac
     INFERMOD_CHECK(set.parts.size() >= 2, "annotations: interchange set \"" << set.name << "\" needs at least 2 parts");
     r.set_names.push_back(set.name);
     r.part_counts.push_back(static_cast<int>(set.parts.size()));
-    r.part_centres.emplace_back();
+    r.part_centers.emplace_back();
     std::vector<int> owner(static_cast<std::size_t>(nv), -1);
     for (std::size_t k = 0; k < set.parts.size(); ++k) {
       const std::string where = "interchange set \"" + set.name + "\" part " + std::to_string(k);
@@ -172,7 +172,7 @@ ResolvedAnnotations resolve_annotations(const Points& vertices, const Faces& fac
         phi = phi.cwiseMax(p);
       }
       const auto f = whole_faces(set.parts[k]);
-      // The part's place is the centre of its rim: the part vertices on faces outside the part,
+      // The part's place is the center of its rim: the part vertices on faces outside the part,
       // where it meets the rest of the template (interchangeable parts share that interface;
       // their own shapes differ, e.g. a peg stands higher than a flat patch).
       std::vector<char> in_part(static_cast<std::size_t>(nv), 0), rim(static_cast<std::size_t>(nv), 0);
@@ -195,7 +195,7 @@ ResolvedAnnotations resolve_annotations(const Points& vertices, const Faces& fac
             phi = phi.cwiseMax(p);
           }
       }
-      r.part_centres.back().push_back(0.5 * (plo + phi));
+      r.part_centers.back().push_back(0.5 * (plo + phi));
       std::size_t covered = 0;
       for (std::size_t i = 0; i < nf; ++i)
         if (f[i]) {

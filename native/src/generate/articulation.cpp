@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 
 namespace infermod {

@@ -9,7 +9,7 @@
 #include <set>
 #include <unordered_set>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/generate/articulation.h"
 #include "infermod/generate/interchange.h"
 #include "infermod/generate/patch_mapping.h"
@@ -29,12 +29,12 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-/// Colour of a fitting: repetition iteration and interchange region (slot), packed.
-std::int64_t colour_key(std::int32_t rep, std::int32_t slot) {
+/// Color of a fitting: repetition iteration and interchange region (slot), packed.
+std::int64_t color_key(std::int32_t rep, std::int32_t slot) {
   return (static_cast<std::int64_t>(rep + 1) << 20) | static_cast<std::int64_t>(slot + 1);
 }
 std::int64_t fit_key(std::int32_t node, std::int32_t rep, std::int32_t slot) {
-  return (static_cast<std::int64_t>(node) << 40) | colour_key(rep, slot);
+  return (static_cast<std::int64_t>(node) << 40) | color_key(rep, slot);
 }
 
 AxisRegion region_at(const ResolvedAnnotations& ra, double t) {
@@ -210,7 +210,7 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
       owned[class_nodes[c][trees[c]->knn(q, 1)[0]]].push_back(static_cast<std::int32_t>(i));
     }
   }
-  // Neighbour graph: nodes whose support spheres (radius delta) overlap.
+  // Neighbor graph: nodes whose support spheres (radius delta) overlap.
   std::vector<std::vector<std::int32_t>> adj(static_cast<std::size_t>(n_nodes));
   std::vector<std::array<std::int32_t, 2>> edges;
   {
@@ -247,8 +247,8 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
   res.stretch = plan.stretch;
   double radius = 0;
   for (std::size_t i = 0; i < nd; ++i)
-    radius = std::max(radius, std::hypot(dense.positions(static_cast<Eigen::Index>(i), ra.axis_b) - ra.centre.x(),
-                                         dense.positions(static_cast<Eigen::Index>(i), ra.axis_c) - ra.centre.y()));
+    radius = std::max(radius, std::hypot(dense.positions(static_cast<Eigen::Index>(i), ra.axis_b) - ra.center.x(),
+                                         dense.positions(static_cast<Eigen::Index>(i), ra.axis_c) - ra.center.y()));
   res.cross_section_radius = radius;
   check_curve_fits(curve, radius);
   res.counts.joints = std::max(0, curve.segment_count() - 1);
@@ -257,14 +257,14 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
   layout.axis_b = ra.axis_b;
   layout.axis_c = ra.axis_c;
   layout.axis_min = ra.axis_min;
-  layout.centre = ra.centre;
+  layout.center = ra.center;
   layout.stretch = plan.stretch;
 
   // Translation of a part's samples when placed in region `slot` of its set (Algorithm 9,
-  // GetTransformParams: the offset between the two parts' rim centres).
+  // GetTransformParams: the offset between the two parts' rim centers).
   auto slot_translation = [&](std::int32_t node, std::int32_t slot) -> Eigen::Vector3d {
     if (slot < 0 || nl.set[node] < 0) return Eigen::Vector3d::Zero();
-    const auto& c = ra.part_centres[nl.set[node]];
+    const auto& c = ra.part_centers[nl.set[node]];
     return c[slot] - c[nl.part[node]];
   };
   auto placed_region = [&](std::int32_t node, std::int32_t slot) {
@@ -278,25 +278,25 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
 
   // Needed fittings: every node outside the parts in each iteration of its region; for each
   // interchange region and iteration, the nodes of the part picked for it.
-  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> node_colours(static_cast<std::size_t>(n_nodes));
+  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> node_colors(static_cast<std::size_t>(n_nodes));
   std::unordered_set<std::int64_t> needed;
   for (std::int32_t i = 0; i < n_nodes; ++i)
     if (nl.set[i] < 0)
-      for (const auto r : reps_of(nl.region[i])) node_colours[i].push_back({r, -1});
+      for (const auto r : reps_of(nl.region[i])) node_colors[i].push_back({r, -1});
   for (std::int32_t s = 0; s < static_cast<std::int32_t>(ra.part_counts.size()); ++s)
     for (std::int32_t k = 0; k < ra.part_counts[s]; ++k)
-      for (const auto r : reps_of(region_at(ra, ra.part_centres[s][k][ra.axis]))) {
+      for (const auto r : reps_of(region_at(ra, ra.part_centers[s][k][ra.axis]))) {
         const auto c = interchange_choice(o.seed, s, k, r, ra.part_counts[s]);
         res.picks.push_back({s, k, r, c});
         for (std::int32_t i = 0; i < n_nodes; ++i)
-          if (nl.set[i] == s && nl.part[i] == c) node_colours[i].push_back({r, k});
+          if (nl.set[i] == s && nl.part[i] == c) node_colors[i].push_back({r, k});
       }
   for (std::int32_t i = 0; i < n_nodes; ++i)
-    for (const auto& [r, k] : node_colours[i]) needed.insert(fit_key(i, r, k));
+    for (const auto& [r, k] : node_colors[i]) needed.insert(fit_key(i, r, k));
   res.timings.sampling = seconds_since(t_stage);
   t_stage = std::chrono::steady_clock::now();
 
-  // --- The coloured Petri net of Fig. 40 ---------------------------------------------------
+  // --- The colored Petri net of Fig. 40 ---------------------------------------------------
   PetriNet net;
   std::vector<std::int32_t> match(static_cast<std::size_t>(n_nodes)), ready(static_cast<std::size_t>(n_nodes)),
       weight(static_cast<std::size_t>(n_nodes));
@@ -332,8 +332,8 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
   };
   for (std::int32_t i = 0; i < n_nodes; ++i) {
     weight[i] = std::max(1, std::min<int>(o.support_required, static_cast<int>(adj[i].size())));
-    const auto key = [](const Token& t) { return colour_key(t.repetition, t.slot); };
-    // Validation: enough matching/trial tokens of one colour, for a fitting still to be done.
+    const auto key = [](const Token& t) { return color_key(t.repetition, t.slot); };
+    // Validation: enough matching/trial tokens of one color, for a fitting still to be done.
     const auto v = net.add_transition("validate " + std::to_string(i), 0,
                                       [&, i](const PetriNet::Binding& b) { return is_open(i, b.front()); }, key);
     net.add_input(v, match[i], weight[i]);
@@ -344,7 +344,7 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
                     ? TokenState::Match : TokenState::Trial;
       return std::optional<Token>(t);
     });
-    // Fitting: fits the patch, then gives every neighbour a matching token (post-conditions).
+    // Fitting: fits the patch, then gives every neighbor a matching token (post-conditions).
     const auto f = net.add_transition("fit " + std::to_string(i), 1,
                                       [&, i](const PetriNet::Binding& b) { return is_open(i, b.front()); }, key,
                                       [&, i](const PetriNet::Binding& b) { fit(i, b.front()); });
@@ -402,7 +402,7 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
           if (!started.insert({s, k, t.repetition}).second) continue;  // part already started: discard
           const std::int32_t c = interchange_choice(o.seed, s, k, t.repetition, ra.part_counts[s]);
           // FindClosestNodeInRegion: the node of part c nearest to this node's place in part k.
-          const Eigen::Vector3d want = nodes.positions.row(i).transpose() - ra.part_centres[s][k] + ra.part_centres[s][c];
+          const Eigen::Vector3d want = nodes.positions.row(i).transpose() - ra.part_centers[s][k] + ra.part_centers[s][c];
           std::int32_t best = -1;
           double bd = 1e300;
           for (std::int32_t x = 0; x < n_nodes; ++x)
@@ -428,10 +428,10 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
   // SearchNewPetriFitting: the open fitting with the most supporting tokens gets trial tokens.
   auto seed_trial = [&]() {
     std::int32_t best = -1, best_support = -1;
-    std::pair<std::int32_t, std::int32_t> best_colour{-1, -1};
+    std::pair<std::int32_t, std::int32_t> best_color{-1, -1};
     double best_t = 0;
     for (std::int32_t i = 0; i < n_nodes; ++i)
-      for (const auto& [r, k] : node_colours[i]) {
+      for (const auto& [r, k] : node_colors[i]) {
         if (fitted.count(fit_key(i, r, k))) continue;
         std::int32_t support = 0;
         for (const Token& t : net.tokens(match[i]))
@@ -440,14 +440,14 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
         const double tt = nodes.positions(i, ra.axis) + slot_translation(i, k)[ra.axis] +
                           plan.offset(placed_region(i, k), r);
         const bool better = support > best_support || (support == best_support && tt < best_t);
-        if (better) best = i, best_support = support, best_colour = {r, k}, best_t = tt;
+        if (better) best = i, best_support = support, best_color = {r, k}, best_t = tt;
       }
     if (best < 0) return;
     Token t;
     t.state = TokenState::Trial;
     t.node = best;
-    t.repetition = best_colour.first;
-    t.slot = best_colour.second;
+    t.repetition = best_color.first;
+    t.slot = best_color.second;
     t.choice = t.slot >= 0 ? nl.part[best] : -1;
     t.offset = plan.offset(placed_region(best, t.slot), t.repetition);
     if (t.slot >= 0) started.insert({nl.set[best], t.slot, t.repetition});

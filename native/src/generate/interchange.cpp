@@ -1,6 +1,6 @@
 #include "infermod/generate/interchange.h"
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 

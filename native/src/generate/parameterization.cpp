@@ -6,7 +6,7 @@
 #include <random>
 #include <set>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 

@@ -1,6 +1,6 @@
 #include "infermod/generate/patch_mapping.h"
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 
@@ -22,7 +22,7 @@ MappedPatch map_patch(const Parameterization& curve, const AxisLayout& l, const 
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d p = positions.row(i).transpose() + translation;
     const double u = l.stretch * (p[l.axis] - l.axis_min + offset);
-    const double y = p[l.axis_b] - l.centre.x(), z = p[l.axis_c] - l.centre.y();
+    const double y = p[l.axis_b] - l.center.x(), z = p[l.axis_c] - l.center.y();
     Eigen::Vector3d nn(normals(i, l.axis) / l.stretch, normals(i, l.axis_b), normals(i, l.axis_c));
     const double len = nn.norm();
     nn = len > 0 ? Eigen::Vector3d(nn / len) : Eigen::Vector3d::Zero();

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <map>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 

@@ -1,6 +1,6 @@
 #include "infermod/geometry/point_cloud.h"
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 
@@ -27,7 +27,7 @@ void validate_point_cloud(const PointCloud& cloud, const char* what) {
   INFERMOD_CHECK(!cloud.has_normals() || cloud.normals.rows() == n,
                  what << ": " << cloud.normals.rows() << " normals for " << n << " points");
   INFERMOD_CHECK(!cloud.has_colors() || cloud.colors.rows() == n,
-                 what << ": " << cloud.colors.rows() << " colours for " << n << " points");
+                 what << ": " << cloud.colors.rows() << " colors for " << n << " points");
   for (Eigen::Index i = 0; i < n; ++i) {
     INFERMOD_CHECK(cloud.positions.row(i).allFinite(), what << ": point " << i << " has a NaN or infinite coordinate");
   }

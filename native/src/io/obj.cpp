@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "io/detail/file_bytes.h"
 #include "io/detail/text_scan.h"
 
@@ -65,7 +65,7 @@ class ObjParser {
   void read_vertex(const char* p, const char* end) {
     float xyz[3];
     read_triple(p, end, xyz, "three numbers x y z after \"v\"");
-    // Optional w, or the r g b of the vertex-colour extension: checked but unused.
+    // Optional w, or the r g b of the vertex-color extension: checked but unused.
     for (float extra; !detail::is_blank_line(p, end);)
       if (!detail::parse_field(p, end, extra)) expected(p, end, "a number or the end of the line");
     INFERMOD_CHECK(std::isfinite(xyz[0]) && std::isfinite(xyz[1]) && std::isfinite(xyz[2]),

@@ -10,7 +10,7 @@
 #include <limits>
 #include <string_view>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "io/detail/file_bytes.h"
 
 namespace infermod {
@@ -215,7 +215,7 @@ Layout make_layout(const std::string& path, const PcdHeader& h, bool column_majo
   if (rgb == h.fields.size()) rgb = field_index(h, path, "rgba");
   if (rgb < h.fields.size()) {
     const auto& f = h.fields[rgb];
-    INFERMOD_CHECK(f.size == 4, path << ": field '" << f.name << "' has SIZE " << f.size << "; expected a packed 4-byte colour");
+    INFERMOD_CHECK(f.size == 4, path << ": field '" << f.name << "' has SIZE " << f.size << "; expected a packed 4-byte color");
     add(rgb, Target::Rgb);
     layout.colors = true;
   }
@@ -315,7 +315,7 @@ class PointSink {
 // ---------------------------------------------------------------------------------------------
 // Bodies
 
-// The common case (every kept field a 4-byte float or packed colour) without the per-value type
+// The common case (every kept field a 4-byte float or packed color) without the per-value type
 // switch: about twice as fast as the general loop.
 template <bool Normals, bool Colors, typename Where>
 void read_float_records(const char* data, std::size_t points, const Layout& layout, PointSink& sink, Where where) {
@@ -420,9 +420,9 @@ void read_binary_compressed(const std::string& path, const std::string& bytes, c
   read_binary_block(path, payload.data(), h, layout, true, 0, out);
 }
 
-// One ascii value into the slot's target. Packed colours are written by PCL as the uint32
+// One ascii value into the slot's target. Packed colors are written by PCL as the uint32
 // integer even when TYPE is F; a token with a fraction or exponent is taken as the float whose
-// bits hold the colour (older writers).
+// bits hold the color (older writers).
 bool parse_ascii_rgb(std::string_view w, std::uint32_t& packed) {
   const char* end = w.data() + w.size();
   std::uint64_t u = 0;
@@ -494,7 +494,7 @@ void read_ascii(const std::string& path, const std::string& bytes, const PcdHead
       if (t == static_cast<int>(Target::Rgb)) {
         std::uint32_t packed = 0;
         INFERMOD_CHECK(parse_ascii_rgb(words[c], packed),
-                       path << ": line " << line_no << ": expected a packed colour in column " << c + 1 << ", found '" << words[c] << "'");
+                       path << ": line " << line_no << ": expected a packed color in column " << c + 1 << ", found '" << words[c] << "'");
         unpack_rgb(packed, rgb);
       } else {
         INFERMOD_CHECK(parse_ascii_number(words[c], v[t]),
@@ -543,7 +543,7 @@ std::string pcd_header(const PointCloud& cloud, const char* data) {
   return s;
 }
 
-// The values of point i in FIELDS order, colour as the float whose bits are the packed rgb.
+// The values of point i in FIELDS order, color as the float whose bits are the packed rgb.
 int point_values(const PointCloud& cloud, Eigen::Index i, float* v) {
   int k = 0;
   for (int c = 0; c < 3; ++c) v[k++] = cloud.positions(i, c);

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "io/detail/file_bytes.h"
 #include "io/detail/ply_header.h"
 #include "io/detail/text_scan.h"
@@ -38,8 +38,8 @@ int role_of(std::string_view name) {
   return -1;
 }
 
-/// Integer colours are fractions of their type's full scale; float colours are already 0..1.
-float colour_scale(PlyType type) {
+/// Integer colors are fractions of their type's full scale; float colors are already 0..1.
+float color_scale(PlyType type) {
   switch (type) {
     case PlyType::Float32:
     case PlyType::Float64: return 1.0f;
@@ -74,7 +74,7 @@ VertexLayout vertex_layout(const PlyElement& element, const std::string& path) {
     INFERMOD_CHECK(!property.is_list || role > kZ,
                    path << ": line " << element.line << ": vertex property " << property.name
                         << " is a list; x, y and z must be scalar properties");
-    // A list that happens to be called nx or red is no normal or colour component: skip it.
+    // A list that happens to be called nx or red is no normal or color component: skip it.
     if (!property.is_list) layout.property[role] = static_cast<int>(j);
   }
   for (int r = kX; r <= kZ; ++r)
@@ -85,7 +85,7 @@ VertexLayout vertex_layout(const PlyElement& element, const std::string& path) {
   if (!layout.normals) layout.property[kNx] = layout.property[kNy] = layout.property[kNz] = -1;
   if (!layout.colors) layout.property[kRed] = layout.property[kGreen] = layout.property[kBlue] = -1;
   for (int c = 0; layout.colors && c < 3; ++c)
-    layout.color_scale[c] = colour_scale(element.properties[static_cast<std::size_t>(layout.property[kRed + c])].type);
+    layout.color_scale[c] = color_scale(element.properties[static_cast<std::size_t>(layout.property[kRed + c])].type);
   return layout;
 }
 
@@ -134,7 +134,7 @@ struct Target {
   const char* bad_vertex(Eigen::Index i) const {
     if (!cloud.positions.row(i).allFinite()) return "a NaN or infinite coordinate";
     if (layout.normals && !cloud.normals.row(i).allFinite()) return "a NaN or infinite normal";
-    if (layout.colors && !cloud.colors.row(i).allFinite()) return "a NaN or infinite colour";
+    if (layout.colors && !cloud.colors.row(i).allFinite()) return "a NaN or infinite color";
     return nullptr;
   }
 
@@ -145,8 +145,8 @@ struct Target {
     previous = index;
   }
 
-  /// Integer colours become 0..1; out-of-range values are clamped (the cloud promises [0, 1]).
-  void finish_colours() {
+  /// Integer colors become 0..1; out-of-range values are clamped (the cloud promises [0, 1]).
+  void finish_colors() {
     if (!layout.colors) return;
     for (Eigen::Index i = 0; i < cloud.colors.rows(); ++i)
       for (int c = 0; c < 3; ++c)
@@ -557,7 +557,7 @@ std::string header_text(const PointCloud& cloud, const Faces& faces, PlyEncoding
   return os.str();
 }
 
-std::uint8_t colour_byte(float c) { return static_cast<std::uint8_t>(std::lround(std::min(1.0f, std::max(0.0f, c)) * 255.0f)); }
+std::uint8_t color_byte(float c) { return static_cast<std::uint8_t>(std::lround(std::min(1.0f, std::max(0.0f, c)) * 255.0f)); }
 
 template <typename T>
 char* put_binary(char* out, T value, bool big) {
@@ -576,7 +576,7 @@ void append_binary_body(std::string& out, const PointCloud& cloud, const Faces& 
     const auto r = static_cast<Eigen::Index>(i);
     for (int c = 0; c < 3; ++c) w = put_binary(w, cloud.positions(r, c), big);
     if (cloud.has_normals()) for (int c = 0; c < 3; ++c) w = put_binary(w, cloud.normals(r, c), big);
-    if (cloud.has_colors()) for (int c = 0; c < 3; ++c) *w++ = static_cast<char>(colour_byte(cloud.colors(r, c)));
+    if (cloud.has_colors()) for (int c = 0; c < 3; ++c) *w++ = static_cast<char>(color_byte(cloud.colors(r, c)));
   }
   for (Eigen::Index f = 0; f < faces.rows(); ++f) {
     *w++ = 3;
@@ -597,7 +597,7 @@ void append_ascii_body(std::string& out, const PointCloud& cloud, const Faces& f
   for (Eigen::Index i = 0; i < cloud.positions.rows(); ++i) {
     for (int c = 0; c < 3; ++c) append_text(out, cloud.positions(i, c), ' ');
     if (cloud.has_normals()) for (int c = 0; c < 3; ++c) append_text(out, cloud.normals(i, c), ' ');
-    if (cloud.has_colors()) for (int c = 0; c < 3; ++c) append_text(out, static_cast<int>(colour_byte(cloud.colors(i, c))), ' ');
+    if (cloud.has_colors()) for (int c = 0; c < 3; ++c) append_text(out, static_cast<int>(color_byte(cloud.colors(i, c))), ' ');
     out.back() = '\n';
   }
   for (Eigen::Index f = 0; f < faces.rows(); ++f) {
@@ -609,7 +609,7 @@ void append_ascii_body(std::string& out, const PointCloud& cloud, const Faces& f
 void check_writable(const std::string& path, const PointCloud& cloud, const Faces& faces) {
   validate_point_cloud(cloud, path.c_str());
   for (Eigen::Index i = 0; i < cloud.colors.rows(); ++i)
-    INFERMOD_CHECK(cloud.colors.row(i).allFinite(), path << ": colour " << i << " is NaN or infinite");
+    INFERMOD_CHECK(cloud.colors.row(i).allFinite(), path << ": color " << i << " is NaN or infinite");
   const auto n = cloud.positions.rows();
   for (Eigen::Index f = 0; f < faces.rows(); ++f)
     for (int c = 0; c < 3; ++c)
@@ -632,7 +632,7 @@ CloudFile read_ply(const std::string& path) {
     BinaryReader reader(bytes, header.data_offset, header.encoding == PlyEncoding::BinaryBigEndian, path, target);
     for (const auto& element : header.elements) reader.read(element);
   }
-  target.finish_colours();
+  target.finish_colors();
 
   CloudFile file;
   file.cloud = std::move(target.cloud);

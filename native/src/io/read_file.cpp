@@ -1,6 +1,6 @@
 #include "infermod/io/read_file.h"
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/obj.h"
 #include "infermod/io/pcd.h"
 #include "infermod/io/ply.h"

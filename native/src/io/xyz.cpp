@@ -5,13 +5,13 @@
 #include <cmath>
 #include <string_view>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "io/detail/file_bytes.h"
 
 namespace infermod {
 namespace {
 
-// A normal written by any tool is unit length to a few digits; colours almost never are.
+// A normal written by any tool is unit length to a few digits; colors almost never are.
 constexpr double kUnitTolerance = 1e-2;
 
 bool is_separator(char c) { return c == ' ' || c == '\t' || c == '\r' || c == ',' || c == ';'; }
@@ -98,7 +98,7 @@ Table read_table(const std::string& path, const std::string& bytes, Preamble& pr
       first_data_line = line_no;
       INFERMOD_CHECK(t.columns == 3 || t.columns == 4 || t.columns == 6 || t.columns == 7 || t.columns == 9,
                      path << ": line " << line_no << ": expected 3, 4, 6, 7 or 9 numbers (x y z and optional "
-                          << "intensity, colour, normal), found " << t.columns);
+                          << "intensity, color, normal), found " << t.columns);
     }
     INFERMOD_CHECK(tokens.size() == t.columns, path << ": line " << line_no << ": expected " << t.columns
                                                     << " numbers like line " << first_data_line << ", found " << tokens.size());
@@ -130,18 +130,18 @@ bool unit_on_every_row(const Table& t, std::size_t first) {
   return true;
 }
 
-bool colour_range_on_every_row(const Table& t, std::size_t first) {
+bool color_range_on_every_row(const Table& t, std::size_t first) {
   for (std::size_t r = 0; r < t.rows(); ++r)
     for (std::size_t c = first; c < first + 3; ++c)
       if (t.at(r, c) < 0.0f || t.at(r, c) > 255.0f) return false;
   return true;
 }
 
-// Which columns hold the normal and the colour (npos when absent), decided from the values.
+// Which columns hold the normal and the color (npos when absent), decided from the values.
 struct Columns {
   static constexpr std::size_t none = static_cast<std::size_t>(-1);
   std::size_t normal = none;
-  std::size_t colour = none;
+  std::size_t color = none;
   std::vector<std::string> names;
 };
 
@@ -151,23 +151,23 @@ Columns classify(const std::string& path, const Table& t) {
     case 3: c.names = {"x", "y", "z"}; break;
     case 4: c.names = {"x", "y", "z", "intensity"}; break;
     case 6:
-      // Normals only when every row's triple is unit length; a colour file where every colour
+      // Normals only when every row's triple is unit length; a color file where every color
       // happens to be unit length (e.g. all (1, 0, 0)) is indistinguishable and read as normals.
       if (unit_on_every_row(t, 3)) c.normal = 3, c.names = {"x", "y", "z", "nx", "ny", "nz"};
-      else c.colour = 3, c.names = {"x", "y", "z", "r", "g", "b"};
+      else c.color = 3, c.names = {"x", "y", "z", "r", "g", "b"};
       break;
     case 7:
-      // The Leica PTS layout (intensity before colour) wins whenever its colour columns fit 0..255.
-      if (colour_range_on_every_row(t, 4)) c.colour = 4, c.names = {"x", "y", "z", "intensity", "r", "g", "b"};
-      else c.colour = 3, c.names = {"x", "y", "z", "r", "g", "b", "intensity"};
+      // The Leica PTS layout (intensity before color) wins whenever its color columns fit 0..255.
+      if (color_range_on_every_row(t, 4)) c.color = 4, c.names = {"x", "y", "z", "intensity", "r", "g", "b"};
+      else c.color = 3, c.names = {"x", "y", "z", "r", "g", "b", "intensity"};
       break;
     case 9: {
       // Our own writer's order (normal first) wins when both triples are unit length.
       const bool first_unit = unit_on_every_row(t, 3), second_unit = unit_on_every_row(t, 6);
       INFERMOD_CHECK(first_unit || second_unit, path << ": 9 columns but neither columns 4-6 nor 7-9 are a unit normal "
                                                      << "on every line (expected x y z r g b nx ny nz or x y z nx ny nz r g b)");
-      if (first_unit) c.normal = 3, c.colour = 6, c.names = {"x", "y", "z", "nx", "ny", "nz", "r", "g", "b"};
-      else c.colour = 3, c.normal = 6, c.names = {"x", "y", "z", "r", "g", "b", "nx", "ny", "nz"};
+      if (first_unit) c.normal = 3, c.color = 6, c.names = {"x", "y", "z", "nx", "ny", "nz", "r", "g", "b"};
+      else c.color = 3, c.normal = 6, c.names = {"x", "y", "z", "r", "g", "b", "nx", "ny", "nz"};
       break;
     }
     default: break;
@@ -189,20 +189,20 @@ PointCloud make_cloud(const std::string& path, const Table& t, const Columns& c)
       cloud.normals.row(static_cast<Eigen::Index>(r)) = v.normalized().transpose();
     }
   }
-  if (c.colour != Columns::none) {
+  if (c.color != Columns::none) {
     float max_value = 0.0f;
     for (std::size_t r = 0; r < n; ++r)
       for (std::size_t k = 0; k < 3; ++k) {
-        const float v = t.at(r, c.colour + k);
-        INFERMOD_CHECK(v >= 0.0f && v <= 255.0f, path << ": line " << t.lines[r] << ": colour value " << v
-                                                      << " in column " << c.colour + k + 1 << " is outside 0..255");
+        const float v = t.at(r, c.color + k);
+        INFERMOD_CHECK(v >= 0.0f && v <= 255.0f, path << ": line " << t.lines[r] << ": color value " << v
+                                                      << " in column " << c.color + k + 1 << " is outside 0..255");
         max_value = std::max(max_value, v);
       }
     const float divisor = max_value > 1.0f ? 255.0f : 1.0f;
     cloud.colors.resize(rows, 3);
     for (std::size_t r = 0; r < n; ++r)
       for (std::size_t k = 0; k < 3; ++k)
-        cloud.colors(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) = t.at(r, c.colour + k) / divisor;
+        cloud.colors(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(k)) = t.at(r, c.color + k) / divisor;
   }
   return cloud;
 }

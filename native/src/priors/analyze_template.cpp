@@ -7,7 +7,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/priors/feature_weight.h"
 #include "infermod/priors/moment_signature.h"
 #include "infermod/priors/occlusion_weight.h"
@@ -15,7 +15,7 @@
 #include "infermod/priors/patch_subsampling.h"
 #include "infermod/sampling/uniform_sampling.h"
 #include "infermod/spatial/ray_caster.h"
-#include "sampling/detail/random.h"
+#include "infermod/base/random.h"
 
 namespace infermod {
 namespace {
@@ -130,7 +130,7 @@ TemplatePriors analyze_template(const Points& vertices, const Faces& faces, cons
   parallel_blocks(n, progress, 0.35, 0.7, "sub-sampling patches", [&](std::int32_t i) {
     SurfaceSamples s = subsample_patch(mesh, patches[static_cast<std::size_t>(i)], out.samples.row(i).transpose(),
                                        samples.faces[static_cast<std::size_t>(i)], out.delta, subopt,
-                                       detail::derive_seed(options.seed, static_cast<std::uint64_t>(i)));
+                                       derive_seed(options.seed, static_cast<std::uint64_t>(i)));
     PointsD& normals = sub_normals[static_cast<std::size_t>(i)];
     normals.resize(s.size(), 3);
     for (std::int32_t k = 0; k < s.size(); ++k) normals.row(k) = mesh.face_normals.row(s.faces[static_cast<std::size_t>(k)]);
@@ -184,11 +184,11 @@ TemplatePriors analyze_template(const Points& vertices, const Faces& faces, cons
   out.timings.occlusion = clock.lap();
 
   // Line 13: BuildNeighborGraph.
-  progress.step(0.95, "neighbour graph");
+  progress.step(0.95, "neighbor graph");
   out.graph = build_neighbor_graph(out.samples, out.frames, out.delta, options.max_ring);
   out.timings.graph = clock.lap();
   out.timings.total = total.lap();
-  progress.step(1.0, "template analysed");
+  progress.step(1.0, "template analyzed");
   return out;
 }
 

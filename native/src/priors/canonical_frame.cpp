@@ -4,14 +4,14 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 
 Eigen::Matrix4d CanonicalFrame::matrix() const {
   Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
   m.topLeftCorner<3, 3>() = scale * rotation;
-  m.topRightCorner<3, 1>() = -scale * (rotation * centre);
+  m.topRightCorner<3, 1>() = -scale * (rotation * center);
   return m;
 }
 
@@ -19,9 +19,9 @@ CanonicalFrame canonical_frame(const PointsD& points) {
   INFERMOD_CHECK(points.rows() > 0, "canonical frame of an empty point set");
   CanonicalFrame frame;
   const double n = static_cast<double>(points.rows());
-  frame.centre = points.colwise().sum().transpose() / n;
-  const PointsD centred = points.rowwise() - frame.centre.transpose();
-  const Eigen::Matrix3d covariance = centred.transpose() * centred / n;
+  frame.center = points.colwise().sum().transpose() / n;
+  const PointsD centered = points.rowwise() - frame.center.transpose();
+  const Eigen::Matrix3d covariance = centered.transpose() * centered / n;
   if (covariance.trace() <= 0.0) return frame;  // one point, possibly repeated
 
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);
@@ -32,7 +32,7 @@ CanonicalFrame canonical_frame(const PointsD& points) {
     frame.variances[k] = std::max(0.0, eig.eigenvalues()[2 - k]);
   }
   for (int k = 0; k < 2; ++k) {
-    const Eigen::VectorXd y = centred * axes.row(k).transpose();
+    const Eigen::VectorXd y = centered * axes.row(k).transpose();
     const double skew = y.array().cube().mean();
     const double sigma = std::sqrt(frame.variances[k]);
     double sign = 1.0;
@@ -49,14 +49,14 @@ CanonicalFrame canonical_frame(const PointsD& points) {
   axes.row(2) = axes.row(0).cross(axes.row(1)).normalized();
   frame.rotation = axes;
 
-  const double extent = (centred * axes.row(0).transpose()).cwiseAbs().maxCoeff();
+  const double extent = (centered * axes.row(0).transpose()).cwiseAbs().maxCoeff();
   frame.scale = extent > 0.0 ? 1.0 / extent : 1.0;
   return frame;
 }
 
 PointsD apply_frame(const CanonicalFrame& frame, const PointsD& points) {
   const Eigen::Matrix3d m = frame.scale * frame.rotation;
-  return ((points.rowwise() - frame.centre.transpose()) * m.transpose());
+  return ((points.rowwise() - frame.center.transpose()) * m.transpose());
 }
 
 }  // namespace infermod

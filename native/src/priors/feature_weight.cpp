@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 namespace {
 
-/// Length of the part of segment ab inside the sphere (centre c, radius r).
+/// Length of the part of segment ab inside the sphere (center c, radius r).
 double clipped_length(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, double r) {
   const Eigen::Vector3d d = b - a;
   const double len = d.norm();

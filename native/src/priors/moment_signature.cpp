@@ -1,6 +1,6 @@
 #include "infermod/priors/moment_signature.h"
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 
 namespace infermod {

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/bounds.h"
 #include "infermod/sampling/hammersley_sphere.h"
 
@@ -20,7 +20,7 @@ Eigen::VectorXd occlusion_weights(const RayCaster& caster, const SurfaceMesh& me
   INFERMOD_CHECK(std::isfinite(options.t_near) && options.t_near >= 0.0 && options.t_near < 0.5,
                  "occlusion t_near must be within [0, 0.5), got " << options.t_near);
   const AxisAlignedBox box = bounding_box(mesh.vertices);
-  const Eigen::Vector3d centre = 0.5 * (box.min + box.max).cast<double>();
+  const Eigen::Vector3d center = 0.5 * (box.min + box.max).cast<double>();
   const double tau = options.tau_scale * 0.5 * mesh.diagonal;
   const Points dirs = hammersley_sphere(options.rays);
   const double t_near = options.t_near * mesh.diagonal;
@@ -37,7 +37,7 @@ Eigen::VectorXd occlusion_weights(const RayCaster& caster, const SurfaceMesh& me
         const Eigen::Vector3f o = origin.cast<float>();
         int visible = 0;
         for (Eigen::Index k = 0; k < dirs.rows(); ++k) {
-          const Eigen::Vector3d target = centre + tau * dirs.row(k).transpose().cast<double>();
+          const Eigen::Vector3d target = center + tau * dirs.row(k).transpose().cast<double>();
           const Eigen::Vector3d d = target - origin;
           const double length = d.norm();
           // Unit direction, so that t_near and t_far are lengths.

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
-#include "sampling/detail/surface_walk.h"
+#include "infermod/sampling/surface_walk.h"
 
 namespace infermod {
 
@@ -57,7 +57,7 @@ std::vector<std::int32_t> PatchExtractor::extract(const Eigen::Vector3d& mu, con
     const Eigen::Vector3d n = d.mesh.face_normals.row(f).transpose();
     if (n.dot(n_mu) < d.cos_alpha - 1e-12) return;
     // ... and the face reaches into the support sphere.
-    if ((detail::closest_point_on_face(d.mesh, f, mu) - mu).squaredNorm() <= delta_sq) out.push_back(f);
+    if ((closest_point_on_face(d.mesh, f, mu) - mu).squaredNorm() <= delta_sq) out.push_back(f);
   };
   if (d.tree) {
     // A small face meeting the sphere has its centroid within delta + its reach of mu.

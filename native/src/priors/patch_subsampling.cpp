@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
-#include "sampling/detail/random.h"
+#include "infermod/base/error.h"
+#include "infermod/base/random.h"
 
 namespace infermod {
 
@@ -23,7 +23,7 @@ SurfaceSamples subsample_patch(const SurfaceMesh& mesh, const std::vector<std::i
   // of the patch inside the sphere.
   struct Proposal {
     bool disk;
-    Eigen::Vector3d centre, u, v;  // disk: centre and in-plane axes
+    Eigen::Vector3d center, u, v;  // disk: center and in-plane axes
     double rho;                    // disk radius
   };
   std::vector<Proposal> proposal(patch_faces.size());
@@ -37,14 +37,14 @@ SurfaceSamples subsample_patch(const SurfaceMesh& mesh, const std::vector<std::i
     const double disk_area = M_PI * rho * rho, face_area = mesh.face_areas[static_cast<std::size_t>(f)];
     Proposal& p = proposal[k];
     p.disk = disk_area < face_area;
-    p.centre = mu - h * n;
+    p.center = mu - h * n;
     p.u = (mesh.corner(f, 1) - mesh.corner(f, 0)).normalized();
     p.v = n.cross(p.u);
     p.rho = rho;
     partial[k] = (sum += std::min(disk_area, face_area));
   }
 
-  detail::Rng rng(seed);
+  Rng rng(seed);
   SurfaceSamples out;
   std::vector<Eigen::Vector3d> points;
   std::vector<std::int32_t> faces;
@@ -62,7 +62,7 @@ SurfaceSamples subsample_patch(const SurfaceMesh& mesh, const std::vector<std::i
     const double r1 = rng.uniform(), r2 = rng.uniform();
     if (p.disk) {
       const double rad = p.rho * std::sqrt(r1), ang = kTwoPi * r2;
-      x = p.centre + rad * (std::cos(ang) * p.u + std::sin(ang) * p.v);
+      x = p.center + rad * (std::cos(ang) * p.u + std::sin(ang) * p.v);
       // Inside the triangle: on the inner side of each edge.
       const Eigen::Vector3d n = mesh.face_normals.row(f).transpose();
       bool inside = true;
@@ -97,7 +97,7 @@ SurfaceSamples subsample_patch(const SurfaceMesh& mesh, const std::vector<std::i
                         static_cast<double>(std::max<std::int64_t>(attempts, 1));
     RelaxationRegion region;
     region.faces = &patch_faces;
-    region.sphere_centre = mu;
+    region.sphere_center = mu;
     region.sphere_radius = delta;
     relax_samples(mesh, out, relax, region);
   }

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "priors/detail/binary_stream.h"
 
 namespace infermod {
@@ -49,7 +49,7 @@ std::string encode(const TemplatePriors& p) {
   w.put_vector(p.patch_offsets), w.put_vector(p.patch_faces);
   w.put_vector(p.subsample_offsets), w.put_matrix(p.subsamples), w.put_matrix(p.subsample_normals);
   w.put<std::uint64_t>(p.frames.size());
-  for (const auto& f : p.frames) put_fixed(w, f.centre), put_fixed(w, f.rotation), w.put(f.scale), put_fixed(w, f.variances);
+  for (const auto& f : p.frames) put_fixed(w, f.center), put_fixed(w, f.rotation), w.put(f.scale), put_fixed(w, f.variances);
   w.put_matrix(p.signatures), w.put_matrix(p.feature_lengths), w.put_matrix(p.feature_weights);
   w.put_matrix(p.occlusion_weights);
   const NeighborGraph& g = p.graph;
@@ -77,7 +77,7 @@ TemplatePriors decode(detail::Reader& r, const std::string& what) {
   const auto nf = r.get<std::uint64_t>();
   INFERMOD_CHECK(nf <= r.remaining() / (16 * sizeof(double)), what << ": truncated (frames)");
   p.frames.resize(static_cast<std::size_t>(nf));
-  for (auto& f : p.frames) get_fixed(r, f.centre), get_fixed(r, f.rotation), f.scale = r.get<double>(), get_fixed(r, f.variances);
+  for (auto& f : p.frames) get_fixed(r, f.center), get_fixed(r, f.rotation), f.scale = r.get<double>(), get_fixed(r, f.variances);
   r.get_matrix(p.signatures), r.get_matrix(p.feature_lengths), r.get_matrix(p.feature_weights);
   r.get_matrix(p.occlusion_weights);
   NeighborGraph& g = p.graph;

@@ -10,9 +10,9 @@ namespace {
 constexpr std::size_t kMaxSignaturePoints = 160;
 }  // namespace
 
-Indices CloudView::candidates_within(const Eigen::Vector3f& centre, float radius) const {
-  if (!active_tree) return tree.radius(centre, radius);
-  Indices out = active_tree->radius(centre, radius);
+Indices CloudView::candidates_within(const Eigen::Vector3f& center, float radius) const {
+  if (!active_tree) return tree.radius(center, radius);
+  Indices out = active_tree->radius(center, radius);
   for (auto& i : out) i = (*active_ids)[static_cast<std::size_t>(i)];
   return out;
 }
@@ -37,12 +37,12 @@ std::int32_t CloudView::nearest_active(const Eigen::Vector3f& q, float max_dista
   return -1;
 }
 
-Indices cloud_patch_points(const CloudView& cloud, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+Indices cloud_patch_points(const CloudView& cloud, const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
                            double radius, double alpha_degrees) {
   const double cos_alpha = std::cos(alpha_degrees * 3.14159265358979323846 / 180.0);
   const Eigen::Vector3f n = normal.cast<float>();
   Indices out;
-  for (const std::int32_t i : cloud.candidates_within(centre.cast<float>(), static_cast<float>(radius))) {
+  for (const std::int32_t i : cloud.candidates_within(center.cast<float>(), static_cast<float>(radius))) {
     if (!cloud.active[static_cast<std::size_t>(i)]) continue;
     if (cloud.normals.row(i).dot(n) < cos_alpha) continue;
     out.push_back(i);
@@ -50,10 +50,10 @@ Indices cloud_patch_points(const CloudView& cloud, const Eigen::Vector3d& centre
   return out;
 }
 
-CloudPatch construct_cloud_patch(const CloudView& cloud, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+CloudPatch construct_cloud_patch(const CloudView& cloud, const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
                                  double radius, double alpha_degrees, int omega, int min_points) {
   CloudPatch patch;
-  patch.points = cloud_patch_points(cloud, centre, normal, radius, alpha_degrees);
+  patch.points = cloud_patch_points(cloud, center, normal, radius, alpha_degrees);
   if (static_cast<int>(patch.points.size()) < min_points || patch.points.size() < 3) return patch;
   // A dense scan holds far more points per patch than the signature needs; every stride-th of
   // the points (sorted by distance, so the subset spreads like the whole) stands in for them.

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include "../sampling/detail/random.h"
-#include "infermod/core/error.h"
+#include "infermod/base/random.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 namespace {
@@ -37,7 +37,7 @@ DominantPlane find_dominant_plane(const PointCloud& cloud, const DominantPlaneOp
   INFERMOD_CHECK(n >= 3, "a plane needs at least 3 points, the cloud has " << n);
   INFERMOD_CHECK(o.distance > 0.0 && o.iterations >= 1 && o.score_points >= 3, "dominant plane: distance must be > 0, iterations >= 1, score_points >= 3");
   const double cos_n = std::cos(o.normal_angle_degrees * 3.14159265358979323846 / 180.0);
-  detail::Rng rng(o.seed);
+  Rng rng(o.seed);
   std::vector<std::int32_t> subset;
   const std::int32_t m = std::min(n, o.score_points);
   for (std::int32_t k = 0; k < m; ++k) subset.push_back(static_cast<std::int32_t>(rng.uniform() * n));

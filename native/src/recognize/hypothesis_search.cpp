@@ -10,7 +10,7 @@ Similarity align_frames(const CanonicalFrame& prior, const CanonicalFrame& cloud
   Similarity t;
   t.scale = scale;
   t.rotation = (flip * cloud.rotation).transpose() * prior.rotation;
-  t.translation = cloud.centre - scale * (t.rotation * prior.centre);
+  t.translation = cloud.center - scale * (t.rotation * prior.center);
   return t;
 }
 

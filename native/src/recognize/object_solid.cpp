@@ -1,7 +1,7 @@
 #include "infermod/recognize/object_solid.h"
 
 #include "infermod/cloud/voxel_downsample.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/eval/mesh_quality.h"
 
 namespace infermod {

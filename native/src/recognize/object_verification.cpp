@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/recognize/visibility_map.h"
 
 namespace infermod {
@@ -14,11 +14,11 @@ namespace {
 template <class F>
 void for_points_in_posed_box(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, double margin, F&& f,
                              bool all_points = false, int stride = 1) {
-  const Eigen::Vector3d centre = pose.apply(0.5 * (model.box_min + model.box_max));
+  const Eigen::Vector3d center = pose.apply(0.5 * (model.box_min + model.box_max));
   const double radius = 0.5 * model.diameter * pose.scale + margin;
   const Similarity inv = pose.inverse();
   const Eigen::Array3d lo = model.box_min.array() - margin / pose.scale, hi = model.box_max.array() + margin / pose.scale;
-  const Indices near = cloud.tree.radius(centre.cast<float>(), static_cast<float>(radius));
+  const Indices near = cloud.tree.radius(center.cast<float>(), static_cast<float>(radius));
   for (std::size_t k = 0; k < near.size(); k += static_cast<std::size_t>(stride)) {
     const std::int32_t i = near[k];
     if (!all_points && !cloud.active[static_cast<std::size_t>(i)]) continue;

@@ -1,6 +1,6 @@
 #include "infermod/recognize/patch_descriptor.h"
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/recognize/patch_descriptor.h"
 #include "infermod/priors/moment_signature.h"
 

@@ -9,7 +9,7 @@
 #include <numeric>
 #include <unordered_map>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 
 namespace infermod {
@@ -109,7 +109,7 @@ PointPairModel build_point_pair_model(const PointsD& points, const PointsD& norm
     m.points.row(i) = points.row(kept[static_cast<std::size_t>(i)]);
     m.normals.row(i) = normals.row(kept[static_cast<std::size_t>(i)]).normalized();
   }
-  m.centre = 0.5 * (points.colwise().minCoeff() + points.colwise().maxCoeff()).transpose();
+  m.center = 0.5 * (points.colwise().minCoeff() + points.colwise().maxCoeff()).transpose();
   const Quantizer qz(m.distance_step, m.angle_step, diameter);
   // Per reference row, its pairs; rows are filled in parallel and concatenated in order.
   struct Entry {
@@ -228,10 +228,10 @@ std::vector<PoseVote> vote_poses(const PointPairModel& model, const Points& posi
   for (const std::size_t k : order) {
     const PoseVote& v = best[k];
     if (v.votes <= 0.0) break;
-    const Eigen::Vector3d c = v.pose.apply(model.centre);
+    const Eigen::Vector3d c = v.pose.apply(model.center);
     bool joined = false;
     for (PoseVote& p : pools)
-      if ((p.pose.apply(model.centre) - c).norm() < pool_distance &&
+      if ((p.pose.apply(model.center) - c).norm() < pool_distance &&
           rotation_angle_degrees(p.pose.rotation, v.pose.rotation) < o.pool_angle_degrees) {
         p.votes += v.votes, joined = true;
         break;

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 
@@ -13,11 +13,11 @@ Indices points_to_remove(const CloudView& cloud, const TemplateModel& model, con
   const Similarity inv = pose.inverse();
   const double m = o.margin / pose.scale;  // template units
   const Eigen::Vector3d lo = model.box_min.array() - m, hi = model.box_max.array() + m;
-  const Eigen::Vector3d centre = pose.apply(0.5 * (model.box_min + model.box_max));
+  const Eigen::Vector3d center = pose.apply(0.5 * (model.box_min + model.box_max));
   const double radius = 0.5 * model.diameter * pose.scale + o.margin * std::sqrt(3.0);
   Indices out, nn;
   std::vector<float> d2;
-  for (const std::int32_t i : cloud.candidates_within(centre.cast<float>(), static_cast<float>(radius))) {
+  for (const std::int32_t i : cloud.candidates_within(center.cast<float>(), static_cast<float>(radius))) {
     if (!cloud.active[static_cast<std::size_t>(i)]) continue;
     const Eigen::Vector3d q = inv.apply(cloud.positions.row(i).cast<double>().transpose());
     if ((q.array() < lo.array()).any() || (q.array() > hi.array()).any()) continue;

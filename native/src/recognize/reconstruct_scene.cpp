@@ -10,14 +10,14 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "../sampling/detail/random.h"
+#include "infermod/base/random.h"
 #include "infermod/cloud/estimate_adaptive_normals.h"
 #include "infermod/cloud/estimate_noise.h"
 #include "infermod/cloud/estimate_normals.h"
 #include "infermod/cloud/orient_normals.h"
 #include "infermod/cloud/project_to_local_planes.h"
 #include "infermod/cloud/voxel_downsample.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/recognize/pose_polish.h"
 #include "infermod/recognize/seed_octree.h"
 #include "infermod/recognize/visibility_map.h"
@@ -72,7 +72,7 @@ void validate_options(const ReconstructOptions& o) {
                  "noise_floor_fraction and noise_distance_sigmas must be >= 0, noise_normal_sigmas > 0");
 }
 
-// Normals over a wider neighbourhood, for a noisy cloud: PCA over every point within radius,
+// Normals over a wider neighborhood, for a noisy cloud: PCA over every point within radius,
 // signed like the given normals around each point (those face the scanner).
 Points smoothed_normals(const PointCloud& cloud, double radius) {
   NormalEstimationOptions ne;
@@ -85,7 +85,7 @@ Points smoothed_normals(const PointCloud& cloud, double radius) {
 double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed) {
   const auto n = static_cast<std::int32_t>(positions.rows());
   if (n < 9) return 0.0;
-  detail::Rng rng(seed);
+  Rng rng(seed);
   const int k = 8;
   std::vector<double> d;
   Indices idx;
@@ -248,11 +248,11 @@ struct SceneReconstructor::Impl {
   bool repeats_failure(const Hypothesis& h) const {
     if (o.repeat_distance_fraction <= 0.0 || h.voted) return false;
     const TemplateModel& m = models[static_cast<std::size_t>(h.model)];
-    const Eigen::Vector3d box_centre = 0.5 * (m.box_min + m.box_max);
-    const Eigen::Vector3d c = h.root_to_cloud.apply(box_centre);
+    const Eigen::Vector3d box_center = 0.5 * (m.box_min + m.box_max);
+    const Eigen::Vector3d c = h.root_to_cloud.apply(box_center);
     const double reach = o.repeat_distance_fraction * m.diameter * h.scale;
     for (const Hypothesis& f : failed_starts[static_cast<std::size_t>(h.model)])
-      if (f.scale == h.scale && (f.root_to_cloud.apply(box_centre) - c).norm() < reach &&
+      if (f.scale == h.scale && (f.root_to_cloud.apply(box_center) - c).norm() < reach &&
           rotation_angle_degrees(f.root_to_cloud.rotation, h.root_to_cloud.rotation) < o.repeat_angle_degrees)
         return true;
     return false;
@@ -290,13 +290,13 @@ struct SceneReconstructor::Impl {
     }
   }
 
-  bool near_known(std::int32_t model, const Eigen::Vector3d& centre, double diameter) const {
+  bool near_known(std::int32_t model, const Eigen::Vector3d& center, double diameter) const {
     const double lim = o.duplicate_fraction * diameter;
     for (const auto& k : kept)
-      if (k.model == model && (k.pose.apply(0.5 * (models[static_cast<std::size_t>(model)].box_min + models[static_cast<std::size_t>(model)].box_max)) - centre).norm() < lim)
+      if (k.model == model && (k.pose.apply(0.5 * (models[static_cast<std::size_t>(model)].box_min + models[static_cast<std::size_t>(model)].box_max)) - center).norm() < lim)
         return true;
     for (const auto& r : rejected)
-      if (r.first == model && (r.second - centre).norm() < lim) return true;
+      if (r.first == model && (r.second - center).norm() < lim) return true;
     return false;
   }
 
@@ -305,14 +305,14 @@ struct SceneReconstructor::Impl {
   /// deeper than inside_depth): two solids cannot share space.
   bool overlaps_kept(const TemplateModel& model, const Similarity& pose) const {
     const Eigen::Index step = std::max<Eigen::Index>(1, model.dense.rows() / 200);
-    const Eigen::Vector3d centre = pose.apply(0.5 * (model.box_min + model.box_max));
+    const Eigen::Vector3d center = pose.apply(0.5 * (model.box_min + model.box_max));
     const double radius = 0.5 * model.diameter * pose.scale;
     Indices nn;
     std::vector<float> d2;
     for (const auto& k : kept) {
       const TemplateModel& km = models[static_cast<std::size_t>(k.model)];
       const Eigen::Vector3d kc = k.pose.apply(0.5 * (km.box_min + km.box_max));
-      if ((kc - centre).norm() > radius + 0.5 * km.diameter * k.pose.scale) continue;
+      if ((kc - center).norm() > radius + 0.5 * km.diameter * k.pose.scale) continue;
       const Similarity inv = k.pose.inverse();
       const double depth = wide(o.inside_depth_fraction * km.priors.delta);
       int tested = 0, inside = 0;
@@ -515,11 +515,11 @@ struct SceneReconstructor::Impl {
     po.icp.initial_max_distance = wide(o.icp_initial_fraction * delta);
     po.icp.initial_iterations = o.object_icp_iterations / 3;
     ObjectPose pose = estimate_object_pose(cv, model, s, h.scale, po);
-    // The walk's patch centres can pull the pose off when few patches had data; keep the
+    // The walk's patch centers can pull the pose off when few patches had data; keep the
     // coarse pose when the cloud supports it better.
     if (pose_support(cv, model, pose.pose, support_radius).fraction() < support) pose.pose = start;
-    const Eigen::Vector3d centre = pose.pose.apply(0.5 * (model.box_min + model.box_max));
-    if (near_known(h.model, centre, model.diameter * pose.pose.scale)) { at.outcome = Outcome::Duplicate; return at; }
+    const Eigen::Vector3d center = pose.pose.apply(0.5 * (model.box_min + model.box_max));
+    if (near_known(h.model, center, model.diameter * pose.pose.scale)) { at.outcome = Outcome::Duplicate; return at; }
     if (overlaps_kept(model, pose.pose)) { at.outcome = Outcome::Duplicate; return at; }
     if (sinks_into_ground(model, pose.pose, delta)) return at;
     const Verification v = verify_object(cv, model, pose.pose, vo);
@@ -605,14 +605,14 @@ struct SceneReconstructor::Impl {
     const double incumbent = 1.1 * best.verification.quality();
     tbb::parallel_for(std::size_t{0}, tries.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(tries[k], incumbent); });
     const TemplateModel& bm = models[static_cast<std::size_t>(best.model)];
-    const Eigen::Vector3d centre = best.pose.apply(0.5 * (bm.box_min + bm.box_max));
+    const Eigen::Vector3d center = best.pose.apply(0.5 * (bm.box_min + bm.box_max));
     for (auto& a : attempts) {
       if (a.outcome != Outcome::Kept) continue;
       const TemplateModel& am = models[static_cast<std::size_t>(a.object->model)];
       // Another place, unless the rival takes most of the incumbent's points (a small
-      // template laid over part of a larger object sits far from that object's centre).
+      // template laid over part of a larger object sits far from that object's center).
       const Eigen::Vector3d c = a.object->pose.apply(0.5 * (am.box_min + am.box_max));
-      if ((c - centre).norm() > 0.2 * std::max(bm.diameter, am.diameter) &&
+      if ((c - center).norm() > 0.2 * std::max(bm.diameter, am.diameter) &&
           shared_points(best.removed_points, a.object->removed_points) < 0.5 * static_cast<double>(best.removed_points.size()))
         continue;
       const bool better = by_coverage() ? rank(a.object->verification) > 1.1 * rank(best.verification)
@@ -623,13 +623,13 @@ struct SceneReconstructor::Impl {
     return best;
   }
 
-  /// The prior whose patch centre lies nearest to a template-coordinate point: the root the
+  /// The prior whose patch center lies nearest to a template-coordinate point: the root the
   /// structure walk starts from for a voted pose.
   static std::int32_t nearest_prior(const TemplateModel& model, const Eigen::Vector3d& x) {
     std::int32_t best = 0;
     double best_d = 1e300;
     for (std::size_t i = 0; i < model.priors.frames.size(); ++i) {
-      const double d = (model.priors.frames[i].centre - x).squaredNorm();
+      const double d = (model.priors.frames[i].center - x).squaredNorm();
       if (d < best_d) best_d = d, best = static_cast<std::int32_t>(i);
     }
     return best;
@@ -768,7 +768,7 @@ struct SceneReconstructor::Impl {
       if (starts[k].ok) order.push_back(k);
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return starts[a].quality > starts[b].quality; });
     std::vector<std::size_t> chosen;
-    std::vector<std::pair<Eigen::Vector3d, double>> places;  // centre, diameter of each chosen start
+    std::vector<std::pair<Eigen::Vector3d, double>> places;  // center, diameter of each chosen start
     for (const std::size_t k : order) {
       const TemplateModel& m = models[static_cast<std::size_t>(tries[k].model)];
       const Eigen::Vector3d c = starts[k].pose.apply(0.5 * (m.box_min + m.box_max));
@@ -859,7 +859,7 @@ SceneReconstructor::SceneReconstructor(const PointCloud& input, const std::vecto
   for (const auto& m : models) {
     INFERMOD_CHECK(m.priors.size() > 0, "template " << m.name << " has no priors");
     INFERMOD_CHECK(m.priors.options.omega == models.front().priors.options.omega,
-                   "templates " << models.front().name << " and " << m.name << " were analysed with different omega");
+                   "templates " << models.front().name << " and " << m.name << " were analyzed with different omega");
   }
   impl_ = std::make_unique<Impl>(models, options);
   Impl& s = *impl_;
@@ -994,7 +994,7 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
       continue;
     }
     if (s.round_pos >= s.round.size()) {
-      s.round = s.octree->next_round(detail::derive_seed(s.o.seed, s.round_counter++));
+      s.round = s.octree->next_round(derive_seed(s.o.seed, s.round_counter++));
       s.round_pos = 0;
       if (s.round.empty()) {
         s.step_tolerance();
@@ -1015,7 +1015,7 @@ std::optional<ReconstructedObject> SceneReconstructor::next(Progress& progress) 
     });
     s.stats.seeds += batch.size();
     // The seed patches examined their surroundings: those points count as tried (the
-    // dissertation marks selected points; a seed's patch selects its neighbourhood).
+    // dissertation marks selected points; a seed's patch selects its neighborhood).
     for (const std::int32_t seed : batch)
       s.octree->mark_tried(s.tree->radius(s.cloud.positions.row(seed).transpose(), static_cast<float>(s.o.tried_radius_fraction * s.min_delta)));
     for (auto& f : found)

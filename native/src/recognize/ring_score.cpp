@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 
@@ -20,10 +20,10 @@ RingScore ring_score(const CloudView& cloud, const TemplateModel& model, std::in
     if (ring > r_max) break;  // nearer rings come first
     const std::int32_t j = g.ring_nodes[static_cast<std::size_t>(k)];
     ++out.nodes;
-    // Eq. 3.8: the neighbour's position and normal carried into the cloud.
-    const Eigen::Vector3d centre = root_to_cloud.apply(p.samples.row(j).transpose());
+    // Eq. 3.8: the neighbor's position and normal carried into the cloud.
+    const Eigen::Vector3d center = root_to_cloud.apply(p.samples.row(j).transpose());
     const Eigen::Vector3d normal = root_to_cloud.apply_normal(p.sample_normals.row(j).transpose());
-    const CloudPatch c = construct_cloud_patch(cloud, centre, normal, query.radius, query.alpha_degrees, p.options.omega,
+    const CloudPatch c = construct_cloud_patch(cloud, center, normal, query.radius, query.alpha_degrees, p.options.omega,
                                                query.min_points);
     if (!c.has_signature()) continue;
     ++out.nodes_with_data;

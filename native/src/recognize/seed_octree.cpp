@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 
-#include "../sampling/detail/random.h"
-#include "infermod/core/error.h"
+#include "infermod/base/random.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 namespace {
@@ -70,7 +70,7 @@ Indices SeedOctree::next_round(std::uint64_t round_seed) {
   for (std::size_t l = 0; l < leaf_count(); ++l) {
     const std::int32_t left = untried_in_leaf_[l];
     if (left <= 0) continue;
-    detail::Rng rng(detail::derive_seed(round_seed, l));
+    Rng rng(derive_seed(round_seed, l));
     std::int32_t pick = static_cast<std::int32_t>(rng.uniform() * left);
     for (auto k = leaf_offsets_[l]; k < leaf_offsets_[l + 1]; ++k) {
       const std::int32_t i = order_[static_cast<std::size_t>(k)];

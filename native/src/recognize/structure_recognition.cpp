@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 namespace {
@@ -28,9 +28,9 @@ NodeOutcome visit_node(const CloudView& cloud, const TemplateModel& model, std::
   const TemplatePriors& p = model.priors;
   NodeOutcome out;
   out.transform = parent;
-  const Eigen::Vector3d centre = parent.apply(p.samples.row(j).transpose());
+  const Eigen::Vector3d center = parent.apply(p.samples.row(j).transpose());
   const Eigen::Vector3d normal = parent.apply_normal(p.sample_normals.row(j).transpose());
-  const CloudPatch c = construct_cloud_patch(cloud, centre, normal, query.radius, query.alpha_degrees, p.options.omega, min_points);
+  const CloudPatch c = construct_cloud_patch(cloud, center, normal, query.radius, query.alpha_degrees, p.options.omega, min_points);
   out.points = static_cast<std::int32_t>(c.points.size());
   if (!c.has_signature()) return out;  // too few samples: occluded
   const SignatureMatch m = comparator.compare(model.descriptors.row(j).transpose(), c.signature);

@@ -7,7 +7,7 @@
 #include <numeric>
 #include <set>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/recognize/patch_descriptor.h"
 #include "infermod/sampling/uniform_sampling.h"
 
@@ -53,9 +53,9 @@ int fill_boundary_loops(Mesh& mesh) {
     Eigen::Vector3f c = Eigen::Vector3f::Zero();
     for (const auto i : loop) c += mesh.vertices.row(i).transpose();
     c /= static_cast<float>(loop.size());
-    const auto centre = static_cast<std::int32_t>(mesh.vertices.rows() + static_cast<Eigen::Index>(new_vertices.size()));
+    const auto center = static_cast<std::int32_t>(mesh.vertices.rows() + static_cast<Eigen::Index>(new_vertices.size()));
     new_vertices.push_back(c);
-    for (std::size_t k = 0; k < loop.size(); ++k) new_faces.push_back({loop[k], loop[(k + 1) % loop.size()], centre});
+    for (std::size_t k = 0; k < loop.size(); ++k) new_faces.push_back({loop[k], loop[(k + 1) % loop.size()], center});
     ++loops;
   }
   if (!loops) return 0;

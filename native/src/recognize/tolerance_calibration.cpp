@@ -7,8 +7,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "../sampling/detail/random.h"
-#include "infermod/core/error.h"
+#include "infermod/base/random.h"
+#include "infermod/base/error.h"
 #include "infermod/recognize/reconstruct_scene.h"
 #include "infermod/recognize/seed_octree.h"
 #include "infermod/scan/simulate_scan.h"
@@ -70,7 +70,7 @@ void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_densi
     // scene's own density, where its normals are estimated as the scene's were, then to the
     // density recognition works at, so the patches hold as many points as the scene's will.
     std::vector<double> draw(scan.cloud.size());
-    detail::Rng rng(o.seed ^ 0xCA1Bull);
+    Rng rng(o.seed ^ 0xCA1Bull);
     for (auto& d : draw) d = rng.uniform();
     // The rows of from (indices into the scan) whose draw keeps them at density.
     const auto kept_rows = [&](const Indices& from, double density) {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 namespace {

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
-#include "sampling/detail/random.h"
+#include "infermod/base/error.h"
+#include "infermod/base/random.h"
 
 namespace infermod {
 
@@ -15,7 +15,7 @@ SurfaceSamples sample_area_weighted(const SurfaceMesh& mesh, std::int32_t count,
   std::vector<double> partial(mesh.face_areas.size());
   double sum = 0.0;
   for (std::size_t f = 0; f < partial.size(); ++f) partial[f] = (sum += mesh.face_areas[f]);
-  detail::Rng rng(seed);
+  Rng rng(seed);
   SurfaceSamples out;
   out.positions.resize(count, 3);
   out.faces.resize(static_cast<std::size_t>(count));

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 namespace {

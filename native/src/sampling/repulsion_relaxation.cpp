@@ -7,13 +7,13 @@
 #include <cmath>
 #include <memory>
 
-#include "infermod/core/error.h"
-#include "sampling/detail/surface_walk.h"
+#include "infermod/base/error.h"
+#include "infermod/sampling/surface_walk.h"
 
 namespace infermod {
 namespace {
 
-using detail::Vec3;
+using Vec3 = Eigen::Vector3d;
 
 /// Sets at least this large compute their forces in parallel.
 constexpr std::int32_t kParallelLimit = 1024;
@@ -46,7 +46,7 @@ class CellGrid {
 
  private:
   Eigen::Array3i cell_of(const Vec3& q) const {
-    // Offset by one cell so that the neighbours of the lowest cell stay non-negative.
+    // Offset by one cell so that the neighbors of the lowest cell stay non-negative.
     return (((q - origin_) / cell_).array().floor() + 1.0).cast<int>();
   }
   static std::uint64_t key(const Eigen::Array3i& c) {
@@ -61,17 +61,17 @@ class CellGrid {
 /// Snaps p (on face) back inside the region's sphere; returns false when it cannot.
 bool keep_in_sphere(const SurfaceMesh& mesh, const RelaxationRegion& region, std::int32_t face, Vec3& p) {
   const double r = region.sphere_radius;
-  if ((p - region.sphere_centre).squaredNorm() <= r * r) return true;
-  // The sphere cuts the face's plane in a disk around the centre's projection.
+  if ((p - region.sphere_center).squaredNorm() <= r * r) return true;
+  // The sphere cuts the face's plane in a disk around the center's projection.
   const Vec3 n = mesh.face_normals.row(face).transpose();
-  const double h = (region.sphere_centre - mesh.corner(face, 0)).dot(n);
-  const Vec3 c = region.sphere_centre - h * n;
+  const double h = (region.sphere_center - mesh.corner(face, 0)).dot(n);
+  const Vec3 c = region.sphere_center - h * n;
   const double rho_sq = r * r - h * h;
   if (rho_sq <= 0.0) return false;
   const Vec3 radial = p - c;
   Vec3 q = c + radial * (std::sqrt(rho_sq) * (1.0 - 1e-9) / std::max(radial.norm(), 1e-300));
-  q = detail::closest_point_on_face(mesh, face, q);
-  if ((q - region.sphere_centre).squaredNorm() > r * r) return false;
+  q = closest_point_on_face(mesh, face, q);
+  if ((q - region.sphere_center).squaredNorm() > r * r) return false;
   p = q;
   return true;
 }
@@ -125,7 +125,7 @@ void relax_samples(const SurfaceMesh& mesh, SurfaceSamples& samples, const Relax
         Vec3 v = Vec3::Zero();
         near_samples(mu, [&](std::int32_t j) {
           if (j == i || (samples.positions.row(j).transpose() - mu).squaredNorm() >= r_sq) return;
-          const Vec3 g = detail::map_onto_face_plane(mesh, a, samples.faces[static_cast<std::size_t>(j)],
+          const Vec3 g = map_onto_face_plane(mesh, a, samples.faces[static_cast<std::size_t>(j)],
                                                      samples.positions.row(j).transpose());
           const Vec3 diff = mu - g;
           const double d = diff.norm();
@@ -156,7 +156,7 @@ void relax_samples(const SurfaceMesh& mesh, SurfaceSamples& samples, const Relax
         if (len == 0.0) continue;
         std::int32_t f = samples.faces[static_cast<std::size_t>(i)];
         Vec3 p = samples.positions.row(i).transpose();
-        detail::walk_on_surface(mesh, f, p, d, region.faces);
+        walk_on_surface(mesh, f, p, d, region.faces);
         if (region.sphere_radius > 0.0 && !keep_in_sphere(mesh, region, f, p)) continue;  // undo the move
         samples.faces[static_cast<std::size_t>(i)] = f;
         samples.positions.row(i) = p.transpose();

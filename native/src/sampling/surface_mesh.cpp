@@ -4,7 +4,7 @@
 #include <cstring>
 #include <unordered_map>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/bounds.h"
 #include "infermod/geometry/mesh.h"
 

@@ -6,8 +6,8 @@
 #include <limits>
 #include <numeric>
 
-#include "infermod/core/error.h"
-#include "sampling/detail/random.h"
+#include "infermod/base/error.h"
+#include "infermod/base/random.h"
 
 namespace infermod {
 
@@ -16,7 +16,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // Uniformly distributed rotation (Shoemake's method from three uniforms).
-Eigen::Matrix3d random_rotation(detail::Rng& rng) {
+Eigen::Matrix3d random_rotation(Rng& rng) {
   const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
   const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
   Eigen::Quaterniond q(b * std::cos(2 * kPi * u3), a * std::sin(2 * kPi * u2), a * std::cos(2 * kPi * u2),
@@ -49,7 +49,7 @@ std::vector<int> instance_counts(int count, std::vector<double> weights, std::si
   return counts;
 }
 
-// Column intervals of one rotated, scaled object centred at the origin in xy: cells [x0, x0+nx)
+// Column intervals of one rotated, scaled object centered at the origin in xy: cells [x0, x0+nx)
 // x [y0, y0+ny) of side cell; lo/hi = +inf/-inf where the object has no surface.
 struct Columns {
   int x0 = 0, y0 = 0, nx = 0, ny = 0;
@@ -57,7 +57,7 @@ struct Columns {
   double radius = 0;  // xy radius of the footprint
 };
 
-void rasterise_triangle(Columns& c, double cell, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+void rasterize_triangle(Columns& c, double cell, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                         const Eigen::Vector3d& d, int depth) {
   const double minx = std::min({a.x(), b.x(), d.x()}), maxx = std::max({a.x(), b.x(), d.x()});
   const double miny = std::min({a.y(), b.y(), d.y()}), maxy = std::max({a.y(), b.y(), d.y()});
@@ -66,16 +66,16 @@ void rasterise_triangle(Columns& c, double cell, const Eigen::Vector3d& a, const
     const double lab = (a - b).squaredNorm(), lbd = (b - d).squaredNorm(), lda = (d - a).squaredNorm();
     if (lab >= lbd && lab >= lda) {
       const Eigen::Vector3d m = 0.5 * (a + b);
-      rasterise_triangle(c, cell, a, m, d, depth + 1);
-      rasterise_triangle(c, cell, m, b, d, depth + 1);
+      rasterize_triangle(c, cell, a, m, d, depth + 1);
+      rasterize_triangle(c, cell, m, b, d, depth + 1);
     } else if (lbd >= lda) {
       const Eigen::Vector3d m = 0.5 * (b + d);
-      rasterise_triangle(c, cell, a, b, m, depth + 1);
-      rasterise_triangle(c, cell, a, m, d, depth + 1);
+      rasterize_triangle(c, cell, a, b, m, depth + 1);
+      rasterize_triangle(c, cell, a, m, d, depth + 1);
     } else {
       const Eigen::Vector3d m = 0.5 * (d + a);
-      rasterise_triangle(c, cell, a, b, m, depth + 1);
-      rasterise_triangle(c, cell, m, b, d, depth + 1);
+      rasterize_triangle(c, cell, a, b, m, depth + 1);
+      rasterize_triangle(c, cell, m, b, d, depth + 1);
     }
     return;
   }
@@ -91,7 +91,7 @@ void rasterise_triangle(Columns& c, double cell, const Eigen::Vector3d& a, const
     }
 }
 
-Columns rasterise(const std::vector<Eigen::Vector3d>& v, const Faces& faces, double cell) {
+Columns rasterize(const std::vector<Eigen::Vector3d>& v, const Faces& faces, double cell) {
   Eigen::Vector3d mn = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), mx = -mn;
   for (const auto& p : v) mn = mn.cwiseMin(p), mx = mx.cwiseMax(p);
   Columns c;
@@ -101,7 +101,7 @@ Columns rasterise(const std::vector<Eigen::Vector3d>& v, const Faces& faces, dou
   c.ny = static_cast<int>(std::floor(mx.y() / cell)) + 2 - c.y0;
   c.lo.assign(static_cast<std::size_t>(c.nx) * c.ny, std::numeric_limits<float>::infinity());
   c.hi.assign(c.lo.size(), -std::numeric_limits<float>::infinity());
-  for (Eigen::Index f = 0; f < faces.rows(); ++f) rasterise_triangle(c, cell, v[faces(f, 0)], v[faces(f, 1)], v[faces(f, 2)], 0);
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) rasterize_triangle(c, cell, v[faces(f, 0)], v[faces(f, 1)], v[faces(f, 2)], 0);
   for (const auto& p : v) c.radius = std::max(c.radius, std::hypot(p.x(), p.y()));
   return c;
 }
@@ -156,15 +156,15 @@ PileResult pile_scene(const std::vector<std::string>& names, const std::vector<M
   INFERMOD_CHECK(o.repose >= 0 && std::isfinite(o.repose), "pile: repose must be >= 0, got " << o.repose);
   INFERMOD_CHECK(std::isfinite(o.ground_z), "pile: ground_z is not finite");
 
-  // Template centres (bounding-box centre) and diameters (bounding-box diagonal).
-  std::vector<Eigen::Vector3d> centre(templates.size());
+  // Template centers (bounding-box center) and diameters (bounding-box diagonal).
+  std::vector<Eigen::Vector3d> center(templates.size());
   std::vector<double> diameter(templates.size());
   for (std::size_t i = 0; i < templates.size(); ++i) {
     validate_mesh(templates[i], ("template \"" + names[i] + "\"").c_str());
     INFERMOD_CHECK(templates[i].faces.rows() > 0, "pile: template \"" << names[i] << "\" has no faces");
     const Eigen::Vector3d mn = templates[i].vertices.colwise().minCoeff().transpose().cast<double>();
     const Eigen::Vector3d mx = templates[i].vertices.colwise().maxCoeff().transpose().cast<double>();
-    centre[i] = 0.5 * (mn + mx);
+    center[i] = 0.5 * (mn + mx);
     diameter[i] = (mx - mn).norm();
     INFERMOD_CHECK(diameter[i] > 0, "pile: template \"" << names[i] << "\" has zero size");
   }
@@ -173,7 +173,7 @@ PileResult pile_scene(const std::vector<std::string>& names, const std::vector<M
   const std::vector<int> counts = instance_counts(o.count, o.mix, templates.size());
   std::vector<int> order;
   for (std::size_t i = 0; i < counts.size(); ++i) order.insert(order.end(), counts[i], static_cast<int>(i));
-  detail::Rng rng(o.seed);
+  Rng rng(o.seed);
   for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.next() % i]);
 
   const double mean_scale = 0.5 * (o.scale_min + o.scale_max);
@@ -203,8 +203,8 @@ PileResult pile_scene(const std::vector<std::string>& names, const std::vector<M
     const double s = o.scale_min + (o.scale_max - o.scale_min) * rng.uniform();
     std::vector<Eigen::Vector3d> v(templates[t].vertices.rows());
     for (std::size_t i = 0; i < v.size(); ++i)
-      v[i] = s * rot * (templates[t].vertices.row(i).transpose().cast<double>() - centre[t]);
-    const Columns cols = rasterise(v, templates[t].faces, cell);
+      v[i] = s * rot * (templates[t].vertices.row(i).transpose().cast<double>() - center[t]);
+    const Columns cols = rasterize(v, templates[t].faces, cell);
 
     // Candidate drop positions (in whole cells, so the object's columns align with the map's).
     const auto cost = [&](int sx, int sy, double& dz) {
@@ -235,7 +235,7 @@ PileResult pile_scene(const std::vector<std::string>& names, const std::vector<M
     const Eigen::Vector3d p(bx * cell, by * cell, bdz);
     SceneObject obj;
     obj.template_name = names[t];
-    obj.pose = compose_pose(s, rot, p - s * rot * centre[t]);
+    obj.pose = compose_pose(s, rot, p - s * rot * center[t]);
     result.objects.push_back(obj);
     result.template_of.push_back(t);
     result.radius = std::max(result.radius, std::hypot(p.x(), p.y()) + cols.radius);

@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <set>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 
 namespace infermod {
@@ -26,7 +26,7 @@ PoseParts decompose_pose(const Pose& pose, const std::string& what) {
                                   << "(|R^T R - I| = " << err << "); shear and non-uniform scale are not allowed");
   PoseParts p;
   p.scale = s;
-  // Re-orthonormalise so that downstream code sees an exact rotation.
+  // Re-orthonormalize so that downstream code sees an exact rotation.
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
   p.rotation = svd.matrixU() * svd.matrixV().transpose();
   p.translation = pose.topRightCorner<3, 1>();

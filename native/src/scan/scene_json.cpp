@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "scan/detail/json_pose.h"
+#include "base/detail/json_access.h"
 
 namespace infermod {
 

@@ -8,9 +8,9 @@
 
 #include "infermod/cloud/estimate_normals.h"
 #include "infermod/cloud/orient_normals.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/ray_caster.h"
-#include "sampling/detail/random.h"
+#include "infermod/base/random.h"
 
 namespace infermod {
 
@@ -36,7 +36,7 @@ void check_options(const ScanOptions& o, std::size_t objects) {
 
 // Standard normal deviates by Box-Muller from the fixed-algorithm generator.
 struct Gaussian {
-  detail::Rng rng;
+  Rng rng;
   bool has_spare = false;
   double spare = 0;
   explicit Gaussian(std::uint64_t seed) : rng(seed) {}
@@ -126,7 +126,7 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
   }
   const RayCaster caster(vertices, faces);
 
-  const Eigen::Vector3f centre = 0.5f * (mn + mx);
+  const Eigen::Vector3f center = 0.5f * (mn + mx);
   const float radius = std::max(0.5f * (mx - mn).norm(), 1e-12f);
   std::vector<Eigen::Vector3f> targets;
   if (o.viewpoints.empty()) {
@@ -134,12 +134,12 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
     for (int i = 0; i < o.views; ++i) {
       const double az = (o.azimuth_degrees + 360.0 * i / o.views) * kPi / 180;
       const Eigen::Vector3d d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-      result.viewpoints.push_back(centre + (o.distance * radius * d).cast<float>());
-      targets.push_back(centre);
+      result.viewpoints.push_back(center + (o.distance * radius * d).cast<float>());
+      targets.push_back(center);
     }
   } else {
     result.viewpoints = o.viewpoints;
-    targets = o.targets.empty() ? std::vector<Eigen::Vector3f>(o.viewpoints.size(), centre) : o.targets;
+    targets = o.targets.empty() ? std::vector<Eigen::Vector3f>(o.viewpoints.size(), center) : o.targets;
   }
 
   // Cast every view; hits keep view-major, pixel order so the result is deterministic.
@@ -156,7 +156,7 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
     up = right.cross(forward);
     double half = o.field_of_view_degrees * kPi / 360;
     if (half == 0) {
-      const double dist = (centre - eye).norm();
+      const double dist = (center - eye).norm();
       half = dist > radius ? 1.05 * std::asin(radius / dist) : 1.2;
     }
     const float extent = static_cast<float>(std::tan(half));
@@ -190,7 +190,7 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
   result.noise_sigma = o.noise * result.object_size;
   if (result.noise_sigma > 0) {
     const double ground_size = median(result.object_sizes);
-    Gaussian g(detail::derive_seed(o.seed, 1));
+    Gaussian g(derive_seed(o.seed, 1));
     for (std::size_t i = 0; i < pos.size(); ++i) {
       const std::int32_t obj = result.instance[i];
       const double sigma = o.noise_scale == ScanNoiseScale::Largest ? result.noise_sigma
@@ -202,7 +202,7 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
   for (std::size_t i = 0; i < kept.size(); ++i) kept[i] = i;
   if (o.keep < 1) {
     const auto n = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(o.keep * pos.size())));
-    detail::Rng rng(detail::derive_seed(o.seed, 2));
+    Rng rng(derive_seed(o.seed, 2));
     for (std::size_t i = 0; i < n; ++i) std::swap(kept[i], kept[i + rng.next() % (kept.size() - i)]);
     kept.resize(n);
     std::sort(kept.begin(), kept.end());

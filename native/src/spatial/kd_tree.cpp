@@ -9,15 +9,15 @@
 #include <nanoflann.hpp>
 #include <utility>
 
-#include "infermod/core/error.h"
-#include "spatial/detail/spatial_order.h"
+#include "infermod/base/error.h"
+#include "infermod/spatial/spatial_order.h"
 
 namespace infermod {
 
 namespace {
 
 // nanoflann reads points through this adaptor. The tree owns its copy, stored in Morton order
-// so that the points of one leaf (and of neighbouring leaves) share cache lines; nanoflann
+// so that the points of one leaf (and of neighboring leaves) share cache lines; nanoflann
 // indices are positions in that copy.
 struct PointsAdaptor {
   Points points;
@@ -34,7 +34,7 @@ struct PointsAdaptor {
 using Metric = nanoflann::L2_Simple_Adaptor<float, PointsAdaptor, float, std::uint32_t>;
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<Metric, PointsAdaptor, 3, std::uint32_t>;
 
-// Small leaves favour queries over build time; 12 measured best for k = 16 on 1M points.
+// Small leaves favor queries over build time; 12 measured best for k = 16 on 1M points.
 constexpr std::size_t kLeafSize = 12;
 
 // nanoflann's RadiusResultSet keeps dist < radius; the contract is inclusive, and the tree only
@@ -69,7 +69,7 @@ struct KdTree::Impl {
   Tree tree;
 
   explicit Impl(const Points& positions)
-      : original(detail::spatial_order(positions)),
+      : original(spatial_order(positions)),
         data{reordered(positions, original)},
         tree(3, data, nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize)) {}
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/surface/remove_small_components.h"
 #include "infermod/surface/sample_spacing.h"
 #include "surface/detail/check_samples.h"

@@ -10,9 +10,9 @@
 #include <limits>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
-#include "spatial/detail/spatial_order.h"
+#include "infermod/spatial/spatial_order.h"
 #include "surface/detail/brent_minimize.h"
 #include "surface/detail/check_samples.h"
 #include "surface/detail/spacing.h"
@@ -24,24 +24,24 @@ namespace {
 constexpr std::size_t kChunk = 32768;
 constexpr std::size_t kGroup = 32;
 constexpr int kMaxBrentEvaluations = 40;
-constexpr std::size_t kLanes = 8;  // neighbours per SIMD block in the sums of Eqs. B.7-B.10
+constexpr std::size_t kLanes = 8;  // neighbors per SIMD block in the sums of Eqs. B.7-B.10
 using Lanes = Eigen::Array<float, static_cast<int>(kLanes), 1>;
 const char* const kStage = "MLS projection";
 
-// The samples nearest to a point, stored relative to a centre c so that the sums below work on
+// The samples nearest to a point, stored relative to a center c so that the sums below work on
 // small numbers: u_i = c - p_i and the sample normal a_i.
-struct Neighbourhood {
-  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+struct Neighborhood {
+  Eigen::Vector3f center = Eigen::Vector3f::Zero();
   std::vector<Eigen::Vector3f> u, a;
 };
 
 // Samples near a group of consecutive (Morton-ordered, hence nearby) queries, found by one
-// radius search for the whole group; each query then picks its own neighbours from them.
+// radius search for the whole group; each query then picks its own neighbors from them.
 struct Candidates {
-  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
-  float reach = 0.0f;  // every sample within reach of centre is listed
+  Eigen::Vector3f center = Eigen::Vector3f::Zero();
+  float reach = 0.0f;  // every sample within reach of center is listed
   std::vector<Eigen::Vector3f> p, a;
-  std::vector<float> ahead;  // running maximum of |p_j - centre| (the list is nearest first)
+  std::vector<float> ahead;  // running maximum of |p_j - center| (the list is nearest first)
 };
 
 class Projector {
@@ -50,9 +50,9 @@ class Projector {
       : tree_(tree), samples_(samples), normals_(normals), o_(o), h_(h), inv_h2_(1.0f / (h * h)),
         support_(o.support * h) {}
 
-  void collect(const Eigen::Vector3f& centre, float reach, Candidates& c) const {
-    const Indices found = tree_.radius(centre, reach);
-    c.centre = centre;
+  void collect(const Eigen::Vector3f& center, float reach, Candidates& c) const {
+    const Indices found = tree_.radius(center, reach);
+    c.center = center;
     c.reach = reach;
     c.p.resize(found.size());
     c.a.resize(found.size());
@@ -61,12 +61,12 @@ class Projector {
     for (std::size_t j = 0; j < found.size(); ++j) {
       c.p[j] = samples_.row(found[j]).transpose();
       c.a[j] = normals_.row(found[j]).transpose();
-      ahead = std::max(ahead, (c.p[j] - centre).norm());
+      ahead = std::max(ahead, (c.p[j] - center).norm());
       c.ahead[j] = ahead;
     }
   }
 
-  // Projects q; returns the number of line minimisations used (negative when not converged).
+  // Projects q; returns the number of line minimizations used (negative when not converged).
   int project(const Eigen::Vector3f& q, const Candidates& group, Eigen::Vector3f& out_point, Eigen::Vector3f& out_normal) {
     group_ = &group;
     gather(q);
@@ -75,7 +75,7 @@ class Projector {
     int it = 0;
     bool converged = false;
     while (it < o_.max_iterations) {
-      if ((x - hood_.centre).squaredNorm() > 0.25f * h_ * h_) gather(x);  // moved > h/2: refresh
+      if ((x - hood_.center).squaredNorm() > 0.25f * h_ * h_) gather(x);  // moved > h/2: refresh
       if (!direction(x, n)) break;
       line_terms(x, n);
       ++it;
@@ -90,7 +90,7 @@ class Projector {
         break;
       }
     }
-    if ((x - hood_.centre).squaredNorm() > 0.25f * h_ * h_) gather(x);
+    if ((x - hood_.center).squaredNorm() > 0.25f * h_ * h_) gather(x);
     if (!direction(x, n)) n = Eigen::Vector3f::Zero();
     out_point = x;
     out_normal = n;
@@ -98,23 +98,23 @@ class Projector {
   }
 
  private:
-  // The samples within support * h of c (at most max_neighbours, the nearest), taken from the
+  // The samples within support * h of c (at most max_neighbors, the nearest), taken from the
   // group's candidates when they cover that ball, else from a search of their own. A point with
   // fewer than 3 samples in its support (far from all of them) uses its 16 nearest instead.
   void gather(const Eigen::Vector3f& c) {
     const Candidates* from = group_;
-    if ((c - group_->centre).norm() + support_ > group_->reach) {
+    if ((c - group_->center).norm() + support_ > group_->reach) {
       collect(c, support_, own_);
       from = &own_;
     }
     const float r2 = support_ * support_;
-    hood_.centre = c;
+    hood_.center = c;
     hood_.u.clear();
     hood_.a.clear();
-    // Samples within support of c lie within |c - centre| + support of the list's centre, so
+    // Samples within support of c lie within |c - center| + support of the list's center, so
     // only that prefix of the distance-sorted list is scanned (the slack covers rounding; the
-    // neighbours found are the same as from a scan of the whole list).
-    const float limit = ((c - from->centre).norm() + support_) * (1.0f + 1e-4f);
+    // neighbors found are the same as from a scan of the whole list).
+    const float limit = ((c - from->center).norm() + support_) * (1.0f + 1e-4f);
     const auto stop = static_cast<std::size_t>(std::upper_bound(from->ahead.begin(), from->ahead.end(), limit) - from->ahead.begin());
     for (std::size_t j = 0; j < stop; ++j) {
       const Eigen::Vector3f u = c - from->p[j];
@@ -132,7 +132,7 @@ class Projector {
         hood_.a.push_back(normals_.row(i).transpose());
       }
     }
-    const auto cap = static_cast<std::size_t>(o_.max_neighbours);
+    const auto cap = static_cast<std::size_t>(o_.max_neighbors);
     if (hood_.u.size() > cap) keep_nearest(cap);
     to_arrays();
   }
@@ -155,7 +155,7 @@ class Projector {
     hood_.a.resize(cap);
   }
 
-  // Copies the gathered neighbourhood into structure-of-arrays form, padded to a multiple of
+  // Copies the gathered neighborhood into structure-of-arrays form, padded to a multiple of
   // kLanes with samples so far away that their weight is exactly 0, so that the loops below run
   // over whole blocks of kLanes floats (fixed-size Eigen arrays, i.e. SIMD registers).
   void to_arrays() {
@@ -176,17 +176,17 @@ class Projector {
   static void store(std::vector<float>& v, std::size_t j, const Lanes& x) { Eigen::Map<Lanes>(v.data() + j) = x; }
   std::size_t blocks() const { return ux_.size(); }
 
-  // Eq. B.7 with the normalised Gaussian weights of Eq. B.8: n(x) = sum_i a_i theta_N(x, p_i),
+  // Eq. B.7 with the normalized Gaussian weights of Eq. B.8: n(x) = sum_i a_i theta_N(x, p_i),
   // scaled to unit length (only its direction defines the line). False when the normals cancel.
   bool direction(const Eigen::Vector3f& x, Eigen::Vector3f& n) {
-    const Eigen::Vector3f s = x - hood_.centre;  // x - p_i = u_i + s
+    const Eigen::Vector3f s = x - hood_.center;  // x - p_i = u_i + s
     Lanes lo = Lanes::Constant(std::numeric_limits<float>::max());
     for (std::size_t j = 0; j < blocks(); j += kLanes) {
       const Lanes d2 = (load(ux_, j) + s.x()).square() + (load(uy_, j) + s.y()).square() + (load(uz_, j) + s.z()).square();
       store(d2_, j, d2);
       lo = lo.min(d2);
     }
-    // The common factor exp(-nearest / h^2) cancels in the normalisation of Eq. B.8; removing
+    // The common factor exp(-nearest / h^2) cancels in the normalization of Eq. B.8; removing
     // it keeps the weights representable far from the samples.
     const float nearest = lo.minCoeff();
     Lanes sx = Lanes::Zero(), sy = Lanes::Zero(), sz = Lanes::Zero();
@@ -203,10 +203,10 @@ class Projector {
     return true;
   }
 
-  // Per-neighbour terms of the line y(t) = x + t n, with d_i = x - p_i:
+  // Per-neighbor terms of the line y(t) = x + t n, with d_i = x - p_i:
   //   |y - p_i|^2 = dd_i + 2 t dn_i + t^2,   <y - p_i, a_i> = da_i + t na_i.
   void line_terms(const Eigen::Vector3f& x, const Eigen::Vector3f& n) {
-    const Eigen::Vector3f s = x - hood_.centre;
+    const Eigen::Vector3f s = x - hood_.center;
     Lanes lo = Lanes::Constant(std::numeric_limits<float>::max());
     for (std::size_t j = 0; j < blocks(); j += kLanes) {
       const Lanes dx = load(ux_, j) + s.x(), dy = load(uy_, j) + s.y(), dz = load(uz_, j) + s.z();
@@ -227,7 +227,7 @@ class Projector {
 
   // Eq. B.10 at y = x + t n: e = sum_i d_M(p_i, a_i, y) theta_N(y, p_i), with the
   // Mahalanobis-like distance of Eq. B.9, d_M = <y - p_i, a_i>^2 + c |tangential part|^2,
-  // where |tangential part|^2 = |y - p_i|^2 - <y - p_i, a_i>^2. One pass over the neighbours.
+  // where |tangential part|^2 = |y - p_i|^2 - <y - p_i, a_i>^2. One pass over the neighbors.
   double energy(float t) {
     ++evaluations_;
     float offset = offset_;
@@ -260,7 +260,7 @@ class Projector {
   const Candidates* group_ = nullptr;
   Candidates own_;
   std::vector<std::int32_t> order_;
-  Neighbourhood hood_;
+  Neighborhood hood_;
   Indices idx_;
   std::vector<float> sq_;
   std::vector<float> ux_, uy_, uz_, ax_, ay_, az_, dd_, dn_, da_, na_, d2_;
@@ -273,7 +273,7 @@ void check_options(const MlsOptions& o) {
   INFERMOD_CHECK(std::isfinite(o.h_factor) && o.h_factor > 0.0f, "mls_project: h_factor must be > 0, got " << o.h_factor);
   INFERMOD_CHECK(std::isfinite(o.c) && o.c >= 0.0f, "mls_project: c must be >= 0, got " << o.c);
   INFERMOD_CHECK(std::isfinite(o.support) && o.support >= 1.0f, "mls_project: support must be >= 1 (in units of h), got " << o.support);
-  INFERMOD_CHECK(o.max_neighbours >= 3, "mls_project: max_neighbours must be >= 3, got " << o.max_neighbours);
+  INFERMOD_CHECK(o.max_neighbors >= 3, "mls_project: max_neighbors must be >= 3, got " << o.max_neighbors);
   INFERMOD_CHECK(o.max_iterations >= 1, "mls_project: max_iterations must be >= 1, got " << o.max_iterations);
   INFERMOD_CHECK(std::isfinite(o.tolerance) && o.tolerance > 0.0f, "mls_project: tolerance must be > 0, got " << o.tolerance);
   INFERMOD_CHECK(std::isfinite(o.bracket) && o.bracket > 0.0f, "mls_project: bracket must be > 0, got " << o.bracket);
@@ -298,7 +298,7 @@ MlsResult mls_project(const Points& samples, const Points& normals, const Points
     result.spacing = detail::sample_spacing(tree, samples);
     result.h = options.h_factor * result.spacing;
   }
-  const Indices order = detail::spatial_order(queries);
+  const Indices order = spatial_order(queries);
   const std::size_t n = order.size();
   result.points.resize(queries.rows(), 3);
   result.normals.resize(queries.rows(), 3);
@@ -315,13 +315,13 @@ MlsResult mls_project(const Points& samples, const Points& normals, const Points
       Eigen::Vector3f p, nn;
       for (std::size_t g = r.begin(); g != r.end(); ++g) {
         const std::size_t first = begin + g * kGroup, last = std::min(first + kGroup, end);
-        Eigen::Vector3f centre = Eigen::Vector3f::Zero();
-        for (std::size_t s = first; s < last; ++s) centre += queries.row(order[s]).transpose();
-        centre /= static_cast<float>(last - first);
+        Eigen::Vector3f center = Eigen::Vector3f::Zero();
+        for (std::size_t s = first; s < last; ++s) center += queries.row(order[s]).transpose();
+        center /= static_cast<float>(last - first);
         float radius = 0.0f;
-        for (std::size_t s = first; s < last; ++s) radius = std::max(radius, (queries.row(order[s]).transpose() - centre).norm());
+        for (std::size_t s = first; s < last; ++s) radius = std::max(radius, (queries.row(order[s]).transpose() - center).norm());
         // Slack of h/2 lets a point move that far before it needs a search of its own.
-        projector.collect(centre, radius + (options.support + 0.5f) * result.h, candidates);
+        projector.collect(center, radius + (options.support + 0.5f) * result.h, candidates);
         for (std::size_t s = first; s < last; ++s) {
           const std::int32_t i = order[s];
           iterations[static_cast<std::size_t>(i)] = projector.project(queries.row(i).transpose(), candidates, p, nn);

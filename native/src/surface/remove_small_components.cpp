@@ -6,7 +6,7 @@
 #include <numeric>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 

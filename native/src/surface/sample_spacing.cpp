@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 #include "surface/detail/spacing.h"
 
@@ -29,7 +29,7 @@ float sample_spacing(const KdTree& tree, const Points& samples, int k) {
   std::nth_element(radii.begin(), mid, radii.end());
   const float r = *mid;
   INFERMOD_CHECK(r > 0.0f, "sample_spacing: the median distance to the " << k
-                               << "-th neighbour is 0 (most samples are duplicates)");
+                               << "-th neighbor is 0 (most samples are duplicates)");
   return r * std::sqrt(static_cast<float>(M_PI) / static_cast<float>(k));
 }
 

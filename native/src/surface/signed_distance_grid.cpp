@@ -13,7 +13,7 @@
 #include <mutex>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 #include "surface/detail/check_samples.h"
 #include "surface/detail/fast_exp.h"
@@ -39,7 +39,7 @@ void check_options(const SignedDistanceOptions& o) {
                  "signed_distance_grid: voxel_factor must be > 0, got " << o.voxel_factor);
   INFERMOD_CHECK(o.band_width >= 1 && o.band_width <= 16,
                  "signed_distance_grid: band_width must be in [1, 16] voxels, got " << o.band_width);
-  INFERMOD_CHECK(o.neighbours >= 1, "signed_distance_grid: neighbours must be >= 1, got " << o.neighbours);
+  INFERMOD_CHECK(o.neighbors >= 1, "signed_distance_grid: neighbors must be >= 1, got " << o.neighbors);
   INFERMOD_CHECK(std::isfinite(o.kernel_width) && o.kernel_width >= 0.0f,
                  "signed_distance_grid: kernel_width must be >= 0 (0 = the sample spacing), got " << o.kernel_width);
 }
@@ -104,8 +104,8 @@ SignedDistanceGrid signed_distance_grid(const Points& points, const Points& norm
   const float kernel = options.kernel_width > 0.0f ? options.kernel_width : spacing;
   const float band = static_cast<float>(options.band_width + 1) * voxel;
   const float extent = (points.colwise().maxCoeff() - points.colwise().minCoeff()).maxCoeff();
-  const float centre_reach = points.cwiseAbs().maxCoeff();
-  INFERMOD_CHECK(centre_reach / voxel < 1e9f && extent / voxel < 1e6f,
+  const float center_reach = points.cwiseAbs().maxCoeff();
+  INFERMOD_CHECK(center_reach / voxel < 1e9f && extent / voxel < 1e6f,
                  "signed_distance_grid: voxel size " << voxel << " is too small for points spanning " << extent
                                                       << " (more than a million voxels along an axis)");
 
@@ -124,7 +124,7 @@ SignedDistanceGrid signed_distance_grid(const Points& points, const Points& norm
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(*sdf);
   const std::size_t leaf_count = leaves.leafCount();
   const float inv_kernel2 = 1.0f / (kernel * kernel);
-  const int k = std::min<int>(options.neighbours, static_cast<int>(points.rows()));
+  const int k = std::min<int>(options.neighbors, static_cast<int>(points.rows()));
   for (std::size_t begin = 0; begin < leaf_count; begin += kLeafChunk) {
     progress.step(0.1 + 0.85 * static_cast<double>(begin) / static_cast<double>(std::max<std::size_t>(leaf_count, 1)), kStage);
     const std::size_t end = std::min(begin + kLeafChunk, leaf_count);

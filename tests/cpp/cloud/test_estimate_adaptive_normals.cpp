@@ -1,4 +1,4 @@
-// Adaptive-neighbourhood normals against analytic surfaces: a sparse can on a floor (where the
+// Adaptive-neighborhood normals against analytic surfaces: a sparse can on a floor (where the
 // fixed 16 nearest points of a point on the can reach onto the floor), a sphere, and bad input.
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 
 #include "infermod/cloud/estimate_adaptive_normals.h"
 #include "infermod/cloud/estimate_normals.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "test_helpers.h"
 
 using namespace infermod;

@@ -8,7 +8,7 @@
 #include "infermod/cloud/estimate_normals.h"
 #include "infermod/cloud/orient_normals.h"
 #include "infermod/cloud/project_to_local_planes.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 namespace {
@@ -59,8 +59,8 @@ TEST(ProjectToLocalPlanes, RemovesMostOfAPlanesNoise) {
   Points up(p.rows(), 3);
   up.rowwise() = Eigen::RowVector3f(0, 0, 1);
   const auto rms_height = [](const Points& x) { return std::sqrt(x.col(2).cast<double>().squaredNorm() / x.rows()); };
-  // Each point lands on its neighbours' mean height. The ball around a point far off the plane
-  // holds more neighbours on its own side, so a narrow ball removes less of the noise.
+  // Each point lands on its neighbors' mean height. The ball around a point far off the plane
+  // holds more neighbors on its own side, so a narrow ball removes less of the noise.
   const double at3 = rms_height(project_to_local_planes(p, up, 3 * sigma)), at6 = rms_height(project_to_local_planes(p, up, 6 * sigma));
   EXPECT_LT(at3, 0.4 * sigma);
   EXPECT_LT(at6, 0.6 * at3);
@@ -84,7 +84,7 @@ TEST(EstimateNormals, WiderRadiusAveragesNoiseOut) {
   EXPECT_LT(wide_error, 5.0);
 }
 
-TEST(OrientNormalsLike, TakesTheSignOfTheNeighboursGivenNormals) {
+TEST(OrientNormalsLike, TakesTheSignOfTheNeighborsGivenNormals) {
   const PointCloud s = test::sphere_cloud(5000);
   Points flipped = s.normals;
   for (Eigen::Index i = 0; i < flipped.rows(); i += 2) flipped.row(i) *= -1.0f;

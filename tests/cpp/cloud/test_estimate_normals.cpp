@@ -6,7 +6,7 @@
 #include <thread>
 
 #include "infermod/cloud/estimate_normals.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "test_helpers.h"
 
 using namespace infermod;

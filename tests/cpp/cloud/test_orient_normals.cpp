@@ -5,17 +5,17 @@
 
 #include "infermod/cloud/estimate_normals.h"
 #include "infermod/cloud/orient_normals.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "test_helpers.h"
 
 using namespace infermod;
 
 namespace {
 
-// Fraction of points whose normal points away from centre.
-double fraction_outward(const Points& p, const Points& n, const Eigen::Vector3f& centre) {
+// Fraction of points whose normal points away from center.
+double fraction_outward(const Points& p, const Points& n, const Eigen::Vector3f& center) {
   int out = 0;
-  for (int i = 0; i < p.rows(); ++i) out += n.row(i).dot(p.row(i) - centre.transpose()) > 0.0f;
+  for (int i = 0; i < p.rows(); ++i) out += n.row(i).dot(p.row(i) - center.transpose()) > 0.0f;
   return double(out) / double(p.rows());
 }
 
@@ -49,15 +49,15 @@ TEST(Orient, EstimatedSphereNormalsPointOutward) {
   EXPECT_GT(fraction_outward(s.positions, n, Eigen::Vector3f::Zero()), 0.99);
 }
 
-TEST(Orient, InwardNormalsOfAnOffCentreSphereAreTurnedOutward) {
+TEST(Orient, InwardNormalsOfAnOffCenterSphereAreTurnedOutward) {
   // All normals start inward: a consistent field, so only the seed rule can fix it.
-  const Eigen::Vector3f centre(30, -20, 12);
-  const PointCloud s = test::sphere_cloud(20000, 3.0f, centre, 5);
+  const Eigen::Vector3f center(30, -20, 12);
+  const PointCloud s = test::sphere_cloud(20000, 3.0f, center, 5);
   const Points inward = -s.normals;
   const Points n = orient_normals_by_propagation(s.positions, inward);
-  EXPECT_GT(fraction_outward(s.positions, n, centre), 0.99);
+  EXPECT_GT(fraction_outward(s.positions, n, center), 0.99);
   const Points estimated = orient_normals_by_propagation(s.positions, estimate_normals(s.positions));
-  EXPECT_GT(fraction_outward(s.positions, estimated, centre), 0.99);
+  EXPECT_GT(fraction_outward(s.positions, estimated, center), 0.99);
 }
 
 TEST(Orient, RandomSignsOnTwoDisjointSpheresAreMadeOutwardPerComponent) {

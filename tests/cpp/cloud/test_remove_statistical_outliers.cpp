@@ -3,7 +3,7 @@
 #include <random>
 
 #include "infermod/cloud/remove_statistical_outliers.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "test_helpers.h"
 
 using namespace infermod;
@@ -71,7 +71,7 @@ TEST(Outlier, MatchesTheBruteForceRule) {
   }
 }
 
-TEST(Outlier, FewerPointsThanNeighboursUsesAllOthers) {
+TEST(Outlier, FewerPointsThanNeighborsUsesAllOthers) {
   Points p(4, 3);
   p << 0, 0, 0, 1, 0, 0, 0, 1, 0, 9, 9, 9;
   EXPECT_EQ(statistical_inliers(p, {16, 0.5}), brute_force_inliers(p, 3, 0.5));

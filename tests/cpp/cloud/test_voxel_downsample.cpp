@@ -5,7 +5,7 @@
 #include <random>
 
 #include "infermod/cloud/voxel_downsample.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "test_helpers.h"
 
 using namespace infermod;
@@ -58,8 +58,8 @@ TEST(Voxel, KnownLatticeGivesExactCountsCentroidsAndOrder) {
     EXPECT_TRUE(d.positions.row(r).isApprox((voxel_min + Eigen::Vector3f::Constant(0.375f)).transpose(), 1e-6f))
         << "voxel " << o << " centroid " << d.positions.row(r);
     EXPECT_TRUE(d.normals.row(r).isApprox(Eigen::RowVector3f(1, 1, 0).normalized(), 1e-6f)) << d.normals.row(r);
-    const Eigen::Vector3f colour = (order[o].cast<float>() * 4.0f + Eigen::Vector3f::Constant(1.5f)) / 8.0f;
-    EXPECT_TRUE(d.colors.row(r).isApprox(colour.transpose(), 1e-6f)) << d.colors.row(r);
+    const Eigen::Vector3f color = (order[o].cast<float>() * 4.0f + Eigen::Vector3f::Constant(1.5f)) / 8.0f;
+    EXPECT_TRUE(d.colors.row(r).isApprox(color.transpose(), 1e-6f)) << d.colors.row(r);
   }
 }
 

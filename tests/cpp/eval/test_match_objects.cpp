@@ -2,7 +2,7 @@
 
 #include <Eigen/Geometry>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/eval/match_objects.h"
 #include "scan/shapes.h"
 
@@ -70,7 +70,7 @@ TEST(Match, TwentyDegreesOffIsWrongOrientation) {
   EXPECT_NEAR(r.precision, 2.0 / 3.0, 1e-12);
 }
 
-TEST(Match, TwentyDegreesAboutTheCentreOfACompactBoxPassesTheBopThreshold) {
+TEST(Match, TwentyDegreesAboutTheCenterOfACompactBoxPassesTheBopThreshold) {
   // Pins the documented leniency of closest-point ADD-S at 10% of the diameter.
   MatchFixture f;
   const auto truth = f.truth();

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "generate_test_helpers.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/eval/mesh_quality.h"
 #include "infermod/generate/generate_object.h"
 #include "infermod/generate/interchange.h"
@@ -108,9 +108,9 @@ TEST(GenerateAnnotations, PartsArePlacedByTheirRim) {
   Annotations a;
   a.interchange.push_back({"top", {patch(0.5f), patch(1.25f)}});
   const ResolvedAnnotations r = resolve_annotations(m.vertices, m.faces, a);
-  ASSERT_EQ(r.part_centres[0].size(), 2u);
-  EXPECT_TRUE(r.part_centres[0][0].isApprox(Eigen::Vector3d(0.75, 0.5, 1.0), 1e-6));
-  EXPECT_TRUE(r.part_centres[0][1].isApprox(Eigen::Vector3d(1.5, 0.5, 1.0), 1e-6));
+  ASSERT_EQ(r.part_centers[0].size(), 2u);
+  EXPECT_TRUE(r.part_centers[0][0].isApprox(Eigen::Vector3d(0.75, 0.5, 1.0), 1e-6));
+  EXPECT_TRUE(r.part_centers[0][1].isApprox(Eigen::Vector3d(1.5, 0.5, 1.0), 1e-6));
 }
 
 TEST(GenerateRepetition, RoundingRuleAndStretch) {

@@ -1,8 +1,8 @@
-// The coloured Petri net engine on App. C's examples (Figs. 68, 69) and on conflict, weight and
-// colour rules.
+// The colored Petri net engine on App. C's examples (Figs. 68, 69) and on conflict, weight and
+// color rules.
 #include <gtest/gtest.h>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/generate/petri_net.h"
 
 namespace infermod {
@@ -38,8 +38,8 @@ TEST(PetriNet, Fig68UserValidationFiresOnlyWithBothInputs) {
   EXPECT_TRUE(net.step().empty());  // nothing left to fire
 }
 
-// Coloured version of Fig. 68: the guard checks that the password token matches the user.
-TEST(PetriNet, GuardOnColoursPicksTheMatchingPair) {
+// Colored version of Fig. 68: the guard checks that the password token matches the user.
+TEST(PetriNet, GuardOnColorsPicksTheMatchingPair) {
   PetriNet net;
   const auto user = net.add_place("user"), pass = net.add_place("password"), access = net.add_place("access");
   const auto t = net.add_transition("validate", 0, [](const PetriNet::Binding& b) { return b[0].value == b[1].value; });
@@ -134,7 +134,7 @@ TEST(PetriNet, ConflictResolvedByPriorityThenId) {
   EXPECT_EQ(again[0].transition, tx);
 }
 
-TEST(PetriNet, ArcWeightAndColourKey) {
+TEST(PetriNet, ArcWeightAndColorKey) {
   PetriNet net;
   const auto p = net.add_place("p"), out = net.add_place("out");
   const auto t = net.add_transition("t", 0, {}, [](const Token& tok) { return tok.repetition; });
@@ -150,7 +150,7 @@ TEST(PetriNet, ArcWeightAndColourKey) {
   b.repetition = 1;
   net.put(p, a);
   net.put(p, b);
-  EXPECT_TRUE(net.step().empty());  // two tokens, but of different colours
+  EXPECT_TRUE(net.step().empty());  // two tokens, but of different colors
   net.put(p, a);
   ASSERT_EQ(net.step().size(), 1u);
   ASSERT_EQ(net.tokens(out).size(), 1u);

@@ -1,13 +1,13 @@
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/bounds.h"
 #include "infermod/geometry/point_cloud.h"
 #include "test_helpers.h"
 
 using namespace infermod;
 
-TEST(PointCloud, SelectKeepsNormalsAndColoursOfChosenRows) {
+TEST(PointCloud, SelectKeepsNormalsAndColorsOfChosenRows) {
   PointCloud c;
   c.positions.resize(3, 3);
   c.positions << 0, 0, 0, 1, 2, 3, 4, 5, 6;

@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/bounds.h"
 #include "infermod/io/obj.h"
 #include "test_helpers.h"
@@ -160,5 +160,5 @@ TEST(ObjRealData, YcbBananaWithCornerNormals) {
   EXPECT_NEAR(lengths.minCoeff(), 1.0f, 1e-4f);
   EXPECT_NEAR(lengths.maxCoeff(), 1.0f, 1e-4f);
   const auto box = bounding_box(mesh.vertices);
-  EXPECT_LT(box.diagonal(), 0.5f);  // metres
+  EXPECT_LT(box.diagonal(), 0.5f);  // meters
 }

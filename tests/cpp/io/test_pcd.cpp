@@ -5,7 +5,7 @@
 #include <fstream>
 #include <limits>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/pcd.h"
 #include "test_helpers.h"
 
@@ -47,7 +47,7 @@ const char* kXyzHeader =
 
 }  // namespace
 
-TEST(PcdRead, AsciiWithNormalsColourCommentsAndSkippedFields) {
+TEST(PcdRead, AsciiWithNormalsColorCommentsAndSkippedFields) {
   const std::string path = write_bytes("a.pcd",
                                        "# written by hand\n"
                                        "VERSION 0.7\n"
@@ -279,7 +279,7 @@ TEST(PcdRealData, MilkCarton) {
   EXPECT_EQ(f.info.format, "pcd binary_compressed");
   EXPECT_FALSE(f.cloud.has_colors());
   EXPECT_TRUE(f.cloud.positions.allFinite());
-  // A milk carton seen by a Kinect: within a metre or two of the camera, in front of it.
+  // A milk carton seen by a Kinect: within a meter or two of the camera, in front of it.
   EXPECT_GT(f.cloud.positions.col(2).minCoeff(), 0.3f);
   EXPECT_LT(f.cloud.positions.col(2).maxCoeff(), 2.0f);
 }

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/bounds.h"
 #include "infermod/io/ply.h"
 #include "test_helpers.h"
@@ -62,7 +62,7 @@ void expect_ply_error(const std::string& name, const std::string& text, std::vec
 
 const char* kAsciiHead = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
 
-PointCloud coloured_sphere(int n) {
+PointCloud colored_sphere(int n) {
   PointCloud cloud = test::sphere_cloud(n, 2.0f, Eigen::Vector3f(1, -2, 3));
   cloud.colors.resize(n, 3);
   for (int i = 0; i < n; ++i)
@@ -87,9 +87,9 @@ long long header_vertex_count(const std::string& path) {
 
 }  // namespace
 
-TEST(Ply, RoundTripsAllEncodingsWithNormalsColoursAndFaces) {
+TEST(Ply, RoundTripsAllEncodingsWithNormalsColorsAndFaces) {
   const int n = 200;
-  const PointCloud cloud = coloured_sphere(n);
+  const PointCloud cloud = colored_sphere(n);
   const Faces faces = strip_faces(n);
   const std::pair<PlyEncoding, const char*> encodings[] = {{PlyEncoding::Ascii, "ply ascii"},
                                                            {PlyEncoding::BinaryLittleEndian, "ply binary_little_endian"},
@@ -111,7 +111,7 @@ TEST(Ply, RoundTripsAllEncodingsWithNormalsColoursAndFaces) {
 }
 
 TEST(Ply, WrittenBinaryHasTheDocumentedLayout) {
-  PointCloud cloud = coloured_sphere(10);
+  PointCloud cloud = colored_sphere(10);
   const Faces faces = strip_faces(10);
   const std::string path = test::temp_path("layout.ply");
   write_ply(path, cloud, faces, PlyEncoding::BinaryLittleEndian);
@@ -131,7 +131,7 @@ TEST(Ply, WrittenBinaryHasTheDocumentedLayout) {
   EXPECT_EQ(x, cloud.positions(0, 0));
 }
 
-TEST(Ply, WriterRoundsAndClampsColours) {
+TEST(Ply, WriterRoundsAndClampsColors) {
   PointCloud cloud;
   cloud.positions = Points::Zero(1, 3);
   cloud.colors.resize(1, 3);
@@ -228,12 +228,12 @@ TEST(Ply, BigEndianDoublesAndMixedTypesWrittenByHand) {
   EXPECT_EQ(file.faces.row(0), (Eigen::Matrix<std::int32_t, 1, 3>(1, 0, 1)));
 }
 
-TEST(Ply, LittleEndianIntegerCoordinatesFloatColoursAndVertexListsWrittenByHand) {
+TEST(Ply, LittleEndianIntegerCoordinatesFloatColorsAndVertexListsWrittenByHand) {
   Bytes body{false};
   // vertex: short x, uchar y, int z, list uchar float tags, float r g b as red green blue
   body.put<std::int16_t>(-300).put<std::uint8_t>(200).put<std::int32_t>(70000);
   body.put<std::uint8_t>(2).put(9.0f).put(8.0f);
-  body.put(0.25f).put(2.0f).put(-1.0f);  // out-of-range float colours are clamped
+  body.put(0.25f).put(2.0f).put(-1.0f);  // out-of-range float colors are clamped
   body.put<std::int16_t>(1).put<std::uint8_t>(2).put<std::int32_t>(3);
   body.put<std::uint8_t>(0);
   body.put(0.5f).put(0.5f).put(0.5f);
@@ -280,7 +280,7 @@ TEST(Ply, UnknownPropertiesAndElementsAreSkipped) {
     ASSERT_EQ(file.cloud.size(), 2u);
     EXPECT_EQ(file.cloud.positions.row(0), Eigen::RowVector3f(1, 2, 3));
     EXPECT_EQ(file.cloud.positions.row(1), Eigen::RowVector3f(4, 5, 6));
-    EXPECT_FALSE(file.cloud.has_colors());  // alpha alone is no colour
+    EXPECT_FALSE(file.cloud.has_colors());  // alpha alone is no color
     ASSERT_EQ(file.faces.rows(), 1);
     EXPECT_EQ(file.faces.row(0), (Eigen::Matrix<std::int32_t, 1, 3>(0, 1, 0)));
   }

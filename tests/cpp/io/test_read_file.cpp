@@ -2,7 +2,7 @@
 #include <string>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/obj.h"
 #include "infermod/io/ply.h"
 #include "infermod/io/read_file.h"

@@ -1,6 +1,6 @@
 #include <fstream>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/xyz.h"
 #include "test_helpers.h"
 
@@ -46,8 +46,8 @@ TEST(XyzRead, SixColumnsOfUnitVectorsAreNormals) {
   EXPECT_NEAR(f.cloud.normals.row(2).norm(), 1.0f, 1e-6f);  // normalized on reading
 }
 
-TEST(XyzRead, SixColumnsOtherwiseAreColours) {
-  // One row that is not unit length makes the whole file colour; values above 1 mean 0..255.
+TEST(XyzRead, SixColumnsOtherwiseAreColors) {
+  // One row that is not unit length makes the whole file color; values above 1 mean 0..255.
   const CloudFile a = read_xyz(write_text("c.xyz", "0 0 0 0 0 1\n1 1 1 255 128 0\n"));
   ASSERT_TRUE(a.cloud.has_colors());
   EXPECT_FALSE(a.cloud.has_normals());
@@ -70,7 +70,7 @@ TEST(XyzRead, PtsCountLineAndSevenColumns) {
   ASSERT_EQ(f.cloud.size(), 2u);
   EXPECT_EQ(f.cloud.colors.row(0), Eigen::RowVector3f(10, 20, 30) / 255.0f);
   EXPECT_EQ(f.cloud.positions.row(1), Eigen::RowVector3f(4, 5, 6));
-  // r g b before intensity when the 5th to 7th columns cannot be a colour.
+  // r g b before intensity when the 5th to 7th columns cannot be a color.
   const CloudFile g = read_xyz(write_text("t.txt", "1 2 3 10 20 30 -1200\n"));
   EXPECT_EQ(g.cloud.colors.row(0), Eigen::RowVector3f(10, 20, 30) / 255.0f);
   EXPECT_CONTAINS(read_error(write_text("u.pts", "3\n1 2 3 0 1 2 3\n")), "line 1 announces 3 points but the file holds 1");
@@ -105,7 +105,7 @@ TEST(XyzErrors, NameTheLineAndWhatWasExpected) {
   EXPECT_CONTAINS(read_error(test::temp_path("missing.xyz")), "no such file");
 }
 
-TEST(XyzWrite, RoundTripsPositionsNormalsAndColours) {
+TEST(XyzWrite, RoundTripsPositionsNormalsAndColors) {
   PointCloud c = test::sphere_cloud(200, 3.0f, Eigen::Vector3f(1, 2, 3));
   c.colors.resize(200, 3);
   for (int i = 0; i < 200; ++i) c.colors.row(i) = Eigen::RowVector3f(i, 255 - i, (7 * i) % 256) / 255.0f;

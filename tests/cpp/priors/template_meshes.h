@@ -69,7 +69,7 @@ inline TestMesh cube_mesh(int k = 1, double side = 1.0) {
   return b.build();
 }
 
-/// A UV sphere of the given radius centred at the origin: rings x segments, single-vertex poles.
+/// A UV sphere of the given radius centered at the origin: rings x segments, single-vertex poles.
 inline TestMesh sphere_mesh(int rings = 24, int segments = 48, double radius = 1.0) {
   MeshBuilder b;
   const int north = b.vertex({0, 0, radius});

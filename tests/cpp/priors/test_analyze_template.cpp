@@ -2,7 +2,7 @@
 #include <chrono>
 #include <random>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 #include "infermod/priors/analyze_template.h"
 #include "infermod/priors/moment_signature.h"

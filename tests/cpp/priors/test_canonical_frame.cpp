@@ -1,7 +1,7 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/priors/canonical_frame.h"
 #include "infermod/priors/moment_signature.h"
 #include "test_helpers.h"
@@ -27,7 +27,7 @@ Eigen::Matrix3d random_rotation(std::mt19937& rng) {
 
 }  // namespace
 
-TEST(CanonicalFrame, NormalizedPointsAreCentredAlignedAndUnitExtent) {
+TEST(CanonicalFrame, NormalizedPointsAreCenteredAlignedAndUnitExtent) {
   const PointsD p = blob(300, 2);
   const CanonicalFrame f = canonical_frame(p);
   EXPECT_NEAR(f.rotation.determinant(), 1.0, 1e-12);

@@ -1,6 +1,6 @@
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/priors/analyze_template.h"
 #include "infermod/priors/feature_weight.h"
 #include "infermod/priors/patch_extraction.h"
@@ -44,12 +44,12 @@ TEST(FeatureWeight, CubeEdgesAreFeaturesAndLengthsClipToTheSphere) {
   };
   const double corner = length_at({1, 1, 1}, {0, 0, 1});
   const double edge_mid = length_at({0.5, 1, 1}, {0, 0, 1});
-  const double face_centre = length_at({0.5, 0.5, 1}, {0, 0, 1});
+  const double face_center = length_at({0.5, 0.5, 1}, {0, 0, 1});
   EXPECT_NEAR(corner, 3 * delta, 1e-9);     // three edges, each clipped to delta
-  EXPECT_NEAR(edge_mid, 2 * delta, 1e-9);   // one edge through the centre
-  EXPECT_EQ(face_centre, 0.0);              // no edge within delta
+  EXPECT_NEAR(edge_mid, 2 * delta, 1e-9);   // one edge through the center
+  EXPECT_EQ(face_center, 0.0);              // no edge within delta
   // Eq. 3.5: squared ratio to the largest.
-  const Eigen::VectorXd w = feature_density_weights(Eigen::Vector3d(corner, edge_mid, face_centre));
+  const Eigen::VectorXd w = feature_density_weights(Eigen::Vector3d(corner, edge_mid, face_center));
   EXPECT_NEAR(w[0], 1.0, 1e-12);
   EXPECT_NEAR(w[1], 4.0 / 9.0, 1e-9);
   EXPECT_EQ(w[2], 0.0);
@@ -57,7 +57,7 @@ TEST(FeatureWeight, CubeEdgesAreFeaturesAndLengthsClipToTheSphere) {
   EXPECT_THROW(feature_edges(mesh, -1.0), Error);
 }
 
-TEST(FeatureWeight, CubeCornerPatchesHighestFaceCentresZero) {
+TEST(FeatureWeight, CubeCornerPatchesHighestFaceCentersZero) {
   const auto cube = test::cube_mesh(4);
   TemplateAnalysisOptions o;
   o.delta = 0.3;
@@ -70,7 +70,7 @@ TEST(FeatureWeight, CubeCornerPatchesHighestFaceCentresZero) {
   EXPECT_DOUBLE_EQ(p.feature_weights.maxCoeff(&best), 1.0);
   EXPECT_LT(corner_distance(p.samples.row(best).transpose()), o.delta);
   double nearest_corner_min = 1e300, far_max = 0;
-  int centres = 0;
+  int centers = 0;
   for (int c = 0; c < 8; ++c) {
     const Eigen::Vector3d corner(c & 1, (c >> 1) & 1, (c >> 2) & 1);
     Eigen::Index nearest = 0;
@@ -80,12 +80,12 @@ TEST(FeatureWeight, CubeCornerPatchesHighestFaceCentresZero) {
   for (int i = 0; i < p.size(); ++i) {
     const Eigen::Vector3d s = p.samples.row(i).transpose();
     if (corner_distance(s) > 1.5 * o.delta) far_max = std::max(far_max, p.feature_weights[i]);
-    if (edge_distance(s) > o.delta) {  // a face-centre patch: no edge reaches its sphere
-      ++centres;
+    if (edge_distance(s) > o.delta) {  // a face-center patch: no edge reaches its sphere
+      ++centers;
       EXPECT_EQ(p.feature_weights[i], 0.0) << s.transpose();
     }
   }
-  EXPECT_GT(centres, 10);
+  EXPECT_GT(centers, 10);
   EXPECT_GT(nearest_corner_min, far_max) << "corner patches must outweigh every patch away from corners";
   EXPECT_GE(p.feature_weights.minCoeff(), 0.0);
 }

@@ -1,6 +1,6 @@
 #include <set>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 #include "infermod/priors/analyze_template.h"
 #include "infermod/priors/neighbor_graph.h"
@@ -38,7 +38,7 @@ void check_graph(const TemplatePriors& p) {
     // Carrying j's position out of i's frame and back (Eq. 3.8 with T_n->c = T_i^-1) gives mu_j.
     ASSERT_LT((fi.unapply(g.canonical_offsets.row(e).transpose()) - mj).norm(), 1e-9 * p.diagonal);
   }
-  // Rings: distance 1 = neighbours; distance 2 = neighbours of neighbours that are neither.
+  // Rings: distance 1 = neighbors; distance 2 = neighbors of neighbors that are neither.
   for (int i = 0; i < n; ++i) {
     std::set<int> ring1, ring2, want2;
     for (auto k = g.ring_offsets[static_cast<std::size_t>(i)]; k < g.ring_offsets[static_cast<std::size_t>(i) + 1]; ++k)

@@ -1,6 +1,6 @@
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/priors/analyze_template.h"
 #include "infermod/priors/occlusion_weight.h"
 #include "infermod/sampling/hammersley_sphere.h"
@@ -36,8 +36,8 @@ TEST(OcclusionWeight, TubeInnerWallLowerThanOuterWall) {
 }
 
 TEST(OcclusionWeight, ClosedCubeSeesHalfOpenSheetSeesAll) {
-  // The centre of a closed cube's top face sees exactly the points of the bounding sphere
-  // (centre (0.5, 0.5, 0.5), radius tau = sqrt(3)/2) above the face's plane, whichever way the
+  // The center of a closed cube's top face sees exactly the points of the bounding sphere
+  // (center (0.5, 0.5, 0.5), radius tau = sqrt(3)/2) above the face's plane, whichever way the
   // faces are wound. A lone square is seen from both sides: w = 1.
   const auto cube = test::cube_mesh(1);
   PointsD pos(1, 3);

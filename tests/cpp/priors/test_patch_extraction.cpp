@@ -1,6 +1,6 @@
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/priors/patch_extraction.h"
 #include "infermod/priors/patch_subsampling.h"
 #include "priors/template_meshes.h"
@@ -20,8 +20,8 @@ std::vector<std::int32_t> faces_facing(const SurfaceMesh& m, const Eigen::Vector
 
 }  // namespace
 
-TEST(PatchExtraction, CubeFaceCentreSmallSphereHoldsOnlyItsSide) {
-  // A 12-triangle cube: the sphere at the centre of the top side reaches no vertex, but both of
+TEST(PatchExtraction, CubeFaceCenterSmallSphereHoldsOnlyItsSide) {
+  // A 12-triangle cube: the sphere at the center of the top side reaches no vertex, but both of
   // that side's triangles cross it (Eq. 3.1 with face-sphere intersection).
   const auto cube = test::cube_mesh(1);
   const SurfaceMesh mesh = build_surface_mesh(cube.vertices, cube.faces);

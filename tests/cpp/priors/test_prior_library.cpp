@@ -1,7 +1,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/priors/prior_library.h"
 #include "priors/template_meshes.h"
 #include "test_helpers.h"
@@ -68,7 +68,7 @@ TEST(PriorLibrary, EnsureReusesOnlyAnUnchangedTemplate) {
   lib.ensure("cube", cube.vertices, cube.faces, tiny_options(), no_progress(), &reused);
   EXPECT_TRUE(reused);
   auto other = tiny_options();
-  other.alpha_degrees = 80;  // a parameter changed: analysed again
+  other.alpha_degrees = 80;  // a parameter changed: analyzed again
   lib.ensure("cube", cube.vertices, cube.faces, other, no_progress(), &reused);
   EXPECT_FALSE(reused);
   cube.vertices(0, 0) += 1e-3f;  // the mesh changed

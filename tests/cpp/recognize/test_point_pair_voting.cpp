@@ -4,14 +4,14 @@
 #include <Eigen/Geometry>
 
 #include "../scan/shapes.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/recognize/point_pair_voting.h"
 #include "infermod/scan/simulate_scan.h"
 
 namespace infermod {
 namespace {
 
-/// A box with a cylinder standing off-centre on its top: no proper rotation maps it onto itself.
+/// A box with a cylinder standing off-center on its top: no proper rotation maps it onto itself.
 Mesh box_with_post() {
   Mesh box = test::box_mesh({-0.1f, -0.06f, -0.04f}, {0.1f, 0.06f, 0.04f});
   Mesh post = test::cylinder_mesh(0.025f, 0.06f, 32);
@@ -55,7 +55,7 @@ TEST(PointPairVoting, RecoversTheTruePoseFromOneSparseView) {
   ASSERT_FALSE(poses.empty());
   const PoseVote& top = poses.front();
   EXPECT_LT(rotation_angle_degrees(top.pose.rotation, truth.rotation), 15.0);
-  EXPECT_LT((top.pose.apply(model.centre) - truth.apply(model.centre)).norm(), 0.1 * diameter);
+  EXPECT_LT((top.pose.apply(model.center) - truth.apply(model.center)).norm(), 0.1 * diameter);
   for (std::size_t k = 1; k < poses.size(); ++k) EXPECT_GE(top.votes, poses[k].votes);
 }
 

@@ -7,7 +7,7 @@
 #include <set>
 
 #include "../scan/shapes.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/priors/canonical_frame.h"
 #include "infermod/priors/moment_signature.h"
 #include "infermod/recognize/dominant_plane.h"
@@ -88,7 +88,7 @@ TEST(Similarity, FitRecoversAKnownSimilarityExactly) {
 TEST(SignatureComparator, FlippedAxesMatchOnlyWithFlips) {
   // A skewed point set and the same set rotated 180 degrees about z: canonical_frame's sign rule
   // follows the points, so the signatures agree; flipping two coordinates by hand in the
-  // normalised frame (what noise does to a sparse patch's skew) is undone only with flips on.
+  // normalized frame (what noise does to a sparse patch's skew) is undone only with flips on.
   PointsD p = random_points(300, 6).cast<double>();
   p.col(0) = p.col(0).array().square();  // skewed along x
   const CanonicalFrame f = canonical_frame(p);
@@ -191,10 +191,10 @@ TEST(ObjectSolid, EveryYcbCanSolidIsClosed) {
     const MeshTopology topo = mesh_topology(solid.mesh);
     EXPECT_TRUE(topo.watertight) << name << (solid.from_template ? " (template fallback)" : " (patches)");
     EXPECT_EQ(topo.components, 1u) << name;
-    // Where the template was, at the pose: the centre of its box moves with it.
-    const Eigen::Vector3d centre = 0.5 * (solid.mesh.vertices.colwise().minCoeff() + solid.mesh.vertices.colwise().maxCoeff()).cast<double>().transpose();
+    // Where the template was, at the pose: the center of its box moves with it.
+    const Eigen::Vector3d center = 0.5 * (solid.mesh.vertices.colwise().minCoeff() + solid.mesh.vertices.colwise().maxCoeff()).cast<double>().transpose();
     const Eigen::Vector3d expected = pose.apply(0.5 * (model.box_min + model.box_max));
-    EXPECT_LT((centre - expected).norm(), 0.05 * model.diameter) << name;
+    EXPECT_LT((center - expected).norm(), 0.05 * model.diameter) << name;
   }
 }
 

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "../scan/shapes.h"
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/eval/mesh_quality.h"
 #include "infermod/recognize/reconstruct_scene.h"
 #include "infermod/scan/scene.h"
@@ -42,7 +42,7 @@ Mesh notched_template() {
 }
 
 /// A tube of radius r bent along an arc of radius R over `sweep` radians, lying on the floor
-/// (axis in the z = r plane, centred on +x), closed by flat caps; outward wound.
+/// (axis in the z = r plane, centered on +x), closed by flat caps; outward wound.
 Mesh bent_tube(float R, float r, float sweep, int along = 48, int around = 16) {
   Mesh m;
   m.vertices.resize(along * around + 2, 3);
@@ -112,7 +112,7 @@ std::vector<TemplateModel> prepare(const TestScene& s, const ReconstructOptions&
   return models;
 }
 
-/// Index of the found object whose posed template centre is nearest truth object i, with that
+/// Index of the found object whose posed template center is nearest truth object i, with that
 /// distance.
 std::pair<int, double> nearest_found(const TestScene& s, const std::vector<TemplateModel>& models, const ReconstructResult& r, std::size_t i) {
   const Mesh& tm = s.templates[static_cast<std::size_t>(s.object_template[i])];
@@ -139,7 +139,7 @@ TEST(ReconstructScene, FindsEachObjectWithItsTemplateAndBuildsClosedSolids) {
     const auto [k, d] = nearest_found(s, models, r, i);
     ASSERT_GE(k, 0);
     EXPECT_EQ(r.objects[static_cast<std::size_t>(k)].template_name, s.names[static_cast<std::size_t>(s.object_template[i])]) << "object " << i;
-    EXPECT_LT(d, 0.01) << "object " << i << " centre is " << d << " m off";
+    EXPECT_LT(d, 0.01) << "object " << i << " center is " << d << " m off";
     ASSERT_TRUE(r.objects[static_cast<std::size_t>(k)].solid.has_value());
     const MeshTopology topo = mesh_topology(r.objects[static_cast<std::size_t>(k)].solid->mesh);
     EXPECT_TRUE(topo.watertight) << "object " << i;
@@ -170,7 +170,7 @@ TEST(ReconstructScene, PointPairSweepFindsSparselyScannedObjects) {
     const auto [k, d] = nearest_found(s, models, r, i);
     ASSERT_GE(k, 0);
     EXPECT_EQ(r.objects[static_cast<std::size_t>(k)].template_name, s.names[static_cast<std::size_t>(s.object_template[i])]) << "object " << i;
-    EXPECT_LT(d, 0.015) << "object " << i << " centre is " << d << " m off";
+    EXPECT_LT(d, 0.015) << "object " << i << " center is " << d << " m off";
   }
 }
 
@@ -344,7 +344,7 @@ TEST(ReconstructScene, OneViewPutsNothingInTheFloorOrInEmptyAir) {
           z = std::min(z, ob.pose.apply(s.templates[0].vertices.row(v).transpose().cast<double>()).z());
       return z;
     };
-    const auto highest_centre = [&](const ReconstructResult& r) {
+    const auto highest_center = [&](const ReconstructResult& r) {
       double z = -1.0;
       for (const auto& ob : r.objects) z = std::max(z, ob.pose.apply(0.5 * (models[0].box_min + models[0].box_max)).z());
       return z;
@@ -352,13 +352,13 @@ TEST(ReconstructScene, OneViewPutsNothingInTheFloorOrInEmptyAir) {
     const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
     ASSERT_FALSE(r.objects.empty()) << resolution << " rays";
     EXPECT_GT(lowest(r), -0.01) << resolution << " rays";
-    EXPECT_LT(highest_centre(r), 0.1) << resolution << " rays";
+    EXPECT_LT(highest_center(r), 0.1) << resolution << " rays";
     ReconstructOptions no_floor = o;
     no_floor.max_below_ground = 1.0;
     sunk += lowest(reconstruct_scene(s.scan.cloud, models, no_floor)) < -0.01;
     ReconstructOptions no_gap = o;
     no_gap.visibility.empty_gap_cells = -1;
-    floating += highest_centre(reconstruct_scene(s.scan.cloud, models, no_gap)) > 0.2;
+    floating += highest_center(reconstruct_scene(s.scan.cloud, models, no_gap)) > 0.2;
   }
   EXPECT_GE(sunk, 1);
   EXPECT_GE(floating, 1);
@@ -425,7 +425,7 @@ TEST(ReconstructScene, NoisyScanIsMeasuredAndItsObjectsFound) {
     const auto [k, d] = nearest_found(s, models, r, i);
     ASSERT_GE(k, 0);
     EXPECT_EQ(r.objects[static_cast<std::size_t>(k)].template_name, s.names[static_cast<std::size_t>(s.object_template[i])]) << "object " << i;
-    EXPECT_LT(d, 0.02) << "object " << i << " centre is " << d << " m off";
+    EXPECT_LT(d, 0.02) << "object " << i << " center is " << d << " m off";
   }
   // Without the allowance (the distance tests of a clean scan) the same cloud yields less.
   ReconstructOptions clean = o;

@@ -4,14 +4,14 @@
 
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/recognize/visibility_map.h"
 
 using namespace infermod;
 
 namespace {
 
-/// A 1 m square of the plane z = 0 sampled every centimetre: 10,000 points per square metre.
+/// A 1 m square of the plane z = 0 sampled every centimeter: 10,000 points per square meter.
 Points floor_grid() {
   Points p(101 * 101, 3);
   for (int i = 0; i <= 100; ++i)

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/io/read_file.h"
 #include "infermod/sampling/area_weighted_sampling.h"
 #include "infermod/sampling/hammersley_sphere.h"
@@ -15,7 +15,7 @@ using namespace infermod;
 
 namespace {
 
-/// Coefficient of variation (std / mean) of each sample's nearest-neighbour distance, brute force.
+/// Coefficient of variation (std / mean) of each sample's nearest-neighbor distance, brute force.
 double nn_cv(const PointsD& p) {
   const Eigen::Index n = p.rows();
   std::vector<double> d(static_cast<std::size_t>(n), 1e300);
@@ -143,7 +143,7 @@ TEST(SamplingRelaxation, MoreEvenAndOnSurfaceBunny) {
 TEST(SamplingRelaxation, StaysOnAllowedFacesAndInSphere) {
   const auto cube = test::cube_mesh(4);
   const SurfaceMesh mesh = build_surface_mesh(cube.vertices, cube.faces);
-  // Faces of the top side (z = 1) only, and a sphere around its centre.
+  // Faces of the top side (z = 1) only, and a sphere around its center.
   std::vector<std::int32_t> top;
   for (std::int32_t f = 0; f < mesh.face_count(); ++f)
     if (mesh.face_normals(f, 2) > 0.5) top.push_back(f);
@@ -167,15 +167,15 @@ TEST(SamplingRelaxation, StaysOnAllowedFacesAndInSphere) {
   opt.region_area = M_PI * 0.3 * 0.3;
   RelaxationRegion region;
   region.faces = &top;
-  region.sphere_centre = Eigen::Vector3d(0.5, 0.5, 1.0);
+  region.sphere_center = Eigen::Vector3d(0.5, 0.5, 1.0);
   region.sphere_radius = 0.3;
   relax_samples(mesh, s, opt, region);
   double spread = 0;
   for (int i = 0; i < 50; ++i) {
     EXPECT_TRUE(std::binary_search(top.begin(), top.end(), s.faces[static_cast<std::size_t>(i)]));
     EXPECT_NEAR(s.positions(i, 2), 1.0, 1e-12);
-    EXPECT_LE((s.positions.row(i).transpose() - region.sphere_centre).norm(), 0.3 * (1 + 1e-9));
-    spread = std::max(spread, (s.positions.row(i).transpose() - region.sphere_centre).norm());
+    EXPECT_LE((s.positions.row(i).transpose() - region.sphere_center).norm(), 0.3 * (1 + 1e-9));
+    spread = std::max(spread, (s.positions.row(i).transpose() - region.sphere_center).norm());
   }
   EXPECT_GT(spread, 0.2);  // they did spread out over the disk
 }

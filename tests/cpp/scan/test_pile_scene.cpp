@@ -3,7 +3,7 @@
 #include <map>
 #include <memory>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/eval/interpenetration_volume.h"
 #include "infermod/sampling/area_weighted_sampling.h"
 #include "infermod/scan/pile_scene.h"

@@ -2,7 +2,7 @@
 
 #include <Eigen/Geometry>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/eval/result_json.h"
 #include "infermod/scan/scene_json.h"
 #include "test_helpers.h"

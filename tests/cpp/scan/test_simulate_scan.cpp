@@ -4,7 +4,7 @@
 #include <map>
 #include <set>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/scan/simulate_scan.h"
 #include "shapes.h"
 

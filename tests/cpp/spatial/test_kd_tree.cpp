@@ -3,7 +3,7 @@
 #include <random>
 #include <utility>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/kd_tree.h"
 #include "test_helpers.h"
 
@@ -41,7 +41,7 @@ TEST(KdTree, KnnMatchesBruteForce) {
     const Eigen::Vector3f query = q % 2 ? Eigen::Vector3f(p.row(q).transpose()) : Eigen::Vector3f(u(rng), u(rng), u(rng));
     const int k = 1 + q % 20;
     const auto truth = by_distance(p, query);
-    // Skip queries whose k-th and (k+1)-th neighbours are too close to tell apart in float.
+    // Skip queries whose k-th and (k+1)-th neighbors are too close to tell apart in float.
     if (truth[k].first - truth[k - 1].first < 1e-5 * truth[k].first) continue;
     Indices got;
     std::vector<float> squared;

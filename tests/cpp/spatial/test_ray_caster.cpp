@@ -3,7 +3,7 @@
 #include <limits>
 #include <random>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/spatial/ray_caster.h"
 #include "test_helpers.h"
 
@@ -44,9 +44,9 @@ struct Cube {
 TEST(RayCaster, CubeFixtureIsCounterClockwiseFromOutside) {
   const Cube cube;
   for (int face = 0; face < 12; ++face) {
-    Eigen::Vector3f centre = Eigen::Vector3f::Zero();
-    for (int k = 0; k < 3; ++k) centre += cube.v.row(cube.f(face, k)).transpose() / 3.0f;
-    EXPECT_GT(cube.face_normal(face).dot(centre - Eigen::Vector3f::Constant(0.5f)), 0.0f) << "face " << face;
+    Eigen::Vector3f center = Eigen::Vector3f::Zero();
+    for (int k = 0; k < 3; ++k) center += cube.v.row(cube.f(face, k)).transpose() / 3.0f;
+    EXPECT_GT(cube.face_normal(face).dot(center - Eigen::Vector3f::Constant(0.5f)), 0.0f) << "face " << face;
   }
 }
 

@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/mesh.h"
 #include "infermod/spatial/kd_tree.h"
 
@@ -21,7 +21,7 @@ namespace infermod::test {
 /// n points on a sphere with exact outward normals, every coordinate then perturbed by Gaussian
 /// noise of standard deviation noise * radius ("1% noise" = 0.01).
 inline PointCloud noisy_sphere(int n, float noise, float radius = 1.0f, unsigned seed = 7,
-                               Eigen::Vector3f centre = Eigen::Vector3f::Zero()) {
+                               Eigen::Vector3f center = Eigen::Vector3f::Zero()) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.0f, 1.0f);
   PointCloud c;
@@ -32,7 +32,7 @@ inline PointCloud noisy_sphere(int n, float noise, float radius = 1.0f, unsigned
     d.normalize();
     const Eigen::Vector3f e(g(rng), g(rng), g(rng));
     c.normals.row(i) = d.transpose();
-    c.positions.row(i) = (centre + radius * d + noise * radius * e).transpose();
+    c.positions.row(i) = (center + radius * d + noise * radius * e).transpose();
   }
   return c;
 }

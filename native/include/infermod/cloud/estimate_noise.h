@@ -9,21 +9,21 @@
 namespace infermod {
 
 struct NoiseEstimationOptions {
-  double radius = 0.0;          ///< first neighbourhood radius (length); > 0. Small against the surface's curvature radii
+  double radius = 0.0;          ///< first neighborhood radius (length); > 0. Small against the surface's curvature radii
   double radius_sigmas = 5.0;   ///< the radius doubles until it is this many estimated sigmas (in a ball narrower than the noise the spread stays near a quarter of the radius)
   double quantile = 0.25;       ///< of the per-point spreads: the flattest parts of the surface decide
   std::int32_t samples = 2000;  ///< points measured (a fixed random subset)
-  std::int32_t min_neighbours = 20;  ///< a ball with fewer does not count; when most balls have fewer, the radius doubles
+  std::int32_t min_neighbors = 20;  ///< a ball with fewer does not count; when most balls have fewer, the radius doubles
   std::uint64_t seed = 1;
 };
 
 struct NoiseEstimate {
   double sigma = 0.0;           ///< estimated per-coordinate sigma (length)
-  double radius = 0.0;          ///< the neighbourhood radius the estimate settled at
-  std::int32_t measured = 0;    ///< sample points with enough neighbours
+  double radius = 0.0;          ///< the neighborhood radius the estimate settled at
+  std::int32_t measured = 0;    ///< sample points with enough neighbors
 };
 
-/// For each sample point, the spread of its neighbours (within radius) along their least
+/// For each sample point, the spread of its neighbors (within radius) along their least
 /// principal axis: on a flat, noise-free surface it is zero, with Gaussian noise of sigma it is
 /// sigma. The quantile of those spreads is the estimate; while the radius is below
 /// radius_sigmas estimated sigmas it doubles and the estimate is taken again (at most 5 times).

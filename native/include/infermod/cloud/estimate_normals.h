@@ -1,19 +1,19 @@
 #pragma once
 // Unoriented surface normals from local principal component analysis.
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/geometry/point_cloud.h"
 
 namespace infermod {
 
 struct NormalEstimationOptions {
-  int k = 16;  ///< neighbours per point, the point itself included; >= 3
+  int k = 16;  ///< neighbors per point, the point itself included; >= 3
   /// > 0: every point within this radius instead, when that is more than k (a wider
-  /// neighbourhood averages position noise out of the normal); 0 = the k nearest only
+  /// neighborhood averages position noise out of the normal); 0 = the k nearest only
   double radius = 0.0;
 };
 
 /// For each point, the eigenvector of the smallest eigenvalue of the covariance of its k
-/// nearest neighbours (or its neighbours within options.radius) (double precision accumulation), unit length, sign arbitrary.
+/// nearest neighbors (or its neighbors within options.radius) (double precision accumulation), unit length, sign arbitrary.
 /// Threaded (TBB). Throws Error for fewer than 3 points or k < 3; Cancelled via progress.
 Points estimate_normals(const Points& positions, const NormalEstimationOptions& options = {},
                         Progress& progress = no_progress());

@@ -13,7 +13,7 @@ enum class NormalOrientation { Viewpoint, Propagation };
 
 const char* to_string(NormalOrientation o);
 
-/// Sets cloud.normals: estimate_normals with k neighbours, oriented towards cloud.viewpoint
+/// Sets cloud.normals: estimate_normals with k neighbors, oriented towards cloud.viewpoint
 /// when present (a PCD VIEWPOINT), else by orient_normals_by_propagation. Returns which.
 /// Throws Error for fewer than 3 points; Cancelled via progress.
 NormalOrientation estimate_oriented_normals(PointCloud& cloud, int k = 16, Progress& progress = no_progress());

@@ -1,7 +1,7 @@
 #pragma once
 // Position denoising by one step of plane projection: each point moves along its normal onto
-// the plane through the mean of its neighbours. Noise across the surface averages out over
-// the neighbourhood; a curved surface shrinks by about radius^2 / (4 curvature radius).
+// the plane through the mean of its neighbors. Noise across the surface averages out over
+// the neighborhood; a curved surface shrinks by about radius^2 / (4 curvature radius).
 #include "infermod/geometry/point_cloud.h"
 
 namespace infermod {

@@ -4,7 +4,7 @@
 namespace infermod {
 
 struct StatisticalOutlierOptions {
-  int k = 16;             ///< neighbours whose mean distance describes a point (itself excluded)
+  int k = 16;             ///< neighbors whose mean distance describes a point (itself excluded)
   double std_ratio = 2.0; ///< a point is an outlier when its mean distance exceeds mean + std_ratio * stddev
 };
 

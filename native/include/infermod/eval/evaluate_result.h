@@ -4,7 +4,7 @@
 // and an optional whole-scene surface (scene_surface_metrics).
 #include <optional>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/eval/chamfer_distance.h"
 #include "infermod/eval/interpenetration_volume.h"
 #include "infermod/eval/match_objects.h"
@@ -22,7 +22,7 @@ struct EvaluationOptions {
 
 struct ObjectMeshMetrics {
   int found = -1;                    ///< index into the result's objects
-  int truth = -1;                    ///< the true object compared with (matched, or nearest centre), -1 none
+  int truth = -1;                    ///< the true object compared with (matched, or nearest center), -1 none
   MeshTopology topology;
   std::size_t self_intersections = 0;
   double chamfer_percent = -1;       ///< Chamfer distance to the true posed template, % of its diameter

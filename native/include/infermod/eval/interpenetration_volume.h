@@ -2,7 +2,7 @@
 // Volume shared by closed meshes that should not overlap (reconstructed or piled objects).
 #include <vector>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/geometry/mesh.h"
 
 namespace infermod {

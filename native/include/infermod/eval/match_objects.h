@@ -1,6 +1,6 @@
 #pragma once
 // Matching found objects to the true ones (BOP-style ADD-S, Hodan et al. 2018) and counting the
-// dissertation's error kinds (Table 2: wrong object, wrong orientation, not recognised).
+// dissertation's error kinds (Table 2: wrong object, wrong orientation, not recognized).
 #include <cstdint>
 #include <vector>
 
@@ -10,7 +10,7 @@ namespace infermod {
 
 struct MatchOptions {
   double threshold = 0.1;          ///< correct when ADD-S < threshold * diameter of the true object (BOP: 0.1)
-  double location = 0.5;           ///< a wrong object "is at" a true one when their centres are closer than location * diameter
+  double location = 0.5;           ///< a wrong object "is at" a true one when their centers are closer than location * diameter
   int model_points = 1000;         ///< samples of the found template whose distances are averaged; >= 10
   int reference_points = 20000;    ///< samples of the true posed template standing in for its surface; >= 100
   std::uint64_t seed = 1;
@@ -27,7 +27,7 @@ struct TruthMatch {
   int found = -1;                  ///< the found object explaining it (correct or wrong), -1 when missed
   double add_s = -1;               ///< ADD-S of that found object, as a fraction of the diameter (-1 when missed)
   double rotation_error_deg = -1;  ///< angle of R_found R_true^T (not symmetry-aware), -1 when missed
-  double translation_error = -1;   ///< distance between the posed template centres (a length), -1 when missed
+  double translation_error = -1;   ///< distance between the posed template centers (a length), -1 when missed
   double diameter = 0;             ///< diameter of the true posed template
 };
 
@@ -64,12 +64,12 @@ double mesh_diameter(const Mesh& mesh);
 /// model_points samples of the found posed template of the distance to the closest of
 /// reference_points samples of the true posed template (symmetry-aware by construction), when it
 /// is below threshold * diameter (the true template's diameter times its pose scale): correct.
-/// A found object that matches nothing and whose centre is within location * diameter of a true
+/// A found object that matches nothing and whose center is within location * diameter of a true
 /// object not yet explained gives that object the outcome wrong template (other template) or
 /// wrong orientation (same template); one near an explained object is a duplicate, the rest are
 /// spurious. True objects left are missed.
 /// Note: closest-point ADD-S at 10% of the diameter forgives about 15-25 degrees of rotation about
-/// the centre for compact shapes (BOP's convention); rotation errors are reported separately.
+/// the center for compact shapes (BOP's convention); rotation errors are reported separately.
 /// Throws Error when a template name is unknown or a pose is not a similarity.
 MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vector<FoundObject>& found,
                           const TemplateSet& templates, const MatchOptions& options = {});

@@ -43,7 +43,7 @@ struct ResolvedAnnotations {
   int axis = 0;                    ///< primary axis used
   int axis_b = 1, axis_c = 2;      ///< the cross-section axes, (axis, b, c) cyclic
   double axis_min = 0, axis_max = 0;   ///< template extent along the axis
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< bounding-box centre of the cross-section (b, c)
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  ///< bounding-box center of the cross-section (b, c)
   bool has_repeat = false;
   /// The repeatable region acts as the slab [repeat_min, repeat_max] along the axis spanned by
   /// its vertices: repetition tiles the object along the axis, so the whole cross-section
@@ -55,9 +55,9 @@ struct ResolvedAnnotations {
   std::vector<std::uint8_t> face_repeat;  ///< 1 when all three vertices are in the repeat group
   std::vector<std::string> set_names;
   std::vector<int> part_counts;           ///< parts per set
-  /// Per part, the bounding-box centre of its rim (part vertices on faces outside the part; all
+  /// Per part, the bounding-box center of its rim (part vertices on faces outside the part; all
   /// its vertices when it has no rim): where a part is placed when it replaces another.
-  std::vector<std::vector<Eigen::Vector3d>> part_centres;
+  std::vector<std::vector<Eigen::Vector3d>> part_centers;
 };
 
 /// Resolves annotations on a template (vertices #V by 3, faces #F by 3). Throws Error when an

@@ -17,7 +17,7 @@ struct ArticulationResult {
   PointsD normals;
   std::size_t removed = 0;         ///< points that crossed a joint's bisection plane
   std::size_t filled = 0;          ///< filler points added on stretched lines
-  std::size_t stretched_pairs = 0; ///< nearest-neighbour pairs whose connecting line was sub-sampled
+  std::size_t stretched_pairs = 0; ///< nearest-neighbor pairs whose connecting line was sub-sampled
 };
 
 /// Algorithm 7 over all placed points. Each joint j of the curve (an interior vertex where it
@@ -27,7 +27,7 @@ struct ArticulationResult {
 /// beyond that of the first joint at or after its end crossed to the other side of the split
 /// and is removed (the inner side of a bend, Fig. 47). (2) Stretching: the kept points with u within
 /// strip_width before the crease (left strip) and after it (right strip) are paired with their
-/// nearest neighbour in the opposite strip (in straightened (u, y, z) space, both directions);
+/// nearest neighbor in the opposite strip (in straightened (u, y, z) space, both directions);
 /// where the mapped pair lies more than stretch_tolerance spacings farther apart than it does
 /// straightened, the gap opened there (the outer side of a bend, Fig. 46) and the line between
 /// the two mapped points is sub-sampled at spacing, normals interpolated.

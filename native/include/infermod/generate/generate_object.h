@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/generate/annotations.h"
 #include "infermod/generate/parameterization.h"
 #include "infermod/geometry/mesh.h"
@@ -18,7 +18,7 @@ struct GenerateOptions {
   double node_spacing = 0.0;       ///< spacing of the patch samples (graph nodes, length); 0 = diagonal / 10
   double sample_spacing = 0.0;     ///< spacing of the surface samples the patches carry (length); 0 = diagonal / 50
   int relax_iterations = 5;        ///< App. A relaxation passes for the surface samples (0 = random placement)
-  int support_required = 2;        ///< fitted neighbours a node needs before its validation fires (capped by its degree); >= 1
+  int support_required = 2;        ///< fitted neighbors a node needs before its validation fires (capped by its degree); >= 1
   double strip_width = 0.0;        ///< articulation strip width on each side of a crease (length); 0 = 1.5 x sample spacing
   std::uint64_t seed = 1;          ///< sampling and interchange picks derive from this seed
   bool build_mesh = true;          ///< false: stop after the placed samples (no solid)
@@ -51,7 +51,7 @@ struct InterchangePick {
 
 struct GenerateCounts {
   std::int32_t nodes = 0;             ///< patches (graph nodes)
-  std::int32_t edges = 0;             ///< neighbour-graph edges
+  std::int32_t edges = 0;             ///< neighbor-graph edges
   std::int32_t boundary_edges = 0;    ///< edges crossing a region boundary
   std::int32_t anchor_nodes = 0;      ///< nodes on anchor samples
   std::int32_t annotated_nodes = 0;   ///< nodes on annotated samples
@@ -83,7 +83,7 @@ struct GenerateResult {
 /// Algorithm 5 wired as Fig. 40: the template (vertices #V by 3, faces #F by 3) is sampled into
 /// patches (graph nodes, each owning the nearby surface samples of its own region); per node a
 /// matching-status place, a fit-ready place, a validation and a fitting transition form a
-/// coloured Petri net; the loop fires it, cleans up tokens after each firing (repetition
+/// colored Petri net; the loop fires it, cleans up tokens after each firing (repetition
 /// redirection, Algorithm 8; interchange entries, Algorithm 9; spent tokens), and when nothing
 /// fired seeds trial tokens at the validation transition with the most support, until every
 /// node of every needed repetition and part is fitted. Each fitting maps the node's samples on
@@ -101,7 +101,7 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
 void validate_generate_options(const GenerateOptions& options);
 
 /// The grid step generate's curve makers use by default for a template: three times the
-/// largest cross-section extent (so neighbouring runs of a Hilbert or turtle curve keep the
+/// largest cross-section extent (so neighboring runs of a Hilbert or turtle curve keep the
 /// copies apart and 90-degree joints have room).
 double default_curve_step(const Points& vertices, const Annotations& annotations);
 

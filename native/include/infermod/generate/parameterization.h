@@ -66,13 +66,13 @@ PointsD random_walk(const RandomWalkOptions& options, std::uint64_t seed);
 
 /// Turtle walk (Ch. IV B.3, the third approach): steps of length step on a square grid (the xy
 /// plane, or a cubic grid when three_d), starting at the origin, each step to a random
-/// unvisited neighbouring cell, never revisiting one; straight runs are merged into one segment.
+/// unvisited neighboring cell, never revisiting one; straight runs are merged into one segment.
 /// A walk that gets boxed in is restarted (from the same seed stream, up to 1000 times).
 /// Throws Error for steps < 1, step <= 0, or when no walk of that many steps was found.
 PointsD turtle_walk(int steps, double step, bool three_d, std::uint64_t seed);
 
 /// Hilbert curve of order k (Ch. IV B.3, the fourth approach): 2^k cells per side (2D in the xy
-/// plane, or 3D), cell centres joined in Hilbert order, spaced step apart; straight runs merged.
+/// plane, or 3D), cell centers joined in Hilbert order, spaced step apart; straight runs merged.
 /// Throws Error for order outside 1..6 (2D) / 1..4 (3D) or step <= 0.
 PointsD hilbert_curve(int order, double step, bool three_d);
 

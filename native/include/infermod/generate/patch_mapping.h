@@ -9,13 +9,13 @@ namespace infermod {
 
 /// How template space is laid along the curve: a template point p gets the curve parameter
 ///   u = stretch * (p[axis] - axis_min + offset)        (arc length on the curve)
-/// and keeps its cross-section offset (y, z) = (p[b] - centre_b, p[c] - centre_c), which the
+/// and keeps its cross-section offset (y, z) = (p[b] - center_b, p[c] - center_c), which the
 /// curve's frame carries: x = C(u) + y N(u) + z B(u). offset is the axial shift a repetition
 /// adds (Algorithm 8); stretch makes the repeated object end exactly at the curve's end.
 struct AxisLayout {
   int axis = 0, axis_b = 1, axis_c = 2;
   double axis_min = 0.0;
-  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
   double stretch = 1.0;  ///< > 0
 };
 

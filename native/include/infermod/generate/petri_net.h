@@ -1,7 +1,7 @@
 #pragma once
-// A small coloured Petri net engine (dissertation App. C; Peterson's formulation): places hold
-// coloured tokens, transitions consume tokens through input arcs and produce tokens through
-// output arcs, guards look at the colours of the tokens a transition would consume. Used by
+// A small colored Petri net engine (dissertation App. C; Peterson's formulation): places hold
+// colored tokens, transitions consume tokens through input arcs and produce tokens through
+// output arcs, guards look at the colors of the tokens a transition would consume. Used by
 // generate_object to drive the patch fitting of Algorithm 5 (Fig. 40), but general: nothing in
 // here knows about patches.
 #include <cstdint>
@@ -20,7 +20,7 @@ enum class TokenState : std::uint8_t { Match = 0, Trial = 1, Invalid = 2 };
 /// clean-up of generate_object (Algorithms 8 and 9). None for ordinary tokens.
 enum class TokenCrossing : std::uint8_t { None = 0, ExitRepeat = 1, EnterInterchange = 2 };
 
-/// The colour of a token: every value the fitting net needs (Ch. IV B.4.a). Generic users of
+/// The color of a token: every value the fitting net needs (Ch. IV B.4.a). Generic users of
 /// the engine may use the fields as they like (value is a free integer).
 struct Token {
   TokenState state = TokenState::Match;
@@ -34,7 +34,7 @@ struct Token {
   std::int64_t value = 0;        ///< free payload for other nets (e.g. App. C examples)
 };
 
-/// Coloured Petri net with step semantics: every step fires every transition enabled in the
+/// Colored Petri net with step semantics: every step fires every transition enabled in the
 /// marking at the start of the step. Conflicts (two transitions wanting the same token) are
 /// resolved deterministically: transitions are visited by descending priority, then by id,
 /// and each binds only tokens not already taken in this step. Tokens produced in a step become
@@ -45,7 +45,7 @@ class PetriNet {
   using Binding = std::vector<Token>;
   /// Guard on a candidate binding: true lets the transition fire with it.
   using Guard = std::function<bool(const Binding&)>;
-  /// Colour key: when set, all tokens of one binding must have the same key; bindings are
+  /// Color key: when set, all tokens of one binding must have the same key; bindings are
   /// tried for increasing key values.
   using Key = std::function<std::int64_t(const Token&)>;
   /// Arc expression of an output arc: the token to put into the place, or none.

@@ -30,11 +30,11 @@ struct RepetitionPlan {
 /// shorter than one template or the lengths are invalid.
 RepetitionPlan plan_repetition(double curve_length, double head, double repeat, double tail);
 
-/// What happens to a token fitted in region `from` and passed to a neighbour in region `to`.
+/// What happens to a token fitted in region `from` and passed to a neighbor in region `to`.
 enum class RepetitionMove : std::uint8_t {
-  Pass,      ///< the neighbour receives the (updated) token
+  Pass,      ///< the neighbor receives the (updated) token
   Redirect,  ///< another repetition is needed: the token re-enters at the region's first marked node
-  Drop,      ///< the neighbour is reached from elsewhere (or not at all in this colour)
+  Drop,      ///< the neighbor is reached from elsewhere (or not at all in this color)
 };
 
 /// Algorithm 8's rule, applied to a copy of the fitted token (repetition and offset updated in

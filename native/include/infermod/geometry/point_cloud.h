@@ -29,7 +29,7 @@ struct PointCloud {
   bool has_colors() const { return colors.rows() > 0; }
 };
 
-/// The points of cloud at the given indices, with their normals and colours.
+/// The points of cloud at the given indices, with their normals and colors.
 PointCloud select_points(const PointCloud& cloud, const Indices& indices);
 
 /// Throws Error unless every array of cloud has a matching row count and every value is finite.

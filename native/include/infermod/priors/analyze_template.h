@@ -1,12 +1,12 @@
 #pragma once
-// Phase I, setup (Algorithm 1; Ch. III B.1, Ch. IV B.1): a template mesh analysed into priors:
+// Phase I, setup (Algorithm 1; Ch. III B.1, Ch. IV B.1): a template mesh analyzed into priors:
 // evenly spread samples, one patch per sample with its sub-samples, canonical frame, moment
-// signature, feature and occlusion weights, and the neighbour graph.
+// signature, feature and occlusion weights, and the neighbor graph.
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/priors/canonical_frame.h"
 #include "infermod/priors/neighbor_graph.h"
 
@@ -44,7 +44,7 @@ struct AnalysisTimings {
   double total = 0.0;
 };
 
-/// The analysed template: one prior per sample (Fig. 18).
+/// The analyzed template: one prior per sample (Fig. 18).
 struct TemplatePriors {
   TemplateAnalysisOptions options;  ///< as given
   double delta = 0.0;               ///< the support radius used (length)
@@ -82,7 +82,7 @@ void validate_analysis_options(const TemplateAnalysisOptions& options);
 /// Runs Algorithm 1 on one template: uniform samples (App. A), and per sample its patch
 /// (Eq. 3.1), sub-samples inside the support sphere, canonical frame, moment signature
 /// (Eqs. 3.2-3.3), feature-density weight (Eq. 3.5) and ambient-occlusion weight (Eq. 3.6); then
-/// the neighbour graph. Work is spread over threads (TBB); the result depends only on the inputs
+/// the neighbor graph. Work is spread over threads (TBB); the result depends only on the inputs
 /// and options.seed, never on the thread count. Progress is reported per stage.
 /// Degenerate input: zero-area faces are ignored (never sampled, never in a patch); vertices at
 /// identical positions are welded for adjacency; samples do not walk across non-manifold edges

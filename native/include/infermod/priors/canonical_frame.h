@@ -7,22 +7,22 @@
 
 namespace infermod {
 
-/// The similarity T_p->n taking a patch to its canonical position: x_n = scale * R (x - centre).
+/// The similarity T_p->n taking a patch to its canonical position: x_n = scale * R (x - center).
 struct CanonicalFrame {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();       ///< centre of mass of the points
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();       ///< center of mass of the points
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< rows: principal axes, largest spread first; det = +1
   double scale = 1.0;                                      ///< 1 / largest |coordinate| along the first axis
   Eigen::Vector3d variances = Eigen::Vector3d::Zero();     ///< spread along each axis (eigenvalues, before scaling)
 
-  /// x_n = scale * rotation * (x - centre).
-  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return scale * (rotation * (x - centre)); }
+  /// x_n = scale * rotation * (x - center).
+  Eigen::Vector3d apply(const Eigen::Vector3d& x) const { return scale * (rotation * (x - center)); }
   /// The inverse, T_n->p.
-  Eigen::Vector3d unapply(const Eigen::Vector3d& y) const { return centre + rotation.transpose() * (y / scale); }
+  Eigen::Vector3d unapply(const Eigen::Vector3d& y) const { return center + rotation.transpose() * (y / scale); }
   /// T_p->n as a 4x4 homogeneous matrix (its 3x3 block is scale * rotation).
   Eigen::Matrix4d matrix() const;
 };
 
-/// The canonical frame of points (Elad et al.): centre of mass to the origin; principal axes
+/// The canonical frame of points (Elad et al.): center of mass to the origin; principal axes
 /// (eigenvectors of the covariance, largest eigenvalue first) to x, y, z; the largest extent
 /// along the first axis scaled to 1.
 /// Sign rule (deterministic, and follows the points under any rotation): the first and second

@@ -14,7 +14,7 @@ namespace infermod {
 std::vector<std::int32_t> feature_edges(const SurfaceMesh& mesh, double dihedral_degrees);
 
 /// The summed length of the feature edges of the patch (edges of the patch faces that are in
-/// is_feature), each clipped to the support sphere (centre mu, radius delta), so that an edge
+/// is_feature), each clipped to the support sphere (center mu, radius delta), so that an edge
 /// outside the sphere contributes nothing even when one of its faces reaches into it.
 /// is_feature has one entry per mesh edge.
 double patch_feature_length(const SurfaceMesh& mesh, const std::vector<char>& is_feature,

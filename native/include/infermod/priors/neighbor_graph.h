@@ -32,7 +32,7 @@ struct NeighborGraph {
   std::int32_t edge_count() const { return static_cast<std::int32_t>(edge_nodes.size()); }
 };
 
-/// Builds the neighbour graph of the samples (#S by 3) with their canonical frames (one per
+/// Builds the neighbor graph of the samples (#S by 3) with their canonical frames (one per
 /// sample) and support radius delta; rings up to max_ring (0..8; the dissertation uses 0..2).
 /// Throws Error for mismatched sizes, delta <= 0 or max_ring out of range.
 NeighborGraph build_neighbor_graph(const PointsD& samples, const std::vector<CanonicalFrame>& frames, double delta,

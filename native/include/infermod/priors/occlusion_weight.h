@@ -1,6 +1,6 @@
 #pragma once
 // FindAmbientOcclusionProperty of Algorithm 1: the ambient-occlusion weight w_occl (Eq. 3.6).
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/sampling/surface_mesh.h"
 #include "infermod/spatial/ray_caster.h"
 
@@ -15,7 +15,7 @@ struct OcclusionOptions {
 };
 
 /// Eq. 3.6: w_occl = sqrt(visible rays / all rays). Rays go from each sample to each of
-/// options.rays Hammersley points on the sphere of radius tau around the bounding-box centre; a
+/// options.rays Hammersley points on the sphere of radius tau around the bounding-box center; a
 /// ray is visible when no face of caster blocks the segment beyond t_near. The result does not
 /// depend on which way the faces are wound: on a closed surface the rays that leave through the
 /// sample's own face hit the far side from within; on an open sheet they leave freely, as the

@@ -11,7 +11,7 @@ namespace infermod {
 /// Finds, for sample points on one mesh, the faces of Eq. 3.1:
 ///   p = { faces F | F meets the sphere of radius delta around mu, angle(n_F, n_mu) <= alpha }.
 /// A face belongs when its nearest point to mu is within delta (so a large face that crosses the
-/// sphere counts even when none of its vertices is inside, e.g. a cube's face centre); zero-area
+/// sphere counts even when none of its vertices is inside, e.g. a cube's face center); zero-area
 /// faces never belong. Faces are found through a kd-tree over face centroids; faces larger than
 /// delta are tested directly. The object keeps a reference to mesh.
 class PatchExtractor {
@@ -21,7 +21,7 @@ class PatchExtractor {
   ~PatchExtractor();
   PatchExtractor(PatchExtractor&&) noexcept;
 
-  /// Sorted indices of the patch faces around centre mu with unit normal n_mu. Thread-safe.
+  /// Sorted indices of the patch faces around center mu with unit normal n_mu. Thread-safe.
   std::vector<std::int32_t> extract(const Eigen::Vector3d& mu, const Eigen::Vector3d& n_mu) const;
 
   double delta() const { return delta_; }

@@ -16,7 +16,7 @@ struct PatchSubsamplingOptions {
 };
 
 /// count points uniformly distributed over the part of the patch faces inside the sphere
-/// (centre mu, radius delta), then relaxed on those faces (they do not walk off the patch, and
+/// (center mu, radius delta), then relaxed on those faces (they do not walk off the patch, and
 /// are snapped back into the sphere; App. A). Placement is exact rejection sampling: each face
 /// proposes either itself or the disk its plane cuts from the sphere, whichever is smaller.
 /// When the patch is so thin that max_attempts * count draws do not fill the count, the patch

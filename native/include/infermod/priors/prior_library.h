@@ -1,6 +1,6 @@
 #pragma once
-// PriorLibrary: analysed templates by name, saved to and loaded from a versioned binary file,
-// so that an unchanged template is not analysed again (e.g. each time Blender runs).
+// PriorLibrary: analyzed templates by name, saved to and loaded from a versioned binary file,
+// so that an unchanged template is not analyzed again (e.g. each time Blender runs).
 #include <cstdint>
 #include <map>
 #include <string>
@@ -30,7 +30,7 @@ class PriorLibrary {
   void remove(const std::string& name) { entries_.erase(name); }
 
   /// The priors of the template, reused when an entry of that name has the template's key
-  /// (*reused = true), otherwise analysed with analyze_template and stored (*reused = false).
+  /// (*reused = true), otherwise analyzed with analyze_template and stored (*reused = false).
   const TemplatePriors& ensure(const std::string& name, const Points& vertices, const Faces& faces,
                                const TemplateAnalysisOptions& options, Progress& progress = no_progress(),
                                bool* reused = nullptr);

@@ -29,9 +29,9 @@ struct CloudView {
   /// verification then judge a pose by the part of the template the scanner could have seen.
   const VisibilityMap* visibility = nullptr;
 
-  /// Cloud indices of the points within radius of centre, nearest first: every active one,
+  /// Cloud indices of the points within radius of center, nearest first: every active one,
   /// and possibly some inactive ones (callers test active).
-  Indices candidates_within(const Eigen::Vector3f& centre, float radius) const;
+  Indices candidates_within(const Eigen::Vector3f& center, float radius) const;
   /// Cloud indices (and squared distances) of the up to k nearest candidates within
   /// max_distance of q, nearest first (callers test active).
   void knn_candidates(const Eigen::Vector3f& q, int k, float max_distance, Indices& indices, std::vector<float>& d2) const;
@@ -47,14 +47,14 @@ struct CloudPatch {
   bool has_signature() const { return signature.size() > 0; }
 };
 
-/// The active points within radius of centre whose normals differ from normal by at most
+/// The active points within radius of center whose normals differ from normal by at most
 /// alpha_degrees (Eq. 3.1 applied to the cloud), with their canonical frame and omega-order
 /// moment signature when there are at least min_points of them.
-CloudPatch construct_cloud_patch(const CloudView& cloud, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+CloudPatch construct_cloud_patch(const CloudView& cloud, const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
                                  double radius, double alpha_degrees, int omega, int min_points);
 
-/// The active points within radius of centre whose normals pass the angle test (no signature).
-Indices cloud_patch_points(const CloudView& cloud, const Eigen::Vector3d& centre, const Eigen::Vector3d& normal,
+/// The active points within radius of center whose normals pass the angle test (no signature).
+Indices cloud_patch_points(const CloudView& cloud, const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
                            double radius, double alpha_degrees);
 
 }  // namespace infermod

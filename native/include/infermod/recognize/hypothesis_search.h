@@ -73,7 +73,7 @@ std::vector<Hypothesis> search_hypotheses(const CloudView& cloud, const std::vec
                                             const SignatureComparator& comparator, const HypothesisOptions& options);
 
 /// Eq. 3.10's alignment of prior frame onto cloud frame: rotation from the frames (the cloud
-/// frame's axes flipped by flip), translation taking the prior patch's centre of mass onto the
+/// frame's axes flipped by flip), translation taking the prior patch's center of mass onto the
 /// cloud patch's, and the given scale (the frames' own scale ratio is the noisiest part of
 /// the estimate, and the scale is known from the sphere that matched).
 Similarity align_frames(const CanonicalFrame& prior, const CanonicalFrame& cloud, const Eigen::Matrix3d& flip, double scale);

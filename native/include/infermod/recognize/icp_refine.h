@@ -28,7 +28,7 @@ struct IcpResult {
 /// Refines initial so that source points (template coordinates, #S by 3, with unit normals)
 /// land on the active cloud points: each iteration pairs every mapped source point with its
 /// nearest active cloud point, drops pairs beyond the distance gate or with disagreeing
-/// normals, and solves the linearised point-to-plane problem (rotation about the pairs'
+/// normals, and solves the linearized point-to-plane problem (rotation about the pairs'
 /// centroid, damped so that directions the pairs do not constrain stay put). weights (empty or
 /// one per source row) scale each pair. Deterministic; not threaded (callers run many at once).
 IcpResult icp_refine(const CloudView& cloud, const PointsD& source, const PointsD& source_normals,

@@ -1,5 +1,5 @@
 #pragma once
-// One similarity pose per recognised object: least squares over the fitted patch centres
+// One similarity pose per recognized object: least squares over the fitted patch centers
 // (where each fitted patch says its prior's sample lies in the cloud), then ICP of the whole
 // template's dense samples against the cloud.
 #include "infermod/recognize/structure_recognition.h"

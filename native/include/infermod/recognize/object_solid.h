@@ -24,7 +24,7 @@ struct ObjectSolidOptions {
   /// MLS cost grows with the count. 0 keeps every sub-sample. One per voxel (the default
   /// voxel_fraction) gave the same Chamfer distance as 0.1 on the quick harness's scene 1.
   double thin_fraction = 0.2;
-  /// A fitted patch keeps its own ICP transform when its centre lies within this fraction of
+  /// A fitted patch keeps its own ICP transform when its center lies within this fraction of
   /// the support radius of where the object's pose puts it; otherwise (a patch that slid) and
   /// for inferred patches, the object's pose places it. >= 0.
   double max_patch_offset_fraction = 0.25;
@@ -42,7 +42,7 @@ struct ObjectSolid {
   bool from_template = false;   ///< the patch-built surface was open: mesh is the posed template (template_fallback)
 };
 
-/// Builds the solid of a recognised object. delta is the template's support radius (template
+/// Builds the solid of a recognized object. delta is the template's support radius (template
 /// units); pose is the object's template -> cloud similarity. Throws Error when the surface
 /// module does (e.g. too few samples); Cancelled via progress.
 ObjectSolid build_object_solid(const TemplateModel& model, const StructureResult& structure, const Similarity& pose,

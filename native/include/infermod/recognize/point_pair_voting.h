@@ -32,14 +32,14 @@ struct PointPairOptions {
   std::int32_t max_poses = 6;
   /// Poses pool their votes when their rotations differ by less than this (degrees) ...
   double pool_angle_degrees = 15.0;
-  /// ... and the template's centre lands within this fraction of its diameter.
+  /// ... and the template's center lands within this fraction of its diameter.
   double pool_distance_fraction = 0.1;
 };
 
 /// A template's pair table, built once and queried for any cloud.
 struct PointPairModel {
   PointsD points, normals;            ///< the template samples the pairs are made of (template coordinates)
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< bounding-box centre
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< bounding-box center
   double diameter = 0.0;
   double distance_step = 0.0;
   double angle_step = 0.0;            ///< radians

@@ -2,7 +2,7 @@
 // Beyond the dissertation: a pose polish that slides the posed template along its own axes
 // while that makes it account for its region better (Verification::quality). Point-to-plane
 // ICP is blind to a box slid along the faces it sees (the residuals stay zero), so a partly
-// seen box can settle a centimetre or two off and leave a strip of its own points behind,
+// seen box can settle a centimeter or two off and leave a strip of its own points behind,
 // which a later, wrong candidate then explains.
 #include "infermod/recognize/object_verification.h"
 

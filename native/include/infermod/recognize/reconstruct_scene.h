@@ -1,6 +1,6 @@
 #pragma once
-// The Reconstruct pipeline (dissertation Ch. III B.2-B.3, Algorithms 2-4): recognise instances
-// of analysed templates in a scene cloud one object at a time, remove the points each object
+// The Reconstruct pipeline (dissertation Ch. III B.2-B.3, Algorithms 2-4): recognize instances
+// of analyzed templates in a scene cloud one object at a time, remove the points each object
 // explains, relax the tolerances when the evidence runs out, and build one closed solid per
 // object. SceneReconstructor exposes the loop one object at a time (the semi-automatic mode:
 // a user accepts or rejects each candidate); reconstruct_scene runs it to the end.
@@ -63,7 +63,7 @@ struct ReconstructOptions {
   double icp_distance_fraction = 0.2;    ///< ICP ignores pairs farther than this fraction of delta (the dissertation: 20%)
   double icp_initial_fraction = 1.0;     ///< ... except in the first iterations from a root alignment
   bool estimate_scale = false;       ///< refine each object's scale (else it is the matched sphere's)
-  int object_icp_iterations = 15;    ///< whole-template ICP after the patch-centre fit; 0 = none
+  int object_icp_iterations = 15;    ///< whole-template ICP after the patch-center fit; 0 = none
   int coarse_icp_iterations = 12;    ///< whole-template ICP from the root alignment before the walk; 0 = none (the dissertation)
   /// ... on about this many of the template's dense samples for a patch hypothesis, and
   /// voted_icp_samples for a voted pose (coarser: 12-degree quanta). Measured: 300 for patch
@@ -115,7 +115,7 @@ struct ReconstructOptions {
   /// Beyond the dissertation: slide each verified object along its template's axes by these
   /// fractions of delta while it accounts for its region better (pose_polish.h). Empty = no polish.
   std::vector<double> polish_steps = {0.5, 0.25};
-  double duplicate_fraction = 0.3;   ///< a candidate whose centre is this fraction of its diameter from a kept or rejected object of the same template is skipped
+  double duplicate_fraction = 0.3;   ///< a candidate whose center is this fraction of its diameter from a kept or rejected object of the same template is skipped
   int challenge_seeds = 8;           ///< seeds over a candidate's points for the rival templates (0 = no local competition, the dissertation)
   int challenge_reference_points = 50;  ///< cloud points that vote for each rival (PointPairOptions::max_reference_points; measured: 100 found the same objects on the quick harness and both sizes scenes, competition took about 25% longer)
   int challenge_point_pairs = 3;     ///< ... and voted poses per rival template among the points around it (point_pair_voting.h; 0 = none)
@@ -128,7 +128,7 @@ struct ReconstructOptions {
   bool sweep = true;
   PointPairOptions point_pairs;      ///< the sweep's voting
   /// Of a voting pass's poses that pass the checks before the walk, only this many per place
-  /// (centres within 20% of the larger diameter), the best by the quick verification, go on to
+  /// (centers within 20% of the larger diameter), the best by the quick verification, go on to
   /// the walk; 0 = all of them. Measured: 2 found the same objects as all on the quick harness
   /// and the 24-object scenes (the 50k-point one's sweep 2.7 -> 2.4 s); 1 lost one on scene 2
   /// and one on the 50k-point scene.
@@ -140,7 +140,7 @@ struct ReconstructOptions {
   SweepChallenge sweep_challenge = SweepChallenge::Noisy;
   /// In a noisy cloud, rival candidates for one place (the sweep's passes and the competition)
   /// are ranked by quality times coverage rather than by quality alone: the widened fit distance
-  /// lets a larger template explain a smaller object's points and its neighbours' edges, and
+  /// lets a larger template explain a smaller object's points and its neighbors' edges, and
   /// coverage, a share of the template's own surface, counts what it leaves unexplained. A
   /// rival then replaces the candidate when it ranks 10% higher (by quality alone it must also
   /// explain more points in its box). Measured on scene 3 with seeds 1-5: F1 0.92/0.83/0.78/
@@ -169,7 +169,7 @@ struct ReconstructOptions {
   /// than below_ground_depth_fraction x delta below the removed ground plane: a floor or table
   /// is solid, and one view cannot see under an object, so nothing else contradicts a pose sunk
   /// into it. A whole delta, because a box resting on the floor has a sixth of its samples on
-  /// the plane and a pose a few millimetres low would sink them all. 1 = no test.
+  /// the plane and a pose a few millimeters low would sink them all. 1 = no test.
   double max_below_ground = 0.1;
   double below_ground_depth_fraction = 1.0;
   double ground_distance_fraction = 0.3;  ///< plane inlier distance, fraction of the smallest delta
@@ -188,9 +188,9 @@ struct ReconstructOptions {
   double noise_smoothing_sigmas = 3.0;
   double noise_after_smoothing = 0.5;
   /// Beyond the dissertation: a cloud with fewer points than this per disc of the smallest
-  /// delta (at its own density) gets new normals from adaptive neighbourhoods
+  /// delta (at its own density) gets new normals from adaptive neighborhoods
   /// (estimate_adaptive_normals), signed like the given ones; the 16 nearest points of a
-  /// point on a small object there reach onto its neighbours. Calibration gives the templates'
+  /// point on a small object there reach onto its neighbors. Calibration gives the templates'
   /// scans the same normals. 0 = the given normals always; noisy clouds are re-estimated anyway
   /// (prepare_noisy_cloud). The harness scans hold about 10 points per such disc at full
   /// density and 1.4 at 12.5% (docs/reconstruct.md, "Sparse clouds").
@@ -205,7 +205,7 @@ struct ReconstructTimings {
   double prepare = 0, ground = 0, search = 0, structure = 0, challenge = 0, sweep = 0, solids = 0, total = 0;
 };
 
-/// One recognised object.
+/// One recognized object.
 struct ReconstructedObject {
   std::int32_t model = -1;          ///< template index
   std::string template_name;
@@ -313,7 +313,7 @@ double prepare_noisy_cloud(PointCloud& cloud, double sigma, const ReconstructOpt
 bool renormal_sparse_cloud(PointCloud& cloud, double cloud_density, const std::vector<TemplateModel>& models,
                            const ReconstructOptions& options);
 /// Points per unit area of a cloud: the median over up to 2000 points of k / (pi r_k^2), r_k
-/// the distance to the k-th neighbour (k = 8).
+/// the distance to the k-th neighbor (k = 8).
 double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed = 1);
 
 }  // namespace infermod

@@ -26,7 +26,7 @@ class SeedOctree {
   Indices next_round(std::uint64_t round_seed);
   /// Points that leave the search (an object took them). Idempotent.
   void remove(const Indices& points);
-  /// Marks active points as tried without handing them out (the neighbourhood a seed's patch
+  /// Marks active points as tried without handing them out (the neighborhood a seed's patch
   /// already examined). Idempotent.
   void mark_tried(const Indices& points);
   /// Every active point becomes untried again (after a tolerance step).

@@ -38,7 +38,7 @@ PointsD apply_similarity(const Similarity& t, const PointsD& points);
 PointsD rotate_normals(const Similarity& t, const PointsD& normals);
 
 /// Least-squares similarity (Umeyama 1991) taking source rows onto target rows with optional
-/// per-row weights (empty = all 1): minimises sum w_i |s R x_i + t - y_i|^2. With
+/// per-row weights (empty = all 1): minimizes sum w_i |s R x_i + t - y_i|^2. With
 /// estimate_scale false the scale is fixed at fixed_scale. A reflection is never returned.
 /// Throws Error for fewer than 3 rows, mismatched sizes or a zero total weight.
 Similarity fit_similarity(const PointsD& source, const PointsD& target, const Eigen::VectorXd& weights = {},

@@ -49,7 +49,7 @@ struct StructureResult {
 /// Runs the breadth-first walk from prior `root` fitted at root_to_cloud. The nodes of one BFS
 /// frontier are independent (each starts from its parent's transform: the object is rigid, so
 /// Eq. 3.8 carries the parent's alignment over unchanged) and are processed in parallel; the
-/// parent of a node is its lowest-numbered neighbour in the previous frontier, so the result
+/// parent of a node is its lowest-numbered neighbor in the previous frontier, so the result
 /// does not depend on the thread count. expected_points is what a fully seen patch would
 /// hold. Priors unreachable from the root stay Unvisited.
 StructureResult recognize_structure(const CloudView& cloud, const TemplateModel& model, std::int32_t root,

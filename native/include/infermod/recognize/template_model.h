@@ -21,7 +21,7 @@ struct TemplateModelOptions {
   double min_root_weight = 0.05;
   /// Cap the template's holes (boundary loops, e.g. the Stanford bunny's base) with a fan around
   /// each loop's centroid and sample the caps, so that every reconstructed solid comes out
-  /// closed. The caps are not analysed (their creases would count as features).
+  /// closed. The caps are not analyzed (their creases would count as features).
   bool fill_holes = true;
   /// Beyond the dissertation: when the scene cloud's density is known, the support radius grows
   /// (never shrinks) until a fully seen patch holds this many cloud points, so that sparse scans
@@ -43,11 +43,11 @@ struct TemplateModel {
   bool priors_reused = false;   ///< priors came from the PriorLibrary cache
   Indices root_candidates;      ///< priors allowed as roots, by decreasing w_feat * w_occl
   Eigen::MatrixXd descriptors;  ///< per prior, its signature followed by its sub-samples' normal moments (patch_descriptor.h)
-  std::vector<Indices> adjacency;  ///< per prior, its graph neighbours in increasing order
+  std::vector<Indices> adjacency;  ///< per prior, its graph neighbors in increasing order
   PointsD dense;                ///< #D by 3 surface samples (template coordinates)
   PointsD dense_normals;        ///< their outward unit normals
   std::shared_ptr<const KdTree> dense_tree;  ///< over dense
-  double dense_spacing = 0.0;   ///< typical distance between neighbouring dense samples (sqrt(area / count))
+  double dense_spacing = 0.0;   ///< typical distance between neighboring dense samples (sqrt(area / count))
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero(), box_max = Eigen::Vector3d::Zero();
   double diameter = 0.0;        ///< bounding-box diagonal
   double tol_root = 0.0;        ///< starting tolerances (calibrate_tolerances, or given)
@@ -69,15 +69,15 @@ bool orient_mesh_outward(Mesh& mesh);
 /// wound to match the faces around it. Returns the number of loops closed.
 int fill_boundary_loops(Mesh& mesh);
 
-/// Prepares a template: validates the mesh, orients it outward, analyses it (through library
-/// when given: an unchanged template is not analysed again) and samples it densely.
+/// Prepares a template: validates the mesh, orients it outward, analyzes it (through library
+/// when given: an unchanged template is not analyzed again) and samples it densely.
 /// Throws Error for an empty name, an invalid or empty mesh, or bad options.
 /// cloud_density (points per unit area, measure_cloud_density; 0 = unknown) sets the support
 /// radius as TemplateModelOptions::min_patch_points says.
 TemplateModel prepare_template(const std::string& name, Mesh mesh, const TemplateModelOptions& options,
                                PriorLibrary* library = nullptr, Progress& progress = no_progress(), double cloud_density = 0.0);
 
-/// The support radius prepare_template analyses with: the analysis options' delta (or
+/// The support radius prepare_template analyzes with: the analysis options' delta (or
 /// delta_fraction x diagonal), raised to sqrt(min_patch_points / (pi density)) when the cloud is
 /// sparser than that, and capped at max_delta_fraction x diagonal.
 double support_radius_for(const Mesh& mesh, const TemplateModelOptions& options, double cloud_density);

@@ -1,7 +1,7 @@
 #pragma once
 // What a single scanner position saw: a depth map of the cloud around the viewpoint. Beyond
 // the dissertation, whose verification looked only at the points near a posed template: with
-// one view, most of an object is hidden behind its neighbours, so "how much of the template
+// one view, most of an object is hidden behind its neighbors, so "how much of the template
 // the cloud covers" punishes occlusion. Seen from the scanner, each point of a posed template
 // is either hidden (something observed lies in front of it), on an observed surface, or in
 // free space the scanner looked through (something observed lies behind it); only the last two

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/sampling/area_weighted_sampling.h"
 
 namespace infermod {
@@ -25,7 +25,7 @@ struct RelaxationRegion {
   /// When sphere_radius > 0, samples are kept inside this sphere: a sample pushed out is snapped
   /// to the nearest point of its face's plane inside the sphere, clamped to the face; if that is
   /// still outside, the move is undone.
-  Eigen::Vector3d sphere_centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();
   double sphere_radius = 0.0;
 };
 

@@ -9,7 +9,7 @@ namespace infermod {
 
 struct UniformSamplingOptions {
   std::int32_t count = 0;  ///< number of samples; 0 = derived from spacing
-  /// Target distance between neighbouring samples (length) when count is 0: count is the mesh
+  /// Target distance between neighboring samples (length) when count is 0: count is the mesh
   /// area over the area of one cell of a hexagonal packing at that spacing, (sqrt(3)/2) spacing^2.
   double spacing = 0.0;
   std::uint64_t seed = 1;        ///< seed of the random placement

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/scan/scene.h"
 
 namespace infermod {
@@ -35,13 +35,13 @@ struct PileResult {
 
 /// Drops count instances of the templates (random rotation uniform on SO(3), random scale, the
 /// templates mixed in random order) one by one onto a heap around the z axis resting on the
-/// ground plane z = ground_z. Each object is rasterised conservatively into a column grid (per
+/// ground plane z = ground_z. Each object is rasterized conservatively into a column grid (per
 /// xy cell of side cell, the lowest and highest z of the object's surface over that cell, with
 /// triangles subdivided to cell size), so an object lowered until one of its columns touches the
 /// heap's top surface in the same column cannot overlap anything already placed (the voxel-column
 /// overlap test). Of `candidates` random positions in a disc the one with the lowest resting
 /// height + repose * distance from the axis is taken, and the object then slides towards the
-/// axis while that does not lift it, so it ends touching its neighbours: a tight heap, objects
+/// axis while that does not lift it, so it ends touching its neighbors: a tight heap, objects
 /// resting on the ground or on each other (not physically settled; bench/blender_pile_scene.py
 /// settles piles with rigid bodies).
 /// names[i] names templates[i] (the posed template meshes are in template coordinates).

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/geometry/mesh.h"
 
 namespace infermod {
@@ -24,17 +24,17 @@ enum class ScanNoiseScale {
 struct ScanOptions {
   int views = 4;                  ///< scanners on a ring around and above the scene (when viewpoints is empty); >= 1
   std::vector<Eigen::Vector3f> viewpoints;  ///< explicit scanner positions (overrides views)
-  std::vector<Eigen::Vector3f> targets;     ///< what each explicit viewpoint looks at; empty = the scene centre
-  double elevation_degrees = 40;  ///< ring scanners' elevation above the horizontal, seen from the scene centre
+  std::vector<Eigen::Vector3f> targets;     ///< what each explicit viewpoint looks at; empty = the scene center
+  double elevation_degrees = 40;  ///< ring scanners' elevation above the horizontal, seen from the scene center
   double azimuth_degrees = 30;    ///< azimuth of the first ring scanner (the others are spaced evenly)
-  double distance = 2.5;          ///< ring scanners' distance from the scene centre, in bounding-sphere radii of the objects; > 1
+  double distance = 2.5;          ///< ring scanners' distance from the scene center, in bounding-sphere radii of the objects; > 1
   int resolution = 256;           ///< rays per view along each image axis (resolution^2 rays per view); >= 1
   double field_of_view_degrees = 0;  ///< full opening angle of each view; 0 = just covers the objects' bounding sphere
   double noise = 0;               ///< Gaussian noise per coordinate, sigma as a fraction of an object size (noise_scale); >= 0
   ScanNoiseScale noise_scale = ScanNoiseScale::Largest;
   double keep = 1;                ///< fraction of the hits kept by random thinning (exactly round(keep * hits)); (0, 1]
   ScanNormals normals = ScanNormals::Mesh;
-  int normal_k = 16;              ///< neighbours for ScanNormals::Estimated
+  int normal_k = 16;              ///< neighbors for ScanNormals::Estimated
   bool ground = true;             ///< a ground plane at ground_z is scanned too (instance -1)
   double ground_z = 0;            ///< height of the ground plane
   double ground_margin = 0.25;    ///< the ground quad extends this fraction of the objects' xy diagonal beyond them
@@ -65,7 +65,7 @@ struct ScanResult {
 ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& options = {},
                          Progress& progress = no_progress());
 
-/// The normals ScanNormals::Estimated gives: estimate_normals (k neighbours) over all the
+/// The normals ScanNormals::Estimated gives: estimate_normals (k neighbors) over all the
 /// points, each turned towards the scanner of its view (view[i] indexes viewpoints). For a
 /// scan thinned afterwards, so that the normals are those of the thinner cloud.
 Points estimate_scan_normals(const Points& positions, const std::vector<std::int32_t>& view,

@@ -1,5 +1,5 @@
 #pragma once
-// k-nearest-neighbour and radius queries over a fixed point set. Wraps nanoflann behind a
+// k-nearest-neighbor and radius queries over a fixed point set. Wraps nanoflann behind a
 // PImpl so that no public header includes it.
 #include <memory>
 #include <vector>
@@ -8,7 +8,7 @@
 
 namespace infermod {
 
-/// #P by k neighbour indices, row i sorted by increasing distance to point i.
+/// #P by k neighbor indices, row i sorted by increasing distance to point i.
 using NeighborIndices = Eigen::Matrix<std::int32_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 class KdTree {
@@ -27,14 +27,14 @@ class KdTree {
   /// Same, also returning squared distances.
   void knn(const Eigen::Vector3f& query, int k, Indices& indices, std::vector<float>& squared_distances) const;
   /// The up to k nearest points within max_distance (inclusive), nearest first. Much faster than
-  /// knn for queries far from every point, which need not look at the whole neighbourhood.
+  /// knn for queries far from every point, which need not look at the whole neighborhood.
   void knn_within(const Eigen::Vector3f& query, int k, float max_distance, Indices& indices,
                   std::vector<float>& squared_distances) const;
 
   /// All points within radius of query (inclusive), nearest first.
   Indices radius(const Eigen::Vector3f& query, float radius) const;
 
-  /// k nearest neighbours of every point of the set itself (each row starts with the point),
+  /// k nearest neighbors of every point of the set itself (each row starts with the point),
   /// computed in parallel. k is clamped to size(). Throws Error when k < 1.
   NeighborIndices knn_all(int k) const;
 

@@ -24,7 +24,7 @@ struct RayHits {
 class RayCaster {
  public:
   /// Builds the acceleration structure over a copy of the mesh. Throws Error for an empty or
-  /// invalid mesh, or when Embree fails to initialise.
+  /// invalid mesh, or when Embree fails to initialize.
   RayCaster(const Points& vertices, const Faces& faces);
   ~RayCaster();
   RayCaster(RayCaster&&) noexcept;

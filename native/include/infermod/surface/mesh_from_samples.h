@@ -2,7 +2,7 @@
 // The solid-surface pipeline (dissertation Ch. III B.3.a): oriented samples covering an
 // object's whole boundary -> MLS projection (App. B) -> narrow-band signed distance grid ->
 // closed triangle mesh.
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/geometry/mesh.h"
 #include "infermod/surface/mls_project.h"
 #include "infermod/surface/signed_distance_grid.h"

@@ -1,5 +1,5 @@
 #pragma once
-// The typical distance between neighbouring samples of a surface, from which the surface
+// The typical distance between neighboring samples of a surface, from which the surface
 // algorithms derive their default lengths (MLS kernel width, voxel size).
 #include "infermod/geometry/point_cloud.h"
 

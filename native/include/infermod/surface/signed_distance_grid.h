@@ -3,7 +3,7 @@
 // narrow-band voxel grid (OpenVDB, hidden behind a PImpl).
 #include <memory>
 
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 #include "infermod/geometry/bounds.h"
 #include "infermod/geometry/point_cloud.h"
 
@@ -13,7 +13,7 @@ struct SignedDistanceOptions {
   float voxel_size = 0.0f;     ///< voxel edge (a length); 0 = voxel_factor x sample spacing of the points
   float voxel_factor = 1.5f;   ///< used when voxel_size == 0
   int band_width = 1;          ///< voxels kept on each side (per axis) of every voxel holding a point; >= 1
-  int neighbours = 8;          ///< surface points blended into each voxel's distance; >= 1
+  int neighbors = 8;          ///< surface points blended into each voxel's distance; >= 1
   float kernel_width = 0.0f;   ///< width of the blending Gaussian (a length); 0 = the sample spacing
 };
 
@@ -31,7 +31,7 @@ class SignedDistanceGrid {
   /// The clamp value, a length: (band_width + 1) * voxel_size.
   float band() const;
   std::size_t active_voxel_count() const;
-  /// Bounding box of the active voxels' centres.
+  /// Bounding box of the active voxels' centers.
   AxisAlignedBox active_bounds() const;
   /// Trilinearly interpolated value at a world position (+-band() far from the surface).
   float value(const Eigen::Vector3f& position) const;

@@ -1,6 +1,6 @@
 #pragma once
 // Input checks shared by the cloud algorithms.
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/point_cloud.h"
 
 namespace infermod::detail {

@@ -2,7 +2,7 @@
 // Area-weighted samples of a mesh surface as float points (for distance metrics).
 #include <cstdint>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/geometry/mesh.h"
 #include "infermod/sampling/area_weighted_sampling.h"
 

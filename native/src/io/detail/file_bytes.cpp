@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod::detail {
 

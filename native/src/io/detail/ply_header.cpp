@@ -2,7 +2,7 @@
 
 #include <charconv>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "io/detail/text_scan.h"
 
 namespace infermod::detail {

@@ -6,7 +6,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod::detail {
 

@@ -1,5 +1,5 @@
 #pragma once
-// Brent's one-dimensional minimisation on an interval: golden-section steps, replaced by a
+// Brent's one-dimensional minimization on an interval: golden-section steps, replaced by a
 // parabola through the three best points whenever that parabola's vertex is trustworthy.
 // (R. P. Brent, Algorithms for Minimization without Derivatives, 1973, ch. 5; the dissertation
 // used the Numerical Recipes version, App. B.) Written here from the method's description.

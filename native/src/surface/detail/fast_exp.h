@@ -1,6 +1,6 @@
 #pragma once
 // exp(x) for the Gaussian weights of the surface algorithms (x < 88), written so that loops over
-// neighbours vectorise: 2^(x log2 e) split into an integer power, set directly in the float's
+// neighbors vectorize: 2^(x log2 e) split into an integer power, set directly in the float's
 // exponent bits, and a degree-5 polynomial for 2^f on [0, 1) (relative error below 1e-7, about
 // one float ulp). Arguments below -87 return 0 rather than a denormal.
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 // Maps a stage's [0, 1] progress onto a slice [from, to] of its caller's progress.
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 
 namespace infermod::detail {
 

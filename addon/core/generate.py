@@ -66,7 +66,7 @@ class GenerateParams:
     node_spacing: float = 0.0  #: spacing of the patches (graph nodes); 0 = diagonal / 10
     sample_spacing: float = 0.0  #: spacing of the surface samples; 0 = diagonal / 50
     relax_iterations: int = 5  #: App. A relaxation passes of the surface samples
-    support_required: int = 2  #: fitted neighbours a patch needs before its validation fires
+    support_required: int = 2  #: fitted neighbors a patch needs before its validation fires
     strip_width: float = 0.0  #: articulation strip width; 0 = 1.5 x sample spacing
     voxel_size: float = 0.0  #: voxel of the solid; 0 = 1.5 x sample spacing x stretch
     seed: int = 1  #: sampling and interchange picks
@@ -113,7 +113,7 @@ def generate(vertices, faces, curve_points, annotations: Optional[Annotations] =
              params: Optional[GenerateParams] = None, progress: Optional[ProgressCallback] = None) -> Generated:
     """Builds a new closed mesh from the template (vertices (V, 3), faces (F, 3)) along the
     polyline curve_points (N, 3) with optional per-point tilt (radians): patches fitted by the
-    coloured Petri net (Algorithm 5), mapped on the curve (Algorithm 6), joints cleaned
+    colored Petri net (Algorithm 5), mapped on the curve (Algorithm 6), joints cleaned
     (Algorithm 7), the repeat region repeated (Algorithm 8, rounding rule in docs/generate.md)
     and interchangeable parts picked at random per repetition (Algorithm 9).
 
@@ -132,7 +132,7 @@ def generate(vertices, faces, curve_points, annotations: Optional[Annotations] =
 
 
 def hilbert_curve(order: int, step: float, three_d: bool = False) -> np.ndarray:
-    """Hilbert curve of the given order through 2^order cells per side, cell centres step apart
+    """Hilbert curve of the given order through 2^order cells per side, cell centers step apart
     (xy plane, or 3D). (N, 3) float64 with straight runs merged."""
     return native().hilbert_curve(int(order), float(step), bool(three_d))
 

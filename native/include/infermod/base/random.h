@@ -4,7 +4,7 @@
 // bit-for-bit).
 #include <cstdint>
 
-namespace infermod::detail {
+namespace infermod {
 
 class Rng {
  public:
@@ -28,4 +28,4 @@ inline std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t index) {
   return r.next();
 }
 
-}  // namespace infermod::detail
+}  // namespace infermod

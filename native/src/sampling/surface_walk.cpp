@@ -1,10 +1,12 @@
-#include "sampling/detail/surface_walk.h"
+#include "infermod/sampling/surface_walk.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace infermod::detail {
+namespace infermod {
+
+using Vec3 = Eigen::Vector3d;
 
 bool face_allowed(const std::vector<std::int32_t>* allowed, std::int32_t f) {
   return allowed == nullptr || std::binary_search(allowed->begin(), allowed->end(), f);
@@ -113,4 +115,4 @@ Vec3 closest_point_on_face(const SurfaceMesh& m, std::int32_t face, const Vec3& 
   return best;
 }
 
-}  // namespace infermod::detail
+}  // namespace infermod

@@ -1,4 +1,4 @@
-#include "spatial/detail/spatial_order.h"
+#include "infermod/spatial/spatial_order.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -6,7 +6,7 @@
 
 #include <algorithm>
 
-namespace infermod::detail {
+namespace infermod {
 
 namespace {
 
@@ -58,4 +58,4 @@ Indices spatial_order(const Points& positions) {
   return order;
 }
 
-}  // namespace infermod::detail
+}  // namespace infermod

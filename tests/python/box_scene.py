@@ -1,7 +1,7 @@
 """A small synthetic Reconstruct scene with known ground truth, shared by the binding tests and
 the add-on tests (tests/blender/test_reconstruct.py imports this file by path).
 
-Two boxes of different size and proportions (a long flat one and a tall one), each centred on its own origin, three instances
+Two boxes of different size and proportions (a long flat one and a tall one), each centered on its own origin, three instances
 standing apart on the ground z = 0, scanned by ``infermod scan`` (the harness's ray-cast
 scanner) from four views. Every box has three different edge lengths, so its pose is known up
 to the box's own symmetries (axis flips)."""
@@ -15,7 +15,7 @@ import numpy as np
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLI = os.environ.get("INFERMOD_CLI") or os.path.join(REPO, "build", "native", "infermod")
 
-#: name -> edge lengths (x, y, z) in metres
+#: name -> edge lengths (x, y, z) in meters
 BOXES = {"BigBox": (0.20, 0.12, 0.08), "SmallBox": (0.10, 0.06, 0.16)}
 
 #: (template, angle about z in degrees, x, y): the instances on the ground
@@ -23,7 +23,7 @@ INSTANCES = [("BigBox", 20.0, -0.18, 0.02), ("SmallBox", -35.0, 0.16, 0.10), ("B
 
 
 def box_mesh(size):
-    """Closed, outward-wound box centred on the origin: (vertices (8, 3) float32, faces (12, 3) int32)."""
+    """Closed, outward-wound box centered on the origin: (vertices (8, 3) float32, faces (12, 3) int32)."""
     h = np.asarray(size, dtype=np.float64) / 2
     v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=np.float64) * h
     # vertex index = 4 * (x > 0) + 2 * (y > 0) + (z > 0); each quad counter-clockwise from outside

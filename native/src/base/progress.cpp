@@ -1,6 +1,6 @@
-#include "infermod/core/progress.h"
+#include "infermod/base/progress.h"
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 

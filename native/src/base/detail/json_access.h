@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 #include "infermod/scan/scene.h"
 
 namespace infermod::detail {

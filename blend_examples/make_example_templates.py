@@ -1,6 +1,6 @@
 """Writes the templates of the README's Reconstruct example as OBJ files: a box, the same box
 with a notch cut from one top edge (the similar-but-different pair of the dissertation's
-Example 2) and a can. Usage: python3 reconstruct_scene_templates.py OUT_DIR"""
+Example 2) and a can. Usage: python3 make_example_templates.py OUT_DIR"""
 import math
 import os
 import sys
