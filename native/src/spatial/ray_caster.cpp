@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "infermod/core/error.h"
+#include "infermod/base/error.h"
 
 namespace infermod {
 namespace {
@@ -78,8 +78,11 @@ struct RayCaster::Impl {
   }
 
   void build(const Points& vertices, const Faces& faces) {
-    device = rtcNewDevice(nullptr);
-    INFERMOD_CHECK(device != nullptr, "RayCaster: Embree failed to initialise: " << error_name(rtcGetDeviceError(nullptr)));
+    // One instruction set on every x86-64 CPU: Embree's AVX-512 kernels hit some edges and
+    // grazing faces differently from its SSE and AVX2 ones, so the same scene scanned on two
+    // machines gave different clouds and calibrated tolerances (docs/architecture.md).
+    device = rtcNewDevice("isa=sse2");
+    INFERMOD_CHECK(device != nullptr, "RayCaster: Embree failed to initialize: " << error_name(rtcGetDeviceError(nullptr)));
     rtcSetDeviceErrorFunction(
         device, [](void* self, RTCError, const char* message) { static_cast<Impl*>(self)->last_error = message ? message : ""; },
         this);

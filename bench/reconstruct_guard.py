@@ -1,0 +1,187 @@
+"""The guard for changes that must not move Reconstruct's results: the quick harness's scenes,
+the full harness sizes and the real bunny scan, run through one `infermod reconstruct` binary
+and compared object by object with another's run (or with a recorded one).
+
+    .venv/bin/python bench/reconstruct_guard.py scenes                # make the clouds once (bench/out/guard)
+    .venv/bin/python bench/reconstruct_guard.py run --cli OLD --out old.json
+    .venv/bin/python bench/reconstruct_guard.py run --cli build/native/infermod --out new.json
+    .venv/bin/python bench/reconstruct_guard.py compare old.json new.json   # exit 1 when anything moved
+
+`scenes` makes every cloud with one binary (--cli), so both runs read the same bytes. `run`
+reconstructs each cloud without solids (the poses do not depend on them) and records, per
+object, its template and pose; `--timed` also runs each scene with solids, alternating the
+binaries given by --cli and --other, and records both wall times. `compare` passes when every
+scene found the same templates in the same order with every pose entry within --tolerance.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+from common import OUT, REPO, git_revision, machine
+
+SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
+WORK = os.path.join(OUT, "guard")
+YCB = ["CrackerBox", "MustardBottle", "PowerDrill", "TomatoSoupCan", "PottedMeatCan", "Banana", "MasterChefCan",
+       "GelatinBox"]
+
+
+def quick_scenes():
+    """(key, templates, pile args, scan args, reuse-pile-of) of the quick harness (run_benchmarks.suite)."""
+    ycb = {n: None for n in YCB}
+    scan = dict(views=5, resolution=150)
+    return [
+        ("q1", ycb, dict(count=12), scan, None),
+        ("q2", {"Box": None, "NotchedBox": None}, dict(count=8), scan, None),
+        ("q3", None, None, dict(scan, noise=0.05, noise_of="own"), "q1"),
+        ("q3b", None, None, dict(scan, noise=0.05, noise_of="largest"), "q1"),
+        ("q4", None, None, dict(views=1, resolution=240), "q1"),
+        ("q5", dict(ycb, Bunny=None), dict(count=12, mix=dict({n: 1 for n in YCB}, Bunny=1)), scan, None),
+    ]
+
+
+def size_scenes():
+    """The harness sizes (bench_reconstruct_sizes.CASES)."""
+    ycb = {n: None for n in YCB}
+    return [("s24", ycb, dict(count=24), dict(views=5, resolution=260), None),
+            ("s24s", ycb, dict(count=24), dict(views=5, resolution=140), None),
+            ("s60", ycb, dict(count=60), dict(views=6, resolution=450), None)]
+
+
+def template_paths():
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from run_benchmarks import make_templates
+    return make_templates(os.path.join(WORK, "templates"))
+
+
+def call(args):
+    r = subprocess.run([str(a) for a in args], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError("%s failed:\n%s%s" % (" ".join(map(str, args)), r.stdout[-2000:], r.stderr[-2000:]))
+    return r.stdout
+
+
+def make_scenes(cli, sizes=True):
+    """Writes WORK/<key>.ply (+ .json with its templates and viewpoint) for every scene."""
+    os.makedirs(WORK, exist_ok=True)
+    paths = template_paths()
+    rows = quick_scenes() + (size_scenes() if sizes else [])
+    piles = {}
+    for key, tset, pile, scan, reuse in rows:
+        scene = os.path.join(WORK, key + ".scene.json")
+        if reuse:
+            scene, tnames = piles[reuse]
+        else:
+            tnames = list(tset)  # the harness order: the pile depends on it
+            args = [cli, "pile", "--count", pile["count"], "--seed", 1, "--out", scene]
+            for n in tnames:
+                args += ["--template", "%s=%s" % (n, paths[n])]
+            if pile.get("mix"):
+                args += ["--mix", ",".join("%s:%s" % kv for kv in pile["mix"].items())]
+            call(args)
+            piles[key] = (scene, tnames)
+        cloud = os.path.join(WORK, key + ".ply")
+        call([cli, "scan", scene, "--out", cloud, "--views", scan["views"], "--resolution", scan["resolution"],
+              "--noise", scan.get("noise", 0.0), "--noise-of", scan.get("noise_of", "own"), "--normals", "estimated",
+              "--seed", 1, "--json", cloud + ".scan.json"])
+        info = json.load(open(cloud + ".scan.json"))
+        viewpoint = info["viewpoints"][0] if len(info["viewpoints"]) == 1 else None
+        json.dump({"cloud": cloud, "truth": scene, "templates": {n: paths[n] for n in tnames}, "viewpoint": viewpoint},
+                  open(os.path.join(WORK, key + ".json"), "w"), indent=1)
+        print("scene", key, info["points"], "points", flush=True)
+    bunny = os.path.join(SHARED, "bunny")
+    json.dump({"cloud": os.path.join(bunny, "bun000_scan.ply"), "truth": None,
+               "templates": {"bunny": os.path.join(bunny, "bun_zipper.ply")}, "viewpoint": None},
+              open(os.path.join(WORK, "bunny.json"), "w"), indent=1)
+
+
+def scene_keys():
+    keys = [k for k, *_ in quick_scenes() + size_scenes()] + ["bunny"]
+    return [k for k in keys if os.path.exists(os.path.join(WORK, k + ".json"))]
+
+
+def reconstruct(cli, key, out, solids):
+    s = json.load(open(os.path.join(WORK, key + ".json")))
+    args = [cli, "reconstruct", s["cloud"], "--out", out, "--priors-cache", os.path.join(WORK, "priors.bin")]
+    for n, p in s["templates"].items():
+        args += ["--template", "%s=%s" % (n, p)]
+    if s["viewpoint"] is not None:
+        args += ["--viewpoint", ",".join("%.9g" % x for x in s["viewpoint"])]
+    if not solids:
+        args.append("--no-solids")
+    t = time.perf_counter()
+    call(args)
+    secs = time.perf_counter() - t
+    r = json.load(open(os.path.join(out, "RESULT.json")))
+    return secs, [{"template": o["template"], "pose": o["pose"]} for o in r["objects"]], r.get("timings_s", {})
+
+
+def run(cli, out_path, other=None, keys=None):
+    record = {"cli": cli, "machine": machine(), "revision": git_revision(), "scenes": {}}
+    for key in keys or scene_keys():
+        folder = os.path.join(WORK, "run", key)
+        secs, objects, timings = reconstruct(cli, key, folder, solids=False)
+        entry = {"objects": objects, "seconds_no_solids": secs, "timings": timings}
+        if other:
+            # Alternate the two binaries, solids on, three times each: the machine is noisy.
+            for rep in range(3):
+                for name, exe in (("seconds", cli), ("other_seconds", other)):
+                    t, _, _ = reconstruct(exe, key, folder + "_timed", solids=True)
+                    entry.setdefault(name, []).append(t)
+        record["scenes"][key] = entry
+        print(key, len(objects), "objects", "%.1f s" % secs, flush=True)
+    json.dump(record, open(out_path, "w"), indent=1)
+
+
+def compare_records(a, b, tolerance=1e-6):
+    """Problems found between two records (empty when nothing moved)."""
+    problems = []
+    for key in sorted(set(a["scenes"]) | set(b["scenes"])):
+        if key not in a["scenes"] or key not in b["scenes"]:
+            problems.append("%s: only in one record" % key)
+            continue
+        oa, ob = a["scenes"][key]["objects"], b["scenes"][key]["objects"]
+        ta, tb = [o["template"] for o in oa], [o["template"] for o in ob]
+        if ta != tb:
+            problems.append("%s: objects %s vs %s" % (key, ta, tb))
+            continue
+        worst = max([max(abs(x - y) for x, y in zip(p["pose"], q["pose"])) for p, q in zip(oa, ob)] or [0.0])
+        if worst > tolerance:
+            problems.append("%s: a pose moved by %.3g" % (key, worst))
+    return problems
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("scenes")
+    s.add_argument("--cli", default=os.path.join(REPO, "build", "native", "infermod"))
+    s.add_argument("--no-sizes", action="store_true", help="only the quick harness scenes and the bunny")
+    r = sub.add_parser("run")
+    r.add_argument("--cli", default=os.path.join(REPO, "build", "native", "infermod"))
+    r.add_argument("--other", help="a second CLI timed alternately with --cli (solids on)")
+    r.add_argument("--out", required=True)
+    r.add_argument("--scenes", nargs="*")
+    c = sub.add_parser("compare")
+    c.add_argument("a")
+    c.add_argument("b")
+    c.add_argument("--tolerance", type=float, default=1e-6)
+    args = ap.parse_args()
+    if args.cmd == "scenes":
+        make_scenes(args.cli, sizes=not args.no_sizes)
+    elif args.cmd == "run":
+        run(args.cli, args.out, args.other, args.scenes)
+    else:
+        problems = compare_records(json.load(open(args.a)), json.load(open(args.b)), args.tolerance)
+        for p in problems:
+            print(p)
+        print("unchanged" if not problems else "%d scene(s) moved" % len(problems))
+        sys.exit(1 if problems else 0)
+
+
+if __name__ == "__main__":
+    main()
