@@ -1,4 +1,4 @@
-"""infermod reconstruct in its default mode and in the dissertation's choices (--dissertation) on
+"""infermod reconstruct in its default mode and in the dissertation's choices (--preset dissertation) on
 the same clouds: the harness's scenes (bench/run_benchmarks.py must have run first) and the real
 bunny scan. Recognition only (no solids), scored by `infermod eval`. Writes
 bench/out/reconstruct_modes.md.
@@ -14,10 +14,16 @@ import time
 from common import OUT, REPO, git_revision, machine
 
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
-MODES = [("default", []), ("--dissertation", ["--dissertation"]), ("default, --no-sweep", ["--no-sweep"]),
-         ("default, --max-patch-points 0", ["--max-patch-points", "0"]), ("default, --no-polish", ["--no-polish"]), ("default, --challenge-pairs 0", ["--challenge-pairs", "0"]),
-         ("default, normal weight 0", ["--normal-weight", "0"]), ("default, --no-viewpoint", ["--no-viewpoint"]),
-         ("default, --no-sweep-pool", ["--no-sweep-pool"]), ("default, --rank-by-quality", ["--rank-by-quality"])]
+# Each mode drops one of infermod's choices (docs/reconstruct.md) and keeps the rest.
+MODES = [("default", []), ("--preset dissertation", ["--preset", "dissertation"]),
+         ("default, no sweep", ["--set", "sweep.enabled=false"]),
+         ("default, no thinning", ["--set", "prepare.max_patch_points=0"]),
+         ("default, no polish", ["--set", "verify.polish_steps="]),
+         ("default, no voted rivals", ["--set", "compete.point_pairs=0"]),
+         ("default, normal weight 0", ["--set", "search.normal_weight=0"]),
+         ("default, --no-viewpoint", ["--no-viewpoint"]),
+         ("default, no pooled sweep pass", ["--set", "sweep.pool=false"]),
+         ("default, rivals by quality", ["--set", "compete.rank_noisy_by_coverage=false"])]
 
 
 def run(exe, cloud, templates, out, extra):
@@ -71,18 +77,17 @@ def main():
          "Machine: %s  " % machine(), "Revision: %s; command: `.venv/bin/python bench/bench_reconstruct_modes.py --scenes %s`." % (
              git_revision(), " ".join(args.scenes)), "",
          "Same clouds as the harness above; recognition only (`--no-solids`); seconds are the whole CLI run with "
-         "cached template analysis. `--dissertation` = moment signatures only, no sign flips, one alignment per "
+         "cached template analysis. `--preset dissertation` = moment signatures only, no sign flips, one alignment per "
          "root (Eq. 3.10), no whole-template ICP before the walk, no competition between templates, no floor "
          "removal, no purity test, box removal, no point-pair sweep, no pose polish, no coarse-pose check, tolerances "
          "down to 50%; its tolerances are still calibrated (the dissertation set them by hand). The other rows keep "
-         "everything else of the default and drop one thing: `--no-sweep` the point-pair search of leftover clusters, "
-         "`--max-patch-points 0` the thinning of dense clouds (a thinned cloud gives seed patches too few points for "
-         "the patch search, so there the sweep finds most objects), "
-         "`--no-polish` the pose polish, `--challenge-pairs 0` the voted rivals in the competition, `normal weight 0` "
-         "the normal moments of the descriptor, `--no-viewpoint` the judging of a single view's candidates by what "
-         "its scanner could see (scene 4, the only single view, is given its viewpoint), `--no-sweep-pool` the sweep's "
-         "last pass over all leftover points at once (for objects seen in pieces), `--rank-by-quality` the ranking "
-         "of rival candidates by quality times coverage in a noisy cloud (scene 3; docs/reconstruct.md).", "",
+         "everything else of the default and drop one thing (the `--set` of each mode is in bench/bench_reconstruct_modes.py): "
+         "the point-pair search of leftover clusters, the thinning of dense clouds (a thinned cloud gives seed patches "
+         "too few points for the patch search, so there the sweep finds most objects), the pose polish, the voted "
+         "rivals in the competition, the normal moments of the descriptor, the judging of a single view's candidates "
+         "by what its scanner could see (scene 4, the only single view, is given its viewpoint), the sweep's last pass "
+         "over all leftover points at once (for objects seen in pieces), the ranking of rival candidates by quality "
+         "times coverage in a noisy cloud (scene 3; docs/reconstruct.md).", "",
          "| cloud | mode | seconds | correct | found | precision | recall | F1 | wrong template | wrong orientation | missed | duplicates |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, mode, secs, ev in rows:

@@ -1,10 +1,12 @@
-"""The Reconstruct pipeline (dissertation Ch. III B.2-B.3, Algorithms 2-4) on numpy arrays:
-recognize analyzed templates in a scene cloud, one object at a time, and build one closed
-solid per object found. Re-exported by ``infermod.core``; no ``bpy`` here."""
+"""The Reconstruct pipeline (dissertation Ch. III B.2-B.3, Algorithms 2-4) on numpy arrays or
+files: recognize templates in a scene cloud, one object at a time, and build one closed solid
+per object found. The work is the core's one entry (native/include/infermod/reconstruct/
+reconstruction.h), the same the CLI calls. Re-exported by ``infermod.core``; no ``bpy`` here."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
-from typing import Optional, Sequence, Tuple
+import os
+from dataclasses import dataclass, field
+from typing import Optional, Tuple
 
 import numpy as np
 
@@ -14,49 +16,118 @@ __all__ = ["ReconstructOptions", "FoundObject", "ReconstructResult", "Reconstruc
            "estimate_oriented_normals"]
 
 
-@dataclass
+class _Stage:
+    """The options of one pipeline stage as attributes: ``options.search.ring``."""
+
+    __slots__ = ("_options", "_stage")
+
+    def __init__(self, options, stage):
+        object.__setattr__(self, "_options", options)
+        object.__setattr__(self, "_stage", stage)
+
+    def __getattr__(self, name):
+        return self._options[self._stage + "." + name]
+
+    def __setattr__(self, name, value):
+        self._options[self._stage + "." + name] = value
+
+    def __dir__(self):
+        return [k.split(".", 1)[1] for k in self._options.to_dict() if k.startswith(self._stage + ".")]
+
+
 class ReconstructOptions:
-    """The main settings of the pipeline; the defaults are the core's (``ReconstructOptions``
-    and ``TemplateModelOptions`` in native/include/infermod/recognize/). Lengths are in the
-    cloud's units; 0 for a length or tolerance means "derived" as described."""
+    """Every Reconstruct option, grouped by the pipeline stage that reads it, with the core's
+    defaults, ranges and meanings (``ReconstructOptions.table()``; the same table as
+    ``infermod reconstruct --list-options`` and docs/options.md)::
 
-    delta: float = 0.0  #: support radius of the template patches; 0 = delta_fraction x each template's diagonal
-    delta_fraction: float = 0.05  #: delta as a fraction of the template's bounding-box diagonal
-    alpha: float = 95.0  #: support angle of Eq. 3.1 in degrees, for template and cloud patches
-    omega: int = 5  #: moment order of the signatures (Eq. 3.3)
-    ring: int = 2  #: ring size r_max of Eq. 3.9 (0..2; 0 = the root alone decides)
-    kappa: float = 0.01  #: similarity scale: s(p, c) = exp(-d / kappa) (Eqs. 3.4, 3.7, 3.9); > 0
-    normal_weight: float = 2.0  #: weight of the normal moments in the descriptor distance; 0 = the dissertation's signature
-    sign_flips: bool = True  #: compare signatures under the 4 proper axis flips (False = the single canonical frame)
-    tol_root: float = 0.0  #: starting root tolerance for every template; 0 = calibrated per template
-    tol_ring: float = 0.0  #: starting ring tolerance; 0 = calibrated per template
-    scales: Sequence[float] = (1.0,)  #: instance scales searched (concentric spheres, Example 13)
-    estimate_scale: bool = False  #: refine each object's scale (else the matched sphere's)
-    removal: str = "surface"  #: points an object explains: "surface" (near its posed surface) or "box" (its oriented box, the fast mode)
-    ground: str = "auto"  #: remove the dominant plane first: "auto" (when it holds >= 30% of the points), "on", "off"
-    max_objects: int = 0  #: stop after this many objects; 0 = no limit
-    sweep: bool = True  #: after the patch search, search leftover clusters by point-pair voting (finds sparsely scanned objects)
-    rank_noisy_by_coverage: bool = True  #: in a noisy cloud, rival templates for one place are ranked by quality times coverage (False = quality alone)
-    sweep_pool: bool = True  #: the sweep's last pass votes over all leftover points at once (objects an occluder split into pieces)
-    max_patch_points: float = 6.0  #: thin a denser cloud to about this many points per support sphere of the smallest template (0 = every point)
-    noise: float = -1.0  #: sigma of the cloud's position noise; < 0 = measured on the cloud, 0 = none (widens the distance tests, smooths normals and points)
-    viewpoint: Optional[Tuple[float, float, float]] = None  #: the scanner position of a cloud from one view, if known
-    use_viewpoint: bool = True  #: a cloud with a viewpoint (one view): judge candidates by what the scanner could have seen of them
-    empty_gap_cells: int = 1  #: with a viewpoint: a direction with no return this many map cells around counts as looked through (-1 = unknown)
-    max_below_ground: float = 0.1  #: a candidate with more of its template deeper under the removed ground plane than this share fails (1 = no test)
-    sparse_normal_points: float = 3.0  #: a cloud with fewer points per disc of the smallest delta gets adaptive-neighborhood normals; 0 = never
-    seed: int = 1  #: seeds the analysis, seed rounds and RANSAC: the same inputs give the same result on any thread count
-    build_solids: bool = True  #: reconstruct(): build each object's closed mesh (MLS + contouring)
+        opts = ReconstructOptions()                         # the default preset
+        opts = ReconstructOptions("dissertation")           # the dissertation's choices
+        opts = ReconstructOptions(noise=0.002, max_objects=5)   # the user options, by short name
+        opts = ReconstructOptions(options={"search.ring": 1})   # any option, by key
+        opts.search.ring = 1                                # the same, by stage
+        opts["verify.min_purity"] = 0.8
 
-    def to_native(self) -> dict:
-        if self.removal not in ("surface", "box"):
-            raise ValueError("options.removal must be 'surface' or 'box', got %r" % (self.removal,))
-        if self.ground not in ("auto", "on", "off"):
-            raise ValueError("options.ground must be 'auto', 'on' or 'off', got %r" % (self.ground,))
-        d = {f.name: getattr(self, f.name) for f in fields(self)}
-        d["scales"] = [float(s) for s in self.scales]
-        d["viewpoint"] = None if self.viewpoint is None else [float(x) for x in self.viewpoint]
-        return d
+    A value is checked when it is set: an unknown key, a wrong type or a value out of range
+    raises InfermodError naming the option. The short names (``user_names()``) are the ones
+    ``infermod reconstruct --help`` shows: seed, viewpoint, use_viewpoint, noise, ground,
+    normal_neighbors, delta_fraction, scales, max_objects, removal, build_solids."""
+
+    def __init__(self, preset: str = "default", options: Optional[dict] = None, **user):
+        object.__setattr__(self, "_values", dict(native().reconstruct_preset(str(preset))))
+        for key, value in (options or {}).items():
+            self[key] = value
+        for name, value in user.items():
+            setattr(self, name, value)
+
+    @staticmethod
+    def table() -> list:
+        """Every option: dicts of key, type, range, doc (and choices)."""
+        return native().reconstruct_option_table()
+
+    @staticmethod
+    def presets() -> list:
+        """(name, description) of each named preset."""
+        return [tuple(p) for p in native().reconstruct_presets()]
+
+    @staticmethod
+    def user_names() -> dict:
+        """The short names of the options users set most: {name: key}."""
+        return dict(native().reconstruct_user_options())
+
+    @property
+    def preset(self) -> str:
+        return self._values["preset"]
+
+    def __getitem__(self, key: str):
+        if key not in self._values:
+            native().check_reconstruct_option(key, None)  # raises, naming the nearest keys
+        return self._values[key]
+
+    def __setitem__(self, key: str, value) -> None:
+        if key == "preset":
+            raise KeyError("the preset is chosen when the options are made: ReconstructOptions(%r)" % (value,))
+        if isinstance(value, (tuple, list, np.ndarray)):
+            value = [float(x) for x in value]
+        self._values[key] = native().check_reconstruct_option(key, value)
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):
+            raise AttributeError(name)
+        users = self.user_names()
+        if name in users:
+            return self[users[name]]
+        if any(k.startswith(name + ".") for k in self._values):
+            return _Stage(self, name)
+        raise AttributeError("ReconstructOptions has no stage or user option %r (stages: %s; user options: %s)" % (
+            name, ", ".join(sorted({k.split(".")[0] for k in self._values if "." in k})), ", ".join(users)))
+
+    def __setattr__(self, name: str, value) -> None:
+        users = self.user_names()
+        if name not in users:
+            raise AttributeError("%r is not a user option (%s); set any other option by key: options[%r] = ..." % (
+                name, ", ".join(users), "stage.name"))
+        self[users[name]] = value
+
+    def to_dict(self) -> dict:
+        """{"preset": name, key: value, ...}: what the core takes."""
+        return dict(self._values)
+
+    def changed(self) -> dict:
+        """The options whose values differ from the preset's."""
+        base = native().reconstruct_preset(self.preset)
+        return {k: v for k, v in self._values.items() if base.get(k) != v}
+
+    def copy(self) -> "ReconstructOptions":
+        other = ReconstructOptions.__new__(ReconstructOptions)
+        object.__setattr__(other, "_values", dict(self._values))
+        return other
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, ReconstructOptions) and self._values == other._values
+
+    def __repr__(self) -> str:
+        changed = ", ".join("%r: %r" % kv for kv in self.changed().items())
+        return "ReconstructOptions(%r%s)" % (self.preset, ", options={%s}" % changed if changed else "")
 
 
 @dataclass
@@ -78,10 +149,11 @@ class FoundObject:
     vertices: Optional[np.ndarray] = None  #: (V, 3) float32 closed solid in cloud coordinates, when built
     faces: Optional[np.ndarray] = None  #: (F, 3) int32
     handle: int = -1  #: Reconstructor step mode: what accept/reject/solid take
-    solid_error: str = ""  #: reconstruct(): why the solid could not be built ("" when it was, or not asked for)
+    solid_error: str = ""  #: why the solid could not be built ("" when it was, or was not asked for)
 
     @classmethod
     def _from_native(cls, d: dict) -> "FoundObject":
+        d = dict(d)
         solid = d.pop("solid", None)
         obj = cls(**d)
         if solid is not None:
@@ -91,17 +163,30 @@ class FoundObject:
 
 @dataclass
 class ReconstructResult:
-    """What a run found and what it left."""
+    """What a run found and what it left. ``write(folder)`` writes RESULT.json and the solids
+    exactly as ``infermod reconstruct --out folder`` does."""
 
     objects: list  #: FoundObject per object kept, in the order found
     leftover: np.ndarray  #: int32 indices of active points no object explained (not the ground)
     ground: np.ndarray  #: int32 indices of the removed dominant plane
-    templates: list  #: per template: name, tol_root/tol_ring in force, calibration counts, priors, delta, ...
-    stats: dict  #: seeds, hypotheses, structure/verification failures, duplicates, rejected, stop_reason, ...
-    timings: dict  #: wall seconds: analysis, calibration, setup, search, structure, sweep, solids, total
-    cloud_density: float = 0.0  #: points per unit area measured on the cloud
-    normals_estimated: bool = False  #: the cloud had no normals; they were estimated (see estimate_oriented_normals)
+    templates: list  #: per template: name, source, tol_root/tol_ring in force, calibration counts, priors, delta, ...
+    stats: dict  #: seeds, hypotheses, failures by stage, stop_reason, noise, normals_estimated, ... (as RESULT.json's)
+    timings: dict  #: wall seconds by stage (as RESULT.json's timings_s)
+    cloud_density: float = 0.0  #: points per unit area of the cloud recognition ran on
     cache_problem: str = ""  #: why an existing prior cache file was not used ("" when fine or absent)
+    preset: str = "default"  #: the options' preset ...
+    changed_options: list = field(default_factory=list)  #: ... and (key, value) of the options set otherwise
+    _native: object = field(default=None, repr=False, compare=False)
+
+    @property
+    def normals_estimated(self) -> bool:
+        """The cloud had no normals; the core estimated them (estimate_oriented_normals)."""
+        return bool(self.stats.get("normals_estimated", False))
+
+    def write(self, folder: str, report: str = "") -> str:
+        """Writes each object's solid (``<index>_<template>.ply``) into folder and RESULT.json
+        (docs/formats.md) to report (default folder/RESULT.json); returns the report's path."""
+        return self._native.write(str(folder), str(report or ""))
 
 
 def estimate_oriented_normals(positions, k: int = 16, progress: Optional[ProgressCallback] = None):
@@ -111,77 +196,87 @@ def estimate_oriented_normals(positions, k: int = 16, progress: Optional[Progres
     return native().estimate_oriented_normals(_points(positions, "positions"), int(k), progress)
 
 
-def _cloud_arrays(cloud, normals, progress):
+def _cloud_input(cloud, normals):
+    """A path for the core to read, or (positions, normals or None, viewpoint or None)."""
+    if isinstance(cloud, (str, os.PathLike)):
+        if normals is not None:
+            raise ValueError("normals cannot be given with a cloud file; the file's own are used (or estimated)")
+        return os.fspath(cloud)
+    viewpoint = None
     if isinstance(cloud, Cloud):
-        positions, normals = cloud.positions, cloud.normals if normals is None else normals
+        positions, viewpoint = cloud.positions, cloud.viewpoint
+        normals = cloud.normals if normals is None else normals
     else:
         positions = cloud
     p = _points(positions, "cloud positions")
     if len(p) == 0:
         raise native().Error("reconstruct: the point cloud is empty")
-    if normals is None:
-        n, _how = estimate_oriented_normals(p, 16, progress)
-        return p, n, True
-    return p, _points(normals, "cloud normals", len(p)), False
+    n = None if normals is None else _points(normals, "cloud normals", len(p))
+    return p, n, None if viewpoint is None else tuple(float(x) for x in viewpoint)
 
 
 def _templates(templates) -> list:
-    """[(name, vertices, faces)] from a dict {name: (vertices, faces)} or a sequence of triples."""
-    items = list(templates.items()) if isinstance(templates, dict) else list(templates)
+    """[(name, path)] or [(name, vertices, faces)] from a dict {name: path or (vertices, faces)}
+    or a sequence of (name, path) or (name, vertices, faces)."""
+    items = list(templates.items()) if isinstance(templates, dict) else [tuple(t) for t in templates]
     if not items:
         raise native().Error("reconstruct: the template list is empty")
     out = []
     for i, item in enumerate(items):
         if isinstance(templates, dict):
-            name, (v, f) = item[0], item[1]
+            name, mesh = item
+        elif len(item) == 2:
+            name, mesh = item
+        elif len(item) == 3:
+            name, mesh = item[0], item[1:]
         else:
-            if len(item) != 3:
-                raise ValueError("templates[%d] must be (name, vertices, faces)" % i)
-            name, v, f = item
+            raise ValueError("templates[%d] must be (name, path) or (name, vertices, faces)" % i)
+        if isinstance(mesh, (str, os.PathLike)):
+            out.append((str(name), os.fspath(mesh)))
+            continue
+        v, f = mesh
         v = _points(v, "template %r vertices" % (name,))
         out.append((str(name), v, _faces(f, "template %r faces" % (name,), len(v))))
     return out
 
 
-def _options(options, cloud=None) -> dict:
+def _options(options) -> dict:
     if options is None:
-        options = ReconstructOptions()
-    elif isinstance(options, dict):
-        options = ReconstructOptions(**options)
-    elif not isinstance(options, ReconstructOptions):
-        raise TypeError("options must be a ReconstructOptions, a dict or None, got %r" % type(options).__name__)
-    d = options.to_native()
-    # A file's recorded sensor position (PCD VIEWPOINT) serves unless the options give one.
-    if d["viewpoint"] is None and isinstance(cloud, Cloud) and cloud.viewpoint is not None:
-        d["viewpoint"] = [float(x) for x in cloud.viewpoint]
-    return d
+        return ReconstructOptions().to_dict()
+    if isinstance(options, dict):
+        return ReconstructOptions(options=options).to_dict()
+    if not isinstance(options, ReconstructOptions):
+        raise TypeError("options must be a ReconstructOptions, a dict of option keys or None, got %r" % type(options).__name__)
+    return options.to_dict()
 
 
-def _result(d: dict, objects, normals_estimated: bool) -> ReconstructResult:
+def _result(d: dict, objects, run) -> ReconstructResult:
     return ReconstructResult(objects=objects, leftover=d["leftover"], ground=d["ground"], templates=d["templates"],
                              stats=d["stats"], timings=d["timings"], cloud_density=d["cloud_density"],
-                             normals_estimated=normals_estimated, cache_problem=d["cache_problem"])
+                             cache_problem=d["cache_problem"], preset=d["preset"],
+                             changed_options=[tuple(kv) for kv in d["changed_options"]], _native=run)
 
 
 def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
                 normals=None, prior_cache: str = "") -> ReconstructResult:
     """Recognizes the templates in the cloud and keeps every object found (the automatic mode).
 
-    cloud: a Cloud or (N, 3) positions; normals (N, 3) pointing out of the objects (towards
-    the scanner) come from ``normals``, else the Cloud's, else are estimated. templates:
-    {name: (vertices (V, 3), faces (F, 3))} or [(name, vertices, faces)], in the cloud's units.
-    options: ReconstructOptions (or a dict of its fields). prior_cache: a prior library file;
+    cloud: a file path (read by the core, as the CLI reads it), a Cloud, or (N, 3) positions;
+    normals (N, 3) pointing out of the objects (towards the scanner) come from ``normals``, else
+    the Cloud's, else are estimated. templates: {name: path or (vertices (V, 3), faces (F, 3))},
+    or a sequence of (name, path) or (name, vertices, faces), in the cloud's units. options:
+    ReconstructOptions (or a dict of option keys). prior_cache: a prior library file;
     templates analyzed before with the same parameters are not analyzed again.
 
-    Order (as ``infermod reconstruct``): each template is oriented outward and analyzed
-    (Algorithm 1), the cloud's density measured, each template's starting tolerances
-    calibrated on synthetic scans of itself, then the scene loop runs and (build_solids) each
-    object's closed mesh is built. Raises ValueError for malformed arrays, InfermodError for an
-    empty cloud, NaN values, an empty template list, a template more than 100 times larger
-    than the cloud, or bad options; Cancelled when progress returns False or raises."""
-    p, n, estimated = _cloud_arrays(cloud, normals, progress)
-    d = native().reconstruct(p, n, _templates(templates), _options(options, cloud), str(prior_cache or ""), progress)
-    return _result(d, [FoundObject._from_native(o) for o in d["objects"]], estimated)
+    The order is the core's: normals, prior analysis (Algorithm 1), density and noise,
+    calibration on synthetic scans of each template, the scene loop, the solids. Raises
+    ValueError for malformed arrays, InfermodError for an empty cloud, NaN values, an empty
+    template list, a template more than 100 times larger than the cloud, or bad options;
+    Cancelled when progress returns False or raises."""
+    run = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates), _options(options),
+                                 str(prior_cache or ""), progress)
+    d = run.run_all(progress)
+    return _result(d, [FoundObject._from_native(o) for o in d["objects"]], run)
 
 
 class Reconstructor:
@@ -192,16 +287,15 @@ class Reconstructor:
             r.accept(obj) if looks_right(obj) else r.reject(obj)
         result = r.result()
 
-    The constructor does the preparation of ``reconstruct`` (analysis, calibration; arguments
-    and errors as there) and may take a while. next() finds the next candidate, whose points
-    are still in the cloud; accept() removes them, reject() keeps them and the same template is
-    not proposed near the same place again. Not thread-safe: call it from one thread at a time
-    (any one: the core releases the GIL)."""
+    The constructor does the setup of ``reconstruct`` (arguments and errors as there) and may
+    take a while. next() finds the next candidate, whose points are still in the cloud;
+    accept() removes them, reject() keeps them and the same template is not proposed near the
+    same place again. Not thread-safe: call it from one thread at a time (any one: the core
+    releases the GIL)."""
 
     def __init__(self, cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
                  normals=None, prior_cache: str = ""):
-        p, n, self.normals_estimated = _cloud_arrays(cloud, normals, progress)
-        self._native = native().Reconstructor(p, n, _templates(templates), _options(options, cloud),
+        self._native = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates), _options(options),
                                               str(prior_cache or ""), progress)
         self._kept = []
 
@@ -228,4 +322,4 @@ class Reconstructor:
 
     def result(self) -> ReconstructResult:
         """The objects accepted so far, the leftover points, stats and timings."""
-        return _result(self._native.result(), list(self._kept), self.normals_estimated)
+        return _result(self._native.result(), list(self._kept), self._native)

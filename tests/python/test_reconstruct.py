@@ -1,5 +1,4 @@
 """The Reconstruct binding on a synthetic scan with known poses (box_scene.py)."""
-import dataclasses
 import json
 import os
 import sys
@@ -39,11 +38,25 @@ def assert_matches_truth(found):
         assert align > 0.95, "truth object %d: rotation off by more than the box's symmetries (%.3f)" % (ti, align)
 
 
-def test_defaults_mirror_the_core():
-    native = core.native().reconstruct_defaults()
-    mine = dataclasses.asdict(core.ReconstructOptions())
-    mine["scales"] = list(mine["scales"])
-    assert mine == native
+def test_options_are_the_core_table_with_checked_values():
+    opts = core.ReconstructOptions()
+    keys = {row["key"] for row in core.ReconstructOptions.table()}
+    assert set(opts.to_dict()) == keys | {"preset"}
+    assert opts.search.ring == opts["search.ring"] == 2 and opts.seed == 1
+    opts.search.ring = 1
+    opts.max_objects = 3  # a user option, by its short name
+    assert opts.changed() == {"search.ring": 1, "search.max_objects": 3}
+    with pytest.raises(core.InfermodError, match=r"search.ring must be in \[0, 2\], got 9"):
+        opts.search.ring = 9
+    with pytest.raises(core.InfermodError, match="did you mean search.ring"):
+        opts["search.rnig"] = 1
+    with pytest.raises(core.InfermodError, match="must be one of surface|box"):
+        opts.removal = "fast"
+    # The dissertation's choices, as the preset gives them (docs/reconstruct.md lists each).
+    d = core.ReconstructOptions("dissertation")
+    assert d.preset == "dissertation" and d.changed() == {}
+    assert (d.search.normal_weight, d.search.sign_flips, d.sweep.enabled, d.prepare.ground, d.remove.mode) == (
+        0.0, False, False, "off", "box")
 
 
 def test_reconstruct_finds_every_box_at_its_pose(result, cloud):
@@ -174,10 +187,10 @@ def test_bad_input(cloud, templates):
         core.reconstruct(cloud, {"BigBox": (v, f + 1)})
     with pytest.raises(ValueError, match="cloud normals has 3 rows"):
         core.reconstruct(cloud.positions, templates, normals=cloud.normals[:3])
-    with pytest.raises(core.InfermodError, match="option 'ring'|ring size"):
+    with pytest.raises(core.InfermodError, match="unknown reconstruct option 'ring'; did you mean search.ring"):
         core.reconstruct(cloud, templates, {"ring": 9})
-    with pytest.raises(ValueError, match="options.removal"):
-        core.reconstruct(cloud, templates, core.ReconstructOptions(removal="fast"))
+    with pytest.raises(core.InfermodError, match="remove.mode must be one of surface|box"):
+        core.reconstruct(cloud, templates, {"remove.mode": "fast"})
 
 
 def test_the_gil_is_released_while_it_runs(cloud, templates):
@@ -210,7 +223,7 @@ def test_the_gil_is_released_while_it_runs(cloud, templates):
 
 
 def test_without_the_sweep_only_the_patch_search_runs(cloud, templates):
-    r = core.reconstruct(cloud, templates, core.ReconstructOptions(sweep=False, build_solids=False))
+    r = core.reconstruct(cloud, templates, core.ReconstructOptions(build_solids=False, options={"sweep.enabled": False}))
     assert r.stats["sweep_clusters"] == 0 and r.stats["sweep_objects"] == 0
     assert all(o.found_by == "patches" for o in r.objects)
     assert r.timings["sweep"] == 0.0

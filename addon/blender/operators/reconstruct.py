@@ -101,11 +101,13 @@ class INFERMOD_OT_reconstruct(bpy.types.Operator):
     # --- the native calls, the same in both paths ----------------------------------------
 
     def _options(self):
-        return core.ReconstructOptions(delta_fraction=self.delta_fraction, ring=self.ring, tol_root=self.tol_root,
-                                       tol_ring=self.tol_ring, removal=self.removal, ground=self.ground,
-                                       estimate_scale=self.estimate_scale, max_objects=self.max_objects, sweep=self.sweep,
-                                       seed=self.seed, build_solids=self.output == 'SOLID',
+        opts = core.ReconstructOptions(delta_fraction=self.delta_fraction, removal=self.removal, ground=self.ground,
+                                       max_objects=self.max_objects, seed=self.seed, build_solids=self.output == 'SOLID',
                                        viewpoint=self._inputs.viewpoint if self._inputs is not None else None)
+        opts.search.ring, opts.search.tol_root, opts.search.tol_ring = self.ring, self.tol_root, self.tol_ring
+        opts.structure.estimate_scale = self.estimate_scale
+        opts.sweep.enabled = self.sweep
+        return opts
 
     def _run_all(self, progress):
         i = self._inputs

@@ -27,7 +27,7 @@ struct HypothesisOptions {
   int spin_steps = 8;
   double support_distance_fraction = 0.3;  ///< pose support distance, fraction of delta
   /// ... but at least this (length): in a sparse cloud the nearest point to a right pose's
-  /// surface sample is about a point spacing away. SceneReconstructor sets it to the cloud's
+  /// surface sample is about a point spacing away. The scene loop sets it to the cloud's
   /// mean spacing 1 / sqrt(density) when it is 0.
   double min_support_distance = 0.0;
   /// The pose support distance for an instance whose support radius is delta (length).

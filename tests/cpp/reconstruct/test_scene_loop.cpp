@@ -1,4 +1,4 @@
-// The whole Reconstruct loop on synthetic scans with ground truth (the harness scanner), and its
+// The scene loop of Reconstruct on synthetic scans with ground truth (the harness scanner), and
 // error handling.
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include "../scan/shapes.h"
 #include "infermod/base/error.h"
 #include "infermod/eval/mesh_quality.h"
-#include "infermod/recognize/reconstruct_scene.h"
+#include "infermod/reconstruct/scene_loop.h"
 #include "infermod/scan/scene.h"
 #include "infermod/scan/simulate_scan.h"
 
@@ -128,11 +128,11 @@ std::pair<int, double> nearest_found(const TestScene& s, const std::vector<Templ
   return {best, bd};
 }
 
-TEST(ReconstructScene, FindsEachObjectWithItsTemplateAndBuildsClosedSolids) {
+TEST(SceneLoop, FindsEachObjectWithItsTemplateAndBuildsClosedSolids) {
   const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 200);
   ReconstructOptions o;
   const auto models = prepare(s, o);
-  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
   ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;
   EXPECT_GT(r.ground.size(), s.scan.cloud.size() / 3);  // the floor was taken out first
   for (std::size_t i = 0; i < 3; ++i) {
@@ -153,16 +153,16 @@ TEST(ReconstructScene, FindsEachObjectWithItsTemplateAndBuildsClosedSolids) {
   EXPECT_LT(left_on_objects, object_points / 20);
 }
 
-TEST(ReconstructScene, PointPairSweepFindsSparselyScannedObjects) {
+TEST(SceneLoop, PointPairSweepFindsSparselyScannedObjects) {
   // 60x60 rays per view: a few points per support sphere, too few for the patch signatures.
   const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 60);
   ReconstructOptions o;
-  o.build_solids = false;
+  o.solid.build = false;
   const auto models = prepare(s, o);
   ReconstructOptions without = o;
-  without.sweep = false;
-  const ReconstructResult patches_only = reconstruct_scene(s.scan.cloud, models, without);
-  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  without.sweep.enabled = false;
+  const ReconstructResult patches_only = run_scene_loop(s.scan.cloud, models, without);
+  const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
   EXPECT_LT(patches_only.objects.size(), 3u);
   ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;
   EXPECT_GE(r.stats.sweep_objects, 1u);
@@ -209,7 +209,7 @@ int correct_objects(const TestScene& s, const std::vector<TemplateModel>& models
   return correct;
 }
 
-TEST(ReconstructScene, SparseClutterGetsNormalsOfItsOwnSurfaces) {
+TEST(SceneLoop, SparseClutterGetsNormalsOfItsOwnSurfaces) {
   // At 34 and 40 rays per side the cans hold 1-2 points per support disc, and the scanner's
   // 16-nearest-point normals mix a can with the box and the floor beside it (measured: 1 and
   // 4 of the 5 objects found with them).
@@ -217,19 +217,19 @@ TEST(ReconstructScene, SparseClutterGetsNormalsOfItsOwnSurfaces) {
   for (const int resolution : {34, 40}) {
     const TestScene s = cans_around_a_box(5, resolution);
     ReconstructOptions o;
-    o.build_solids = false;
+    o.solid.build = false;
     const auto models = prepare(s, o);
-    const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+    const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
     EXPECT_TRUE(r.stats.sparse_normals) << resolution << " rays";
     EXPECT_EQ(correct_objects(s, models, r, 0.015), 5) << resolution << " rays";
     with += correct_objects(s, models, r, 0.015);
     ReconstructOptions given = o;
-    given.sparse_normal_points = 0.0;
+    given.prepare.sparse_normal_points = 0.0;
     std::vector<TemplateModel> recalibrated = models;
     for (auto& m : recalibrated) m.tol_root = m.tol_ring = 0.0;
     const KdTree tree(s.scan.cloud.positions);
     calibrate_tolerances(recalibrated, measure_cloud_density(s.scan.cloud.positions, tree), given);
-    const ReconstructResult g = reconstruct_scene(s.scan.cloud, recalibrated, given);
+    const ReconstructResult g = run_scene_loop(s.scan.cloud, recalibrated, given);
     EXPECT_FALSE(g.stats.sparse_normals);
     without += correct_objects(s, recalibrated, g, 0.015);
   }
@@ -237,12 +237,12 @@ TEST(ReconstructScene, SparseClutterGetsNormalsOfItsOwnSurfaces) {
   // A dense scan keeps the scanner's normals.
   const TestScene dense = cans_around_a_box(5, 80);
   ReconstructOptions o;
-  o.build_solids = false;
-  o.max_objects = 1;
-  EXPECT_FALSE(reconstruct_scene(dense.scan.cloud, prepare(dense, o), o).stats.sparse_normals);
+  o.solid.build = false;
+  o.search.max_objects = 1;
+  EXPECT_FALSE(run_scene_loop(dense.scan.cloud, prepare(dense, o), o).stats.sparse_normals);
 }
 
-TEST(ReconstructScene, OneViewIsJudgedByWhatTheScannerCouldSee) {
+TEST(SceneLoop, OneViewIsJudgedByWhatTheScannerCouldSee) {
   // Measured: with the viewpoint 6 of 6 objects at 160 rays per side and 4 correct of 5 found
   // at 80; judged by the whole templates, 4 correct of 7 and 4 of 6.
   int spurious_with = 0, spurious_without = 0;
@@ -250,9 +250,9 @@ TEST(ReconstructScene, OneViewIsJudgedByWhatTheScannerCouldSee) {
     const TestScene s = cans_around_a_box(1, resolution, true);
     ASSERT_TRUE(s.scan.cloud.viewpoint.has_value());
     ReconstructOptions o;
-    o.build_solids = false;
+    o.solid.build = false;
     const auto models = prepare(s, o);
-    const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+    const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
     EXPECT_TRUE(r.stats.viewpoint);
     spurious_with += static_cast<int>(r.objects.size()) - correct_objects(s, models, r, 0.015);
     if (resolution == 160) {
@@ -260,15 +260,15 @@ TEST(ReconstructScene, OneViewIsJudgedByWhatTheScannerCouldSee) {
       EXPECT_EQ(r.objects.size(), 6u);
     }
     ReconstructOptions whole = o;
-    whole.use_viewpoint = false;
-    const ReconstructResult w = reconstruct_scene(s.scan.cloud, models, whole);
+    whole.prepare.use_viewpoint = false;
+    const ReconstructResult w = run_scene_loop(s.scan.cloud, models, whole);
     EXPECT_FALSE(w.stats.viewpoint);
     spurious_without += static_cast<int>(w.objects.size()) - correct_objects(s, models, w, 0.015);
   }
   EXPECT_LT(spurious_with, spurious_without);
 }
 
-TEST(ReconstructScene, ObjectSeenInPiecesIsFoundFromAllOfThem) {
+TEST(SceneLoop, ObjectSeenInPiecesIsFoundFromAllOfThem) {
   // A bent tube whose middle the scanner did not see (as behind an occluder): two end pieces,
   // each smaller than the least an object may show (min_active_points, three quarters of the
   // tube's points), too far apart to link into one cluster. Only the pooled pass over all
@@ -292,16 +292,16 @@ TEST(ReconstructScene, ObjectSeenInPiecesIsFoundFromAllOfThem) {
     }
     s.scan.cloud = select_points(s.scan.cloud, seen);
     ReconstructOptions o;
-    o.build_solids = false;
-    o.min_active_points = on_tube * 3 / 4;
+    o.solid.build = false;
+    o.search.min_active_points = on_tube * 3 / 4;
     const auto models = prepare(s, o);
-    const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+    const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
     EXPECT_EQ(correct_objects(s, models, r, 0.015), 2) << resolution << " rays";
     EXPECT_EQ(r.objects.size(), 2u) << resolution << " rays";
     with += correct_objects(s, models, r, 0.015);
     ReconstructOptions apart = o;
-    apart.sweep_pool = false;
-    without += correct_objects(s, models, reconstruct_scene(s.scan.cloud, models, apart), 0.015);
+    apart.sweep.pool = false;
+    without += correct_objects(s, models, run_scene_loop(s.scan.cloud, models, apart), 0.015);
   }
   EXPECT_LT(without, with);
 }
@@ -325,7 +325,7 @@ TestScene notched_box_behind_a_pole(int resolution, float pole_x) {
   return s;
 }
 
-TEST(ReconstructScene, OneViewPutsNothingInTheFloorOrInEmptyAir) {
+TEST(SceneLoop, OneViewPutsNothingInTheFloorOrInEmptyAir) {
   // One view sees neither under an object nor past a pole's top, so a pose sunk into the floor
   // or floating beside the pole meets no observed point. The floor is solid (max_below_ground)
   // and a direction with no return around it was looked through (empty_gap_cells). Measured:
@@ -335,7 +335,7 @@ TEST(ReconstructScene, OneViewPutsNothingInTheFloorOrInEmptyAir) {
   for (const auto& [resolution, pole_x] : std::vector<std::pair<int, float>>{{60, 0.03f}, {100, 0.0f}, {120, 0.0f}}) {
     const TestScene s = notched_box_behind_a_pole(resolution, pole_x);
     ReconstructOptions o;
-    o.build_solids = false;
+    o.solid.build = false;
     const auto models = prepare(s, o);
     const auto lowest = [&](const ReconstructResult& r) {
       double z = 1.0;
@@ -349,28 +349,28 @@ TEST(ReconstructScene, OneViewPutsNothingInTheFloorOrInEmptyAir) {
       for (const auto& ob : r.objects) z = std::max(z, ob.pose.apply(0.5 * (models[0].box_min + models[0].box_max)).z());
       return z;
     };
-    const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+    const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
     ASSERT_FALSE(r.objects.empty()) << resolution << " rays";
     EXPECT_GT(lowest(r), -0.01) << resolution << " rays";
     EXPECT_LT(highest_center(r), 0.1) << resolution << " rays";
     ReconstructOptions no_floor = o;
-    no_floor.max_below_ground = 1.0;
-    sunk += lowest(reconstruct_scene(s.scan.cloud, models, no_floor)) < -0.01;
+    no_floor.verify.max_below_ground = 1.0;
+    sunk += lowest(run_scene_loop(s.scan.cloud, models, no_floor)) < -0.01;
     ReconstructOptions no_gap = o;
-    no_gap.visibility.empty_gap_cells = -1;
-    floating += highest_center(reconstruct_scene(s.scan.cloud, models, no_gap)) > 0.2;
+    no_gap.prepare.visibility.empty_gap_cells = -1;
+    floating += highest_center(run_scene_loop(s.scan.cloud, models, no_gap)) > 0.2;
   }
   EXPECT_GE(sunk, 1);
   EXPECT_GE(floating, 1);
 }
 
-TEST(ReconstructScene, ThinnedCloudStillReportsEveryInputPointOnce) {
+TEST(SceneLoop, ThinnedCloudStillReportsEveryInputPointOnce) {
   const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 200);
   ReconstructOptions o;
-  o.build_solids = false;
-  o.max_patch_points = 4.0;  // forces thinning of this scan
+  o.solid.build = false;
+  o.prepare.max_patch_points = 4.0;  // forces thinning of this scan
   const auto models = prepare(s, o);
-  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
   ASSERT_LT(r.stats.recognition_points, s.scan.cloud.size() * 3 / 4) << "the cloud was not thinned";
   ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;
   // Ground, leftover and the objects' points partition the input's indices.
@@ -389,13 +389,13 @@ TEST(ReconstructScene, ThinnedCloudStillReportsEveryInputPointOnce) {
   EXPECT_GT(on_objects, object_points * 9 / 10);
 }
 
-TEST(ReconstructScene, TellsSimilarButDifferentObjectsApart) {
+TEST(SceneLoop, TellsSimilarButDifferentObjectsApart) {
   // Example 2 of the dissertation: a box and the same box with a notch; only the notch differs.
   const TestScene s = scan_scene({"box", "notched"}, {box_template(), notched_template()}, {0, 1, 1, 0}, 5, 200);
   ReconstructOptions o;
-  o.build_solids = false;
+  o.solid.build = false;
   const auto models = prepare(s, o);
-  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
   EXPECT_EQ(r.objects.size(), 4u) << "stop: " << r.stats.stop_reason;
   for (std::size_t i = 0; i < s.poses.size(); ++i) {
     const auto [k, d] = nearest_found(s, models, r, i);
@@ -405,20 +405,20 @@ TEST(ReconstructScene, TellsSimilarButDifferentObjectsApart) {
   }
 }
 
-TEST(ReconstructScene, NoisyScanIsMeasuredAndItsObjectsFound) {
+TEST(SceneLoop, NoisyScanIsMeasuredAndItsObjectsFound) {
   // The dissertation's Example 3: Gaussian noise of 5% of each object's largest dimension
   // (1 cm on the 20 cm boxes, 7.5 mm on the can).
   const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 160, 0.05);
   ReconstructOptions o;
-  o.build_solids = false;
+  o.solid.build = false;
   std::vector<TemplateModel> models;
   for (std::size_t t = 0; t < s.templates.size(); ++t) models.push_back(prepare_template(s.names[t], s.templates[t], {}));
   // The ground holds most points; its noise is the median object's: the box's 1 cm.
-  o.noise = scene_noise(s.scan.cloud, models, o);
-  EXPECT_NEAR(o.noise, 0.01, 0.0025);
+  o.prepare.noise = scene_noise(s.scan.cloud, models, o.prepare, o.seed);
+  EXPECT_NEAR(o.prepare.noise, 0.01, 0.0025);
   const KdTree tree(s.scan.cloud.positions);
   calibrate_tolerances(models, measure_cloud_density(s.scan.cloud.positions, tree), o);
-  const ReconstructResult r = reconstruct_scene(s.scan.cloud, models, o);
+  const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
   EXPECT_GT(r.ground.size(), s.scan.cloud.size() / 3);  // the floor still comes out
   ASSERT_EQ(r.objects.size(), 3u) << "stop: " << r.stats.stop_reason;
   for (std::size_t i = 0; i < 3; ++i) {
@@ -429,38 +429,38 @@ TEST(ReconstructScene, NoisyScanIsMeasuredAndItsObjectsFound) {
   }
   // Without the allowance (the distance tests of a clean scan) the same cloud yields less.
   ReconstructOptions clean = o;
-  clean.noise = 0.0;
-  EXPECT_LT(reconstruct_scene(s.scan.cloud, models, clean).objects.size(), 3u);
+  clean.prepare.noise = 0.0;
+  EXPECT_LT(run_scene_loop(s.scan.cloud, models, clean).objects.size(), 3u);
 }
 
-TEST(ReconstructScene, CleanScanMeasuresNoNoise) {
+TEST(SceneLoop, CleanScanMeasuresNoNoise) {
   const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 160);
   std::vector<TemplateModel> models{prepare_template("box", s.templates[0], {})};
-  EXPECT_EQ(scene_noise(s.scan.cloud, models, {}), 0.0);
+  EXPECT_EQ(scene_noise(s.scan.cloud, models, {}, 1), 0.0);
   ReconstructOptions given;
-  given.noise = 0.003;
-  EXPECT_EQ(scene_noise(s.scan.cloud, models, given), 0.003);  // a given sigma is taken as it is
+  given.prepare.noise = 0.003;
+  EXPECT_EQ(scene_noise(s.scan.cloud, models, given.prepare, 1), 0.003);  // a given sigma is taken as it is
 }
 
-TEST(ReconstructScene, SameSeedSameResult) {
+TEST(SceneLoop, SameSeedSameResult) {
   const TestScene s = scan_scene({"box"}, {box_template()}, {0, 0}, 4, 160);
   ReconstructOptions o;
-  o.build_solids = false;
+  o.solid.build = false;
   const auto models = prepare(s, o);
-  const ReconstructResult a = reconstruct_scene(s.scan.cloud, models, o);
-  const ReconstructResult b = reconstruct_scene(s.scan.cloud, models, o);
+  const ReconstructResult a = run_scene_loop(s.scan.cloud, models, o);
+  const ReconstructResult b = run_scene_loop(s.scan.cloud, models, o);
   ASSERT_EQ(a.objects.size(), b.objects.size());
   for (std::size_t k = 0; k < a.objects.size(); ++k) EXPECT_EQ(a.objects[k].pose.matrix(), b.objects[k].pose.matrix());
   EXPECT_EQ(a.leftover, b.leftover);
 }
 
-TEST(ReconstructScene, BadInputGivesClearErrors) {
+TEST(SceneLoop, BadInputGivesClearErrors) {
   const TestScene s = scan_scene({"box"}, {box_template()}, {0}, 3, 80);
   ReconstructOptions o;
   auto models = prepare(s, o);
   const auto message = [&](const PointCloud& c, const std::vector<TemplateModel>& m) {
     try {
-      SceneReconstructor rec(c, m, o);
+      SceneLoop rec(c, m, o);
     } catch (const Error& e) {
       return std::string(e.what());
     }

@@ -1,0 +1,116 @@
+#pragma once
+// The prepare stage of Reconstruct (beyond the dissertation, which took a clean, evenly sampled
+// scan as given): a cloud denser than recognition needs is thinned, its position noise measured
+// and allowed for, a sparse cloud given normals of its own surfaces, the floor taken out, and a
+// single view mapped as its scanner saw it.
+#include <memory>
+#include <optional>
+
+#include "infermod/base/progress.h"
+#include "infermod/geometry/point_cloud.h"
+#include "infermod/recognize/dominant_plane.h"
+#include "infermod/recognize/template_model.h"
+#include "infermod/recognize/visibility_map.h"
+#include "infermod/spatial/kd_tree.h"
+
+namespace infermod {
+
+enum class GroundRemoval {
+  Off,   ///< the dissertation: no plane is taken out
+  Auto,  ///< the dominant plane is removed when it holds at least ground_min_fraction of the points
+  On,    ///< the dominant plane is always removed
+};
+
+struct PrepareStageOptions {
+  int normal_neighbors = 16;                 ///< k of the PCA normals estimated for a cloud that has none
+  std::optional<Eigen::Vector3f> viewpoint;  ///< scanner position of a single-view cloud; none = the cloud's own (PCD VIEWPOINT)
+  bool use_viewpoint = true;                 ///< judge a single view by what its scanner could see (false: as several views)
+  VisibilityMapOptions visibility;           ///< the depth map of that one view
+  double max_patch_points = 6.0;             ///< thin a denser cloud to about this many points per support disc of the smallest template; 0 = every point
+  double thin_above = 1.5;                   ///< ... when it is more than this many times denser than that
+  double noise = -1.0;                       ///< sigma of the position noise (length); < 0 = measured, 0 = none
+  double noise_floor_fraction = 0.1;         ///< a measured sigma below this fraction of the smallest delta counts as none
+  double noise_distance_sigmas = 2.5;        ///< with noise, every distance test is at least this many sigmas
+  double noise_normal_sigmas = 3.0;          ///< with noise, normals are estimated over this many sigmas
+  double noise_smoothing_sigmas = 3.0;       ///< ... and points projected onto their local planes over this many; 0 = not projected
+  double noise_after_smoothing = 0.5;        ///< share of the sigma the tests allow for after that projection
+  double sparse_normal_points = 3.0;         ///< fewer points than this per disc of the smallest delta: adaptive-neighborhood normals; 0 = never
+  GroundRemoval ground = GroundRemoval::Auto;
+  double ground_min_fraction = 0.3;          ///< Auto removes the plane when it holds this share of the points
+  double ground_distance_fraction = 0.3;     ///< plane inlier distance, fraction of the smallest delta
+};
+
+/// Which input points each recognition point stands for once a cloud is thinned; the identity
+/// when it was used as given.
+class ThinningMap {
+ public:
+  ThinningMap() = default;
+  /// From voxel_downsample's map: per input point, the recognition point it went into.
+  explicit ThinningMap(Indices recognition_point_of);
+  bool identity() const { return point_of_.empty(); }
+  /// Input indices of recognition points, sorted.
+  Indices to_input(const Indices& recognition) const;
+  /// Recognition indices of input points, sorted, without repeats. Throws Error for an index
+  /// out of range.
+  Indices to_recognition(const Indices& input) const;
+
+ private:
+  Indices point_of_;                 // per input point
+  Indices members_;                  // input points by recognition point
+  std::vector<std::int32_t> offsets_;  // recognition point r holds members_[offsets_[r] .. offsets_[r + 1])
+};
+
+/// A cloud as recognition reads it.
+struct PreparedCloud {
+  PointCloud cloud;                        ///< thinned, smoothed when noisy, unit normals
+  std::unique_ptr<KdTree> tree;            ///< over cloud
+  ThinningMap thinning;
+  double input_density = 0.0;              ///< points per unit area of the input
+  double density = 0.0;                    ///< of cloud
+  double noise = 0.0;                      ///< sigma of the input's position noise, measured or given
+  double noise_allowed = 0.0;              ///< the sigma the distance tests allow for
+  double least_test_distance = 0.0;        ///< noise_distance_sigmas x noise_allowed
+  bool sparse_normals = false;             ///< the normals were estimated again for a sparse cloud
+  Indices ground;                          ///< cloud indices of the removed plane
+  std::optional<DominantPlane> ground_plane;  ///< when removed; its normal points to the objects' side
+  std::unique_ptr<VisibilityMap> visibility;  ///< a single view with a known scanner position only
+  double seconds = 0.0, ground_seconds = 0.0;
+
+  /// A distance test's length, never below what the noise allows for.
+  double wide(double length) const { return std::max(length, least_test_distance); }
+};
+
+/// Prepares input (finite, with normals pointing out of the objects; they are made unit) for
+/// recognition of models. Throws Error for a zero normal. Deterministic for a seed.
+PreparedCloud prepare_cloud(const PointCloud& input, const std::vector<TemplateModel>& models,
+                            const PrepareStageOptions& options, std::uint64_t seed, Progress& progress = no_progress());
+
+/// The smallest support radius of a non-empty library: the finest scale recognition looks at.
+double smallest_delta(const std::vector<TemplateModel>& models);
+
+/// Points per unit area of a cloud: the median over up to 2000 points of k / (pi r_k^2), r_k
+/// the distance to the k-th neighbor (k = 8).
+double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed = 1);
+
+/// The density recognition works at: cloud_density, or the thinning target when
+/// max_patch_points thins the cloud.
+double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const PrepareStageOptions& options);
+
+/// The position noise recognition assumes: options.noise when >= 0, otherwise estimate_noise on
+/// the cloud (first radius: the smallest delta), 0 when that is below noise_floor_fraction of
+/// the smallest delta.
+double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& models, const PrepareStageOptions& options,
+                   std::uint64_t seed);
+
+/// Readies a cloud with position noise sigma: normals re-estimated over noise_normal_sigmas
+/// sigmas (signed like the given ones), points projected onto their local planes over
+/// noise_smoothing_sigmas sigmas, normals estimated again. Returns the sigma the distance tests
+/// then allow for. Calibration treats the templates' noisy scans the same way.
+double prepare_noisy_cloud(PointCloud& cloud, double sigma, const PrepareStageOptions& options);
+
+/// Re-estimates the normals of a sparse cloud (sparse_normal_points) at cloud_density, its
+/// density as measured, signed like the given ones. Returns whether it did.
+bool renormal_sparse_cloud(PointCloud& cloud, double cloud_density, const std::vector<TemplateModel>& models,
+                           const PrepareStageOptions& options);
+
+}  // namespace infermod

@@ -1,0 +1,72 @@
+#pragma once
+// Reconstruct, the whole job (dissertation Ch. III): from a scene cloud and template meshes to
+// one posed, closed solid per object found. The one entry every front-end calls (the CLI, the
+// Python binding, the Blender operator through it): normals for a cloud without them, the prior
+// library (cached), the cloud's density and noise, the templates prepared and calibrated, the
+// scene loop, the solids.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "infermod/base/progress.h"
+#include "infermod/geometry/mesh.h"
+#include "infermod/geometry/point_cloud.h"
+#include "infermod/reconstruct/reconstruct_options.h"
+#include "infermod/reconstruct/reconstruct_result.h"
+
+namespace infermod {
+
+struct TemplateInput {
+  std::string name;    ///< unique; names the objects found
+  Mesh mesh;           ///< in the cloud's units
+  std::string source;  ///< the file it was read from, for the report ("" = given as arrays)
+};
+
+struct ReconstructionInput {
+  PointCloud cloud;              ///< normals pointing out of the objects, or none (estimated)
+  std::string cloud_source;      ///< the file it was read from, for the report ("" = given as arrays)
+  std::vector<TemplateInput> templates;
+  std::string priors_cache;      ///< prior library file: templates analyzed before are not analyzed again ("" = none)
+};
+
+/// A template read from a mesh file (io/read_file.h), its absolute path recorded.
+TemplateInput read_template(const std::string& name, const std::string& path);
+
+/// Reads the cloud and the templates (name, path) from files (io/read_file.h), recording their
+/// absolute paths. Throws Error naming the file for a bad one, or a name given twice.
+ReconstructionInput read_reconstruction_input(const std::string& cloud_path,
+                                              const std::vector<std::pair<std::string, std::string>>& templates);
+
+/// The job one object at a time: the constructor does the setup, next() proposes, the caller
+/// accepts or rejects (the dissertation's semi-automatic mode); reconstruct() keeps them all.
+class Reconstruction {
+ public:
+  /// Throws Error for an empty cloud, NaN values, no templates, a template without faces, a
+  /// template more than 100 times larger than the cloud (checked before any analysis: the
+  /// units are likely wrong), or bad options; Cancelled via progress.
+  Reconstruction(ReconstructionInput input, const ReconstructOptions& options, Progress& progress = no_progress());
+  ~Reconstruction();
+
+  std::optional<ReconstructedObject> next(Progress& progress = no_progress());
+  void accept(ReconstructedObject object);
+  void reject(const ReconstructedObject& object);
+  /// Builds an object's closed mesh (Algorithm 4, lines 1-3). Throws Error when it cannot be built.
+  ObjectSolid build_solid(const ReconstructedObject& object, Progress& progress = no_progress()) const;
+  /// Builds the solids of objects, in parallel (build_solids.h).
+  void build_solids(std::vector<ReconstructedObject>& objects, Progress& progress = no_progress()) const;
+  const std::vector<ReconstructedObject>& kept() const;
+  /// Everything so far: the kept objects (with the solids they carry), templates, stats, timings.
+  ReconstructResult result() const;
+  const ReconstructOptions& options() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// The whole job, keeping every object found; the solids are built when options.solid.build
+/// (an object whose solid cannot be built says why in its solid_error).
+ReconstructResult reconstruct(ReconstructionInput input, const ReconstructOptions& options, Progress& progress = no_progress());
+
+}  // namespace infermod

@@ -1,0 +1,95 @@
+#include "infermod/reconstruct/result_file.h"
+
+#include <filesystem>
+
+#include "infermod/io/ply.h"
+
+namespace infermod {
+namespace {
+
+ResultFields object_details(const ReconstructedObject& o) {
+  const Verification& v = o.verification;
+  ResultFields d = {{"found_by", o.found_by},
+                    {"root_score", o.root_score},
+                    {"ring_score", o.ring_score},
+                    {"patches_fitted", std::int64_t{o.patches_fitted}},
+                    {"patches_inferred", std::int64_t{o.patches_inferred}},
+                    {"patches_contradicted", std::int64_t{o.patches_contradicted}},
+                    {"points", static_cast<std::int64_t>(o.removed_points.size())},
+                    {"coverage", v.coverage},
+                    {"purity", v.purity()},
+                    {"explained", std::int64_t{v.explained}},
+                    {"violations", std::int64_t{v.violations}}};
+  if (o.solid) d.emplace_back("solid_source", std::string(o.solid->from_template ? "template" : "patches"));
+  if (!o.solid_error.empty()) d.emplace_back("solid_error", o.solid_error);
+  return d;
+}
+
+ResultFields template_details(const TemplateSummary& t) {
+  return {{"tol_root", t.start.root},
+          {"tol_ring", t.start.ring},
+          {"calibrated_tol_root", t.calibrated_tol_root},
+          {"calibrated_tol_ring", t.calibrated_tol_ring},
+          {"calibration_seeds", std::int64_t{t.calibration_seeds}},
+          {"calibration_matches", std::int64_t{t.calibration_matches}},
+          {"priors", std::int64_t{t.priors}},
+          {"delta", t.delta},
+          {"diameter", t.diameter}};
+}
+
+ResultFields option_fields(const ReconstructResult& r) {
+  ResultFields f = {{"preset", r.preset}};
+  for (const auto& [key, value] : r.changed_options) f.emplace_back(key, value);
+  return f;
+}
+
+}  // namespace
+
+std::string solid_file_name(std::size_t i, const ReconstructedObject& object) {
+  return std::to_string(i) + "_" + object.template_name + ".ply";
+}
+
+RecognitionResult result_file_contents(const ReconstructResult& r, const std::vector<std::string>& mesh_names) {
+  RecognitionResult out;
+  out.method = "infermod reconstruct";
+  out.cloud = r.cloud_source;
+  out.seconds = r.timings.total;
+  for (const auto& t : r.templates) out.templates.push_back({t.name, t.source, template_details(t)});
+  for (std::size_t i = 0; i < r.objects.size(); ++i) {
+    const ReconstructedObject& o = r.objects[i];
+    FoundObject f;
+    f.template_name = o.template_name;
+    f.pose = o.pose.matrix();
+    f.mesh = i < mesh_names.size() ? mesh_names[i] : "";
+    f.score = o.score;
+    f.details = object_details(o);
+    out.objects.push_back(std::move(f));
+  }
+  out.summary = {{"leftover_points", static_cast<std::int64_t>(r.leftover.size())},
+                 {"ground_points", static_cast<std::int64_t>(r.ground.size())},
+                 {"cloud_density", r.cloud_density}};
+  out.sections = {{"stats", stat_fields(r.stats)}, {"timings_s", timing_fields(r.timings)}, {"options", option_fields(r)}};
+  return out;
+}
+
+std::string write_reconstruction(const ReconstructResult& r, const std::string& folder, const std::string& report) {
+  namespace fs = std::filesystem;
+  fs::create_directories(folder);
+  const std::string path = report.empty() ? (fs::path(folder) / "RESULT.json").string() : report;
+  const fs::path report_folder = fs::absolute(path).parent_path();
+  // Mesh paths in RESULT.json are relative to its own folder.
+  std::vector<std::string> names(r.objects.size());
+  for (std::size_t i = 0; i < r.objects.size(); ++i) {
+    const ReconstructedObject& o = r.objects[i];
+    if (!o.solid) continue;
+    const fs::path file = fs::path(folder) / solid_file_name(i, o);
+    PointCloud v;
+    v.positions = o.solid->mesh.vertices;
+    write_ply(file.string(), v, o.solid->mesh.faces, PlyEncoding::BinaryLittleEndian);
+    names[i] = fs::proximate(fs::absolute(file), report_folder).generic_string();
+  }
+  write_result(path, result_file_contents(r, names));
+  return path;
+}
+
+}  // namespace infermod
