@@ -59,6 +59,18 @@ std::vector<Token>& PetriNet::mutable_tokens(std::int32_t place) {
 const std::string& PetriNet::place_name(std::int32_t p) const { return places_.at(p).name; }
 const std::string& PetriNet::transition_name(std::int32_t t) const { return transitions_.at(t).name; }
 
+std::vector<PetriNet::ArcEnd> PetriNet::inputs(std::int32_t t) const {
+  std::vector<ArcEnd> ends;
+  for (const Arc& a : transitions_.at(t).inputs) ends.push_back({a.place, a.weight});
+  return ends;
+}
+std::vector<PetriNet::ArcEnd> PetriNet::outputs(std::int32_t t) const {
+  std::vector<ArcEnd> ends;
+  for (const Arc& a : transitions_.at(t).outputs) ends.push_back({a.place, a.weight});
+  return ends;
+}
+int PetriNet::priority(std::int32_t t) const { return transitions_.at(t).priority; }
+
 std::size_t PetriNet::marking_size() const {
   std::size_t n = 0;
   for (const auto& p : places_) n += p.tokens.size();

@@ -6,6 +6,7 @@
 
 #include "infermod/base/progress.h"
 #include "infermod/generate/annotations.h"
+#include "infermod/generate/interchange.h"
 #include "infermod/generate/parameterization.h"
 #include "infermod/geometry/mesh.h"
 #include "infermod/surface/mesh_from_samples.h"
@@ -42,11 +43,6 @@ struct GenerateTimings {
   double articulation = 0.0;  ///< Algorithm 7
   double solid = 0.0;         ///< mesh_from_samples
   double total = 0.0;
-};
-
-/// One interchange pick: region `slot` of set `set` in repetition `repetition` got part `part`.
-struct InterchangePick {
-  std::int32_t set = -1, slot = -1, repetition = -1, part = -1;
 };
 
 struct GenerateCounts {

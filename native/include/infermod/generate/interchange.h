@@ -7,6 +7,11 @@
 
 namespace infermod {
 
+/// One interchange pick: region `slot` of set `set` in repetition `repetition` got part `part`.
+struct InterchangePick {
+  std::int32_t set = -1, slot = -1, repetition = -1, part = -1;
+};
+
 /// The part placed in region `slot` of interchange set `set` in repetition iteration rep
 /// (-1 outside a repetition): uniform over [0, part_count), from a hash (SplitMix64) of seed,
 /// set, slot and rep. It depends on nothing else, so the pick does not depend on the order in

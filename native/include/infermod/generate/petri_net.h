@@ -2,8 +2,8 @@
 // A small colored Petri net engine (dissertation App. C; Peterson's formulation): places hold
 // colored tokens, transitions consume tokens through input arcs and produce tokens through
 // output arcs, guards look at the colors of the tokens a transition would consume. Used by
-// generate_object to drive the patch fitting of Algorithm 5 (Fig. 40), but general: nothing in
-// here knows about patches.
+// fitting_net.h for the net of Fig. 40 that drives the patch fitting of Algorithm 5, but
+// general: nothing in here knows about patches.
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -17,7 +17,7 @@ namespace infermod {
 enum class TokenState : std::uint8_t { Match = 0, Trial = 1, Invalid = 2 };
 
 /// What a token is doing at a region boundary; set by output arcs, read by the post-fire
-/// clean-up of generate_object (Algorithms 8 and 9). None for ordinary tokens.
+/// clean-up of the fitting process (Algorithms 8 and 9). None for ordinary tokens.
 enum class TokenCrossing : std::uint8_t { None = 0, ExitRepeat = 1, EnterInterchange = 2 };
 
 /// The color of a token: every value the fitting net needs (Ch. IV B.4.a). Generic users of
@@ -69,6 +69,16 @@ class PetriNet {
   std::vector<Token>& mutable_tokens(std::int32_t place);
   /// Finds the binding the transition would fire with in the current marking (no change).
   std::optional<Binding> enabled(std::int32_t transition) const;
+
+  /// One end of an arc: the place and the arc's weight (1 for output arcs).
+  struct ArcEnd {
+    std::int32_t place;
+    int weight;
+  };
+  /// A transition's input and output arcs, in the order added, and its priority.
+  std::vector<ArcEnd> inputs(std::int32_t transition) const;
+  std::vector<ArcEnd> outputs(std::int32_t transition) const;
+  int priority(std::int32_t transition) const;
 
   struct Firing {
     std::int32_t transition;
