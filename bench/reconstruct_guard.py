@@ -9,9 +9,13 @@ and compared object by object with another's run (or with a recorded one).
 
 `scenes` makes every cloud with one binary (--cli), so both runs read the same bytes. `run`
 reconstructs each cloud without solids (the poses do not depend on them) and records, per
-object, its template and pose; `--timed` also runs each scene with solids, alternating the
-binaries given by --cli and --other, and records both wall times. `compare` passes when every
-scene found the same templates in the same order with every pose entry within --tolerance.
+object, its template and pose; with --other it also times each scene with solids, alternating
+the two binaries three times. `compare` passes when every scene found the same templates in the
+same order with every pose entry within --tolerance.
+
+tests/python/test_results_unchanged.py runs the small scenes (TEST_SCENES) against the committed
+tests/data/reconstruct_reference.json, written by `run --scenes q1 q2 q3 q4 bunny --out ...`; a
+change that moves results on purpose records it anew and says why in its commit.
 """
 from __future__ import annotations
 
@@ -26,6 +30,10 @@ from common import OUT, REPO, git_revision, machine
 
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
 WORK = os.path.join(OUT, "guard")
+#: The scenes the test suite checks against the committed reference (under a minute on 2 cores).
+TEST_SCENES = ["q1", "q2", "q3", "q4", "bunny"]
+#: Scenes whose templates are made here rather than read from ../shared/data.
+OWN_TEMPLATES = {"Box", "NotchedBox"}
 YCB = ["CrackerBox", "MustardBottle", "PowerDrill", "TomatoSoupCan", "PottedMeatCan", "Banana", "MasterChefCan",
        "GelatinBox"]
 
@@ -52,10 +60,20 @@ def size_scenes():
             ("s60", ycb, dict(count=60), dict(views=6, resolution=450), None)]
 
 
-def template_paths():
+def template_paths(work):
+    """Template files by name: the box pair written into work, the rest from ../shared/data."""
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     from run_benchmarks import make_templates
-    return make_templates(os.path.join(WORK, "templates"))
+    return make_templates(os.path.join(work, "templates"), with_shared=os.path.isdir(SHARED))
+
+
+def needs_shared(key):
+    """Whether a scene needs ../shared/data (the YCB meshes, the bunny)."""
+    rows = {k: (t, r) for k, t, _, _, r in quick_scenes() + size_scenes()}
+    if key not in rows:
+        return True
+    tset, reuse = rows[key]
+    return not set(rows[reuse][0] if reuse else tset) <= OWN_TEMPLATES
 
 
 def call(args):
@@ -65,14 +83,18 @@ def call(args):
     return r.stdout
 
 
-def make_scenes(cli, sizes=True):
-    """Writes WORK/<key>.ply (+ .json with its templates and viewpoint) for every scene."""
-    os.makedirs(WORK, exist_ok=True)
-    paths = template_paths()
+def make_scenes(cli, sizes=True, work=WORK, keys=None):
+    """Writes work/<key>.ply (+ .json with its templates and viewpoint) for every scene (or
+    those in keys, with the piles they reuse)."""
+    os.makedirs(work, exist_ok=True)
+    paths = template_paths(work)
     rows = quick_scenes() + (size_scenes() if sizes else [])
+    if keys is not None:
+        wanted = set(keys) | {r for k, _, _, _, r in rows if k in keys and r}
+        rows = [row for row in rows if row[0] in wanted]
     piles = {}
     for key, tset, pile, scan, reuse in rows:
-        scene = os.path.join(WORK, key + ".scene.json")
+        scene = os.path.join(work, key + ".scene.json")
         if reuse:
             scene, tnames = piles[reuse]
         else:
@@ -84,29 +106,30 @@ def make_scenes(cli, sizes=True):
                 args += ["--mix", ",".join("%s:%s" % kv for kv in pile["mix"].items())]
             call(args)
             piles[key] = (scene, tnames)
-        cloud = os.path.join(WORK, key + ".ply")
+        cloud = os.path.join(work, key + ".ply")
         call([cli, "scan", scene, "--out", cloud, "--views", scan["views"], "--resolution", scan["resolution"],
               "--noise", scan.get("noise", 0.0), "--noise-of", scan.get("noise_of", "own"), "--normals", "estimated",
               "--seed", 1, "--json", cloud + ".scan.json"])
         info = json.load(open(cloud + ".scan.json"))
         viewpoint = info["viewpoints"][0] if len(info["viewpoints"]) == 1 else None
         json.dump({"cloud": cloud, "truth": scene, "templates": {n: paths[n] for n in tnames}, "viewpoint": viewpoint},
-                  open(os.path.join(WORK, key + ".json"), "w"), indent=1)
+                  open(os.path.join(work, key + ".json"), "w"), indent=1)
         print("scene", key, info["points"], "points", flush=True)
     bunny = os.path.join(SHARED, "bunny")
-    json.dump({"cloud": os.path.join(bunny, "bun000_scan.ply"), "truth": None,
-               "templates": {"bunny": os.path.join(bunny, "bun_zipper.ply")}, "viewpoint": None},
-              open(os.path.join(WORK, "bunny.json"), "w"), indent=1)
+    if os.path.isdir(bunny) and (keys is None or "bunny" in keys):
+        json.dump({"cloud": os.path.join(bunny, "bun000_scan.ply"), "truth": None,
+                   "templates": {"bunny": os.path.join(bunny, "bun_zipper.ply")}, "viewpoint": None},
+                  open(os.path.join(work, "bunny.json"), "w"), indent=1)
 
 
-def scene_keys():
+def scene_keys(work=WORK):
     keys = [k for k, *_ in quick_scenes() + size_scenes()] + ["bunny"]
-    return [k for k in keys if os.path.exists(os.path.join(WORK, k + ".json"))]
+    return [k for k in keys if os.path.exists(os.path.join(work, k + ".json"))]
 
 
-def reconstruct(cli, key, out, solids):
-    s = json.load(open(os.path.join(WORK, key + ".json")))
-    args = [cli, "reconstruct", s["cloud"], "--out", out, "--priors-cache", os.path.join(WORK, "priors.bin")]
+def reconstruct(cli, key, out, solids, work=WORK):
+    s = json.load(open(os.path.join(work, key + ".json")))
+    args = [cli, "reconstruct", s["cloud"], "--out", out, "--priors-cache", os.path.join(work, "priors.bin")]
     for n, p in s["templates"].items():
         args += ["--template", "%s=%s" % (n, p)]
     if s["viewpoint"] is not None:
@@ -120,21 +143,26 @@ def reconstruct(cli, key, out, solids):
     return secs, [{"template": o["template"], "pose": o["pose"]} for o in r["objects"]], r.get("timings_s", {})
 
 
-def run(cli, out_path, other=None, keys=None):
+def run_scenes(cli, keys, work=WORK, other=None):
+    """The record of a run: per scene its objects (template, pose) and times."""
     record = {"cli": cli, "machine": machine(), "revision": git_revision(), "scenes": {}}
-    for key in keys or scene_keys():
-        folder = os.path.join(WORK, "run", key)
-        secs, objects, timings = reconstruct(cli, key, folder, solids=False)
+    for key in keys:
+        folder = os.path.join(work, "run", key)
+        secs, objects, timings = reconstruct(cli, key, folder, solids=False, work=work)
         entry = {"objects": objects, "seconds_no_solids": secs, "timings": timings}
         if other:
             # Alternate the two binaries, solids on, three times each: the machine is noisy.
             for rep in range(3):
                 for name, exe in (("seconds", cli), ("other_seconds", other)):
-                    t, _, _ = reconstruct(exe, key, folder + "_timed", solids=True)
+                    t, _, _ = reconstruct(exe, key, folder + "_timed", solids=True, work=work)
                     entry.setdefault(name, []).append(t)
         record["scenes"][key] = entry
         print(key, len(objects), "objects", "%.1f s" % secs, flush=True)
-    json.dump(record, open(out_path, "w"), indent=1)
+    return record
+
+
+def run(cli, out_path, other=None, keys=None):
+    json.dump(run_scenes(cli, keys or scene_keys(), other=other), open(out_path, "w"), indent=1)
 
 
 def compare_records(a, b, tolerance=1e-6):

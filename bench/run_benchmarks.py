@@ -76,9 +76,10 @@ def prism(profile, depth):
     return np.array(v), np.array(f)[:, ::-1]
 
 
-def make_templates(folder):
+def make_templates(folder, with_shared=True):
     """The similar-but-different pair of Example 2: a box and the same box with a notch cut out
-    of one top edge (both 0.20 x 0.12 x 0.08 m)."""
+    of one top edge (both 0.20 x 0.12 x 0.08 m); with_shared, also the bunny scaled to YCB size
+    and the YCB meshes from ../shared/data."""
     os.makedirs(folder, exist_ok=True)
     a, h, d = 0.20, 0.08, 0.12
     box = [(-a / 2, 0), (a / 2, 0), (a / 2, h), (-a / 2, h)]
@@ -90,6 +91,8 @@ def make_templates(folder):
         v, f = prism(prof, d)
         paths[name] = os.path.join(folder, name + ".obj")
         write_obj(paths[name], v, f)
+    if not with_shared:
+        return paths
     # the low-resolution watertight bunny scaled to YCB size (about 0.15 m)
     src = os.path.join(SHARED, "bunny", "bunny_lowres.obj")
     vs, fs = [], []

@@ -55,19 +55,35 @@ ReconstructOptions options_from(const ReconstructArgs& a) {
   return o;
 }
 
+std::string shown(const ReconstructOptions& o, const std::string& key) {
+  const std::string value = option_text(get_option(o, key));
+  return value.empty() ? "none" : value;
+}
+
+/// Text for a markdown table cell.
+std::string cell(std::string s) {
+  for (std::size_t i = s.find('|'); i != std::string::npos; i = s.find('|', i + 2)) s.insert(i, "\\");
+  return s;
+}
+
+/// Every option with the value of --preset (text), or of every preset (markdown, docs/options.md).
 int list_options(const ReconstructArgs& a) {
-  const ReconstructOptions o = reconstruct_preset(a.preset);
-  const bool markdown = a.list_format == "markdown";
-  INFERMOD_CHECK(markdown || a.list_format == "text", "--list-options takes text or markdown, got " << a.list_format);
-  if (markdown) std::printf("| option | type | %s | range | meaning |\n|---|---|---|---|---|\n", a.preset.c_str());
+  INFERMOD_CHECK(a.list_format == "text" || a.list_format == "markdown", "--list-format takes text or markdown, got " << a.list_format);
+  if (a.list_format == "text") {
+    const ReconstructOptions o = reconstruct_preset(a.preset);
+    for (const OptionInfo& info : option_table())
+      std::printf("%-36s %-8s %-14s %-18s %s\n", info.key.c_str(), option_type_name(info.type), shown(o, info.key).c_str(),
+                  info.range.c_str(), info.doc.c_str());
+    return 0;
+  }
+  std::vector<ReconstructOptions> presets;
+  std::string head = "| option | type |", rule = "|---|---|";
+  for (const std::string& name : preset_names()) presets.push_back(reconstruct_preset(name)), head += " " + name + " |", rule += "---|";
+  std::printf("%s range | meaning |\n%s---|---|\n", head.c_str(), rule.c_str());
   for (const OptionInfo& info : option_table()) {
-    const std::string value = option_text(get_option(o, info.key));
-    if (markdown)
-      std::printf("| `%s` | %s | `%s` | %s | %s |\n", info.key.c_str(), option_type_name(info.type), value.empty() ? "none" : value.c_str(),
-                  info.range.c_str(), info.doc.c_str());
-    else
-      std::printf("%-36s %-8s %-14s %-18s %s\n", info.key.c_str(), option_type_name(info.type), value.empty() ? "none" : value.c_str(),
-                  info.range.c_str(), info.doc.c_str());
+    std::string row = "| `" + info.key + "` | " + option_type_name(info.type) + " |";
+    for (const ReconstructOptions& o : presets) row += " `" + shown(o, info.key) + "` |";
+    std::printf("%s %s | %s |\n", row.c_str(), cell(info.range).c_str(), cell(info.doc).c_str());
   }
   return 0;
 }
@@ -173,7 +189,7 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--set", a->sets, "STAGE.NAME=VALUE of any option (after --options); repeat for several; see --list-options");
   sub->add_flag_function("--list-options", [a](std::int64_t) { a->list_options = true; },
                          "List every option with its type, default (of --preset), range and meaning, then exit");
-  sub->add_option("--list-format", a->list_format, "text or markdown (docs/options.md)")->default_val("text")->group("");
+  sub->add_option("--list-format", a->list_format, "text, or markdown with every preset (docs/options.md)")->default_val("text")->group("");
   add_user_flags(sub, a);
   return {sub, [a]() { return run_reconstruct(*a); }};
 }

@@ -2,6 +2,7 @@
 
 #include "bind_common.h"
 #include "infermod/cloud/estimate_normals.h"
+#include "infermod/cloud/estimate_oriented_normals.h"
 #include "infermod/cloud/orient_normals.h"
 #include "infermod/cloud/remove_statistical_outliers.h"
 #include "infermod/cloud/voxel_downsample.h"
@@ -78,6 +79,19 @@ void bind_cloud(py::module_& m) {
     return array_from_indices(std::move(kept));
   }, py::arg("positions"), py::arg("k") = StatisticalOutlierOptions{}.k,
      py::arg("std_ratio") = StatisticalOutlierOptions{}.std_ratio);
+
+  m.def("estimate_oriented_normals", [](const py::array& positions, int k, py::object progress) {
+    PointCloud c;
+    c.positions = points_from_array(positions, "positions");
+    PyProgress prog(std::move(progress));
+    NormalOrientation how;
+    {
+      py::gil_scoped_release nogil;
+      validate_point_cloud(c, "positions");
+      how = estimate_oriented_normals(c, k, prog);
+    }
+    return py::make_tuple(array_from_points(std::move(c.normals)), std::string(to_string(how)));
+  }, py::arg("positions"), py::arg("k") = 16, py::arg("progress") = py::none());
 }
 
 }  // namespace infermod::python

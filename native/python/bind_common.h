@@ -18,7 +18,7 @@ void bind_io(py::module_& m);
 void bind_cloud(py::module_& m);
 void bind_surface(py::module_& m);
 void bind_priors(py::module_& m);
-void bind_recognize(py::module_& m);
+void bind_reconstruct(py::module_& m);
 void bind_generate(py::module_& m);
 
 /// Copies an (N, 3) float32 C-contiguous array into Points; name is used in the error message.

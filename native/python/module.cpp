@@ -14,6 +14,6 @@ PYBIND11_MODULE(_infermod, m) {
   infermod::python::bind_cloud(m);
   infermod::python::bind_surface(m);
   infermod::python::bind_priors(m);
-  infermod::python::bind_recognize(m);
+  infermod::python::bind_reconstruct(m);
   infermod::python::bind_generate(m);
 }

@@ -80,3 +80,30 @@ def test_malformed_scene_names_the_key(tmp_path):
     assert "objects[0].pose" in r.stderr and "16 numbers" in r.stderr
     r = run("pile", "--template", "nonsense", "--out", tmp_path / "s.json", ok=False)
     assert r.returncode == 1 and "NAME=PATH" in r.stderr
+
+
+def test_the_options_page_is_the_core_table():
+    """docs/options.md lists what `--list-options` lists: the core's one option table."""
+    listed = run("reconstruct", "--list-options", "--list-format", "markdown").stdout
+    page = open(os.path.join(REPO, "docs", "options.md")).read()
+    begin, end = "<!-- begin: infermod reconstruct --list-options --list-format markdown -->\n", "<!-- end -->"
+    assert begin in page and end in page, "docs/options.md lost its generated-table markers"
+    table = page[page.index(begin) + len(begin):page.index(end)]
+    assert table == listed, "docs/options.md is stale: regenerate the table with the command in its markers"
+
+
+def test_reconstruct_help_shows_what_a_user_needs():
+    """--help keeps to about 20 options; --list-options shows the rest, by stage."""
+    help_text = run("reconstruct", "--help").stdout
+    flags = [line.split()[0] for line in help_text.splitlines() if line.strip().startswith("-")]
+    assert len(flags) <= 21, flags
+    keys = [line.split()[0] for line in run("reconstruct", "--list-options").stdout.splitlines()]
+    assert len(keys) > 100 and len(set(keys)) == len(keys)
+    stages = {k.split(".")[0] for k in keys if "." in k}
+    assert stages == {"templates", "prepare", "calibrate", "search", "structure", "verify", "compete", "sweep", "remove", "solid"}
+    # Options are checked before any file is read.
+    some_file = os.path.join(REPO, "README.md")
+    bad = run("reconstruct", some_file, "--template", "a=a.obj", "--out", "o", "--set", "search.rnig=1", ok=False)
+    assert bad.returncode == 1 and "unknown reconstruct option 'search.rnig'; did you mean search.ring?" in bad.stderr
+    bad = run("reconstruct", some_file, "--template", "a=a.obj", "--out", "o", "--set", "search.ring=5", ok=False)
+    assert bad.returncode == 1 and "option search.ring must be in [0, 2], got 5" in bad.stderr

@@ -227,3 +227,36 @@ def test_without_the_sweep_only_the_patch_search_runs(cloud, templates):
     assert r.stats["sweep_clusters"] == 0 and r.stats["sweep_objects"] == 0
     assert all(o.found_by == "patches" for o in r.objects)
     assert r.timings["sweep"] == 0.0
+
+
+def test_cli_and_python_write_the_same_result(tmp_path, templates):
+    """The CLI and the Python API call the same core entry and writer: for the same files and
+    options, RESULT.json is the same apart from the timings, and so are the meshes."""
+    import subprocess
+    cloud = scene.make_scene(str(tmp_path))
+    paths = {}
+    for name, (v, f) in templates.items():
+        paths[name] = str(tmp_path / (name + ".obj"))
+        with open(paths[name], "w") as fh:
+            fh.writelines("v %.9g %.9g %.9g\n" % tuple(p) for p in v)
+            fh.writelines("f %d %d %d\n" % tuple(t + 1) for t in f)
+    cli = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "build", "native", "infermod")
+    args = [cli, "reconstruct", cloud, "--out", str(tmp_path / "cli"), "--max-objects", "2", "--set", "search.ring=1"]
+    for name, path in paths.items():
+        args += ["--template", "%s=%s" % (name, path)]
+    subprocess.run(args, check=True, capture_output=True)
+    opts = core.ReconstructOptions(max_objects=2, options={"search.ring": 1})
+    core.reconstruct(cloud, paths, opts).write(str(tmp_path / "python"))
+
+    def contents(folder):
+        d = json.load(open(folder / "RESULT.json"))
+        d.pop("timings_s"), d.pop("seconds")
+        return d
+    from_cli, from_python = contents(tmp_path / "cli"), contents(tmp_path / "python")
+    assert from_cli == from_python
+    assert from_cli["format"] == "infermod-result" and from_cli["version"] == 1
+    assert from_cli["options"] == {"preset": "default", "search.max_objects": "2", "search.ring": "1"}
+    assert len(from_cli["objects"]) == 2 and all(o["mesh"] for o in from_cli["objects"])
+    for o in from_cli["objects"]:
+        assert (tmp_path / "cli" / o["mesh"]).read_bytes() == (tmp_path / "python" / o["mesh"]).read_bytes()
+

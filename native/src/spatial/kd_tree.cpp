@@ -34,7 +34,7 @@ struct PointsAdaptor {
 using Metric = nanoflann::L2_Simple_Adaptor<float, PointsAdaptor, float, std::uint32_t>;
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<Metric, PointsAdaptor, 3, std::uint32_t>;
 
-// Small leaves favor queries over build time; 12 measured best for k = 16 on 1M points.
+// Small leaves favor queries over build time (docs/architecture.md has the measurement).
 constexpr std::size_t kLeafSize = 12;
 
 // nanoflann's RadiusResultSet keeps dist < radius; the contract is inclusive, and the tree only

@@ -11,9 +11,7 @@ namespace infermod {
 struct AdaptiveNormalOptions {
   /// Neighborhood sizes tried (the point itself included), each >= 3. The one with the least
   /// surface variation l0 / (l0 + l1 + l2) of its covariance eigenvalues gives the normal.
-  /// Measured on the harness's 12.5%-density scan (bench/out, docs/reconstruct.md): normals
-  /// within 30 degrees of the truth on 83% of the object points, against 79% with k = 16;
-  /// {4..16} and {5..24} gave 83% as well, {6..16} 84%.
+  /// (docs/reconstruct.md, "Why the defaults", has the comparison with fixed k.)
   std::vector<int> sizes = {5, 6, 8, 11, 16};
   /// A neighborhood whose middle eigenvalue is below this fraction of the largest one lies
   /// along a line (a scan row) and fixes no plane: it is not chosen. In [0, 1).

@@ -51,8 +51,8 @@ struct Hypothesis {
   /// A whole-object pose from point-pair voting (point_pair_voting.h) rather than a root patch
   /// match. The walk still places the patches (the solid is built from them), but neither too
   /// few fitted patches (a sparse scan gives patches too few points) nor contradicting ones
-  /// (measured: a partly seen box's voted pose contradicts at 25-40% of its data-backed
-  /// patches) reject it; the object-level verification and the competition decide.
+  /// (a partly seen object's patches contradict often, docs/reconstruct.md) reject it; the
+  /// object-level verification and the competition decide.
   bool voted = false;
 };
 

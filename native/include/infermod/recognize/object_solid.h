@@ -10,9 +10,8 @@ namespace infermod {
 struct ObjectSolidOptions {
   /// MLS and contouring; voxel size 0 = voxel_fraction x delta x scale. The MLS projection is
   /// off by default here (the dissertation's Algorithm 4 runs it): the merged sub-samples are
-  /// points of the template's own surface, and measured on the quick harness's scene 1 the
-  /// projection changed the mean Chamfer distance by 0.002% of the diameter and took 60% of the
-  /// solids' time.
+  /// points of the template's own surface already, so the projection costs time and changes
+  /// next to nothing (docs/reconstruct.md).
   MeshFromSamplesOptions surface = [] {
     MeshFromSamplesOptions m;
     m.project = false;
@@ -21,15 +20,14 @@ struct ObjectSolidOptions {
   double voxel_fraction = 0.2;      ///< voxel edge as a fraction of the object's support radius; > 0
   /// The merged sub-samples are thinned to one per cell of this size (fraction of the object's
   /// support radius) before MLS: overlapping patches hold each spot several times over and the
-  /// MLS cost grows with the count. 0 keeps every sub-sample. One per voxel (the default
-  /// voxel_fraction) gave the same Chamfer distance as 0.1 on the quick harness's scene 1.
+  /// MLS cost grows with the count. 0 keeps every sub-sample.
   double thin_fraction = 0.2;
   /// A fitted patch keeps its own ICP transform when its center lies within this fraction of
   /// the support radius of where the object's pose puts it; otherwise (a patch that slid) and
   /// for inferred patches, the object's pose places it. >= 0.
   double max_patch_offset_fraction = 0.25;
-  /// Beyond the dissertation: when the patch-built surface comes out open (measured: the YCB
-  /// cans, whose thin rims the sub-samples resolve too coarsely for MLS), the template's own
+  /// Beyond the dissertation: when the patch-built surface comes out open (the YCB cans, whose
+  /// thin rims the sub-samples resolve too coarsely for MLS), the template's own
   /// closed mesh (holes capped) at the object's pose is the solid instead, so every object
   /// gets a closed mesh. false = keep the patch-built surface as it is.
   bool template_fallback = true;

@@ -2,8 +2,8 @@
 // The descriptor recognition compares: the moment signature of Eq. 3.3 followed by the first
 // and second moments of the patch's normals in the same canonical frame. The moment signature
 // alone barely separates a flat disc from a gently curved or creased patch once both are
-// normalized to unit extent (measured: signature distances of 0.002-0.01 either way, see
-// BENCHMARKS.md); the normals' spread tells a face from an edge from a corner directly.
+// normalized to unit extent (docs/reconstruct.md has the distances); the normals' spread tells
+// a face from an edge from a corner directly.
 // With normal_weight 0 the comparison is the dissertation's.
 #include <Eigen/Core>
 

@@ -25,8 +25,7 @@ struct PointPairOptions {
   std::int32_t max_reference_points = 200;
   /// A cloud pair votes for at most this many of the template pairs that share its feature
   /// (evenly spaced among them); common features, such as two points on one flat face, say
-  /// little and would otherwise dominate the cost. >= 1. Measured on the quick harness and the
-  /// 24-object scenes: 64 found the same objects as 256 with 15% less CPU; 32 lost one.
+  /// little and would otherwise dominate the cost. >= 1.
   std::int32_t max_votes_per_pair = 64;
   /// Poses returned, the most voted first, after pooling; >= 1.
   std::int32_t max_poses = 6;

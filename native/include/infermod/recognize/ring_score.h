@@ -23,9 +23,9 @@ struct RingScore {
 };
 
 /// Eq. 3.9 for root prior `root` of model aligned by root_to_cloud (template -> cloud, the
-/// T_{n->c} T_{p->n} of Eq. 3.8): neighbors up to r_max rings (0 returns the root's own
-/// similarity weight of 1 and no nodes). Neighbors whose cloud patch has too few points are
-/// left out of both sums (they are unseen, not dissimilar). Thread-safe.
+/// T_{n->c} T_{p->n} of Eq. 3.8): neighbors up to r_max rings (0: no nodes and score 0; the
+/// hypothesis search then lets the root alone decide). Neighbors whose cloud patch has too few
+/// points are left out of both sums (they are unseen, not dissimilar). Thread-safe.
 RingScore ring_score(const CloudView& cloud, const TemplateModel& model, std::int32_t root,
                      const Similarity& root_to_cloud, int r_max, const PatchQuery& query,
                      const SignatureComparator& comparator);

@@ -27,7 +27,7 @@ struct TemplateModelOptions {
   /// (never shrinks) until a fully seen patch holds this many cloud points, so that sparse scans
   /// still give patches with enough points to describe (at most max_delta_fraction of the
   /// diagonal). 0 keeps delta as analysis gives it.
-  double min_patch_points = 0.0;  // measured on the harness scene 1 at 50% density: F1 0.50 off, 0.13 at 25, 0.42 at 40, 0.48 at 60 (BENCHMARKS.md)
+  double min_patch_points = 0.0;
   double max_delta_fraction = 0.15;
 };
 

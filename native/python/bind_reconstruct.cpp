@@ -8,7 +8,6 @@
 
 #include "bind_common.h"
 #include "infermod/base/error.h"
-#include "infermod/cloud/estimate_oriented_normals.h"
 #include "infermod/reconstruct/option_table.h"
 #include "infermod/reconstruct/reconstruction.h"
 #include "infermod/reconstruct/result_file.h"
@@ -308,7 +307,7 @@ py::list table_list() {
 
 }  // namespace
 
-void bind_recognize(py::module_& m) {
+void bind_reconstruct(py::module_& m) {
   m.def("reconstruct_option_table", &table_list);
   m.def("reconstruct_preset", [](const std::string& name) { return options_dict(reconstruct_preset(name)); });
   m.def("reconstruct_presets", []() {
@@ -329,19 +328,6 @@ void bind_recognize(py::module_& m) {
     return python_value(get_option(o, key), info);
   });
   m.def("check_reconstruct_options", [](const py::dict& options) { check_options(options_from_dict(options)); });
-
-  m.def("estimate_oriented_normals", [](const py::array& positions, int k, py::object progress) {
-    PointCloud c;
-    c.positions = points_from_array(positions, "positions");
-    PyProgress prog(std::move(progress));
-    NormalOrientation how;
-    {
-      py::gil_scoped_release nogil;
-      validate_point_cloud(c, "positions");
-      how = estimate_oriented_normals(c, k, prog);
-    }
-    return py::make_tuple(array_from_points(std::move(c.normals)), std::string(to_string(how)));
-  }, py::arg("positions"), py::arg("k") = 16, py::arg("progress") = py::none());
 
   py::class_<Reconstructor>(m, "Reconstructor")
       .def(py::init<const py::object&, const py::list&, const py::dict&, const std::string&, py::object>(), py::arg("cloud"),

@@ -1,8 +1,8 @@
-// Tests calibrate_tolerances (native/src/recognize/tolerance_calibration.cpp), with default options only.
+// Tests calibrate_tolerances (native/src/reconstruct/tolerance_calibration.cpp), with default options only.
 #include <gtest/gtest.h>
 
-#include "infermod/recognize/reconstruct_scene.h"
-#include "recognize_test_helpers.h"
+#include "infermod/reconstruct/reconstruct_options.h"
+#include "recognize/recognize_test_helpers.h"
 
 namespace infermod {
 namespace {
@@ -14,7 +14,7 @@ constexpr double kDensity = 1.0 / (0.002 * 0.002);
 TEST(ToleranceCalibration, TemplateGetsTolerancesFromItsCorrectMatches) {
   std::vector<TemplateModel> models{test::coarse_can_model()};
   ASSERT_EQ(models[0].tol_root, 0.0);
-  calibrate_tolerances(models, kDensity, {});
+  calibrate_tolerances(models, kDensity, ReconstructOptions{});
   const TemplateModel& m = models[0];
   EXPECT_GT(m.calibration_seeds, 0);
   EXPECT_LE(m.calibration_matches, m.calibration_seeds);
@@ -40,7 +40,7 @@ TEST(ToleranceCalibration, ScanTooSparseToDescribeAPatchFallsBackToAcceptingAnyR
   // needs, so no match can be found, correct or not.
   const double delta = test::box_model().priors.delta;
   std::vector<TemplateModel> models{test::box_model()};
-  calibrate_tolerances(models, 1.0 / (M_PI * delta * delta), {});
+  calibrate_tolerances(models, 1.0 / (M_PI * delta * delta), ReconstructOptions{});
   const TemplateModel& m = models[0];
   EXPECT_GT(m.calibration_seeds, 0);
   EXPECT_EQ(m.calibration_matches, 0);
@@ -52,7 +52,7 @@ TEST(ToleranceCalibration, TolerancesAlreadySetAreLeftAlone) {
   std::vector<TemplateModel> models{test::box_model()};
   models[0].tol_root = 0.2;
   models[0].tol_ring = 0.3;
-  calibrate_tolerances(models, kDensity, {});
+  calibrate_tolerances(models, kDensity, ReconstructOptions{});
   EXPECT_EQ(models[0].tol_root, 0.2);
   EXPECT_EQ(models[0].tol_ring, 0.3);
   // Not scanned at all.
