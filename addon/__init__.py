@@ -16,7 +16,8 @@ bl_info = {
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
     "location": "View3D > Sidebar > Infer, File > Import > Point Cloud (infermod)",
-    "description": "Import point clouds (PLY, PCD, XYZ) with native normal estimation and clean-up",
+    "description": "Reconstruct template objects as solids in a scanned point cloud, generate meshes "
+                   "along curves, and pile objects into settled rigid-body heaps",
     "category": "Import-Export",
 }
 

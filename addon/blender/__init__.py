@@ -7,7 +7,8 @@ from .operators.pile import (INFERMOD_OT_export_physics, INFERMOD_OT_pile, INFER
                              INFERMOD_OT_settle)
 from .operators.generate import INFERMOD_OT_annotate, INFERMOD_OT_generate, INFERMOD_OT_make_curve
 from .ui.generate_panel import INFERMOD_PT_generate
-from .operators.reconstruct import INFERMOD_OT_reconstruct, INFERMOD_PG_reconstruct
+from .operators.reconstruct import INFERMOD_OT_reconstruct
+from .reconstruct_settings import INFERMOD_PG_reconstruct
 from .ui.panel import INFERMOD_PT_main
 
 classes = (

@@ -13,7 +13,7 @@ import numpy as np
 from mathutils import Matrix
 
 from .cloud_object import NORMAL_ATTRIBUTE, VIEWPOINT_PROPERTY
-from .operators.analyze_template import mesh_arrays
+from .mesh_data import mesh_arrays, new_mesh
 
 COLLECTION_NAME = "Reconstruction"
 CANDIDATE_NAME = "infermod candidate"
@@ -101,7 +101,7 @@ def world_pose(cloud_ob, pose: np.ndarray) -> np.ndarray:
     return np.array(cloud_ob.matrix_world, np.float64) @ np.asarray(pose, np.float64)
 
 
-def show_candidate(context, inputs: Inputs, obj):
+def show_candidate(scene, inputs: Inputs, obj):
     """A temporary wireframe object showing a step-mode candidate (the template's mesh at its
     pose), in the scene's master collection. Returns it; remove with remove_candidate."""
     remove_candidate()
@@ -111,7 +111,7 @@ def show_candidate(context, inputs: Inputs, obj):
     cand.matrix_world = _matrix(world_pose(cloud_ob, obj.pose))
     cand.display_type = 'WIRE'
     cand.show_in_front = True
-    context.scene.collection.objects.link(cand)
+    scene.collection.objects.link(cand)
     _candidates.append(cand.name)
     return cand
 
@@ -144,10 +144,8 @@ def build_output(context, inputs: Inputs, objects, output: str):
             if output == 'SOLID' and obj.vertices is not None and len(obj.faces):
                 inv = np.linalg.inv(np.asarray(obj.pose, np.float64))
                 local = obj.vertices.astype(np.float64) @ inv[:3, :3].T + inv[:3, 3]
-                me = bpy.data.meshes.new(name)
+                me = new_mesh(name, local, obj.faces)
                 made.append((bpy.data.meshes, me))
-                me.from_pydata(local.tolist(), [], obj.faces.tolist())
-                me.update()
             else:
                 me = bpy.data.meshes[inputs.template_meshes[obj.template]]
             ob = bpy.data.objects.new(name, me)

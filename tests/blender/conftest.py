@@ -169,3 +169,29 @@ def clean_scene():
         bpy.data.objects.remove(ob)
     for me in [m for m in bpy.data.meshes if m not in before_meshes]:
         bpy.data.meshes.remove(me)
+
+
+def run_windowed(script, args, addon, addon_zip, timeout):
+    """Runs tests/blender/<script> in a windowed Blender under Xvfb with --enable-event-simulate
+    (the modal paths need a window) and returns its stdout. Skips where that cannot run: under
+    the bpy module (no windows), without xvfb-run, or when the session installed the add-on as
+    an extension (the windowed scripts install the zip as a legacy add-on)."""
+    import subprocess
+
+    if not bpy.app.binary_path or not os.path.basename(bpy.app.binary_path).startswith("blender"):
+        pytest.skip("needs a Blender executable (the bpy module has no windows)")
+    if shutil.which("xvfb-run") is None:
+        pytest.skip("xvfb-run is not installed")
+    if addon[1] != "legacy":
+        pytest.skip("the windowed helper installs the zip as a legacy add-on")
+    root = tempfile.mkdtemp(prefix="infermod-modal-")
+    env = dict(os.environ, INFERMOD_ADDON_ZIP=addon_zip,
+               BLENDER_USER_SCRIPTS=os.path.join(root, "scripts"),
+               BLENDER_USER_CONFIG=os.path.join(root, "config"))
+    try:
+        return subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x720x24", bpy.app.binary_path,
+                               "--factory-startup", "--enable-event-simulate", "--python",
+                               os.path.join(os.path.dirname(os.path.abspath(__file__)), script), "--"] + list(args),
+                              env=env, capture_output=True, text=True, timeout=timeout).stdout
+    finally:
+        shutil.rmtree(root, ignore_errors=True)

@@ -104,6 +104,14 @@ def test_operator_is_registered(addon):
     assert {'REGISTER', 'UNDO'} <= set(bpy.types.INFERMOD_OT_import_cloud.bl_options)
 
 
+def test_description_names_the_three_tools(addon):
+    """What Preferences shows: bl_info's description (legacy add-on) or the manifest's tagline (extension)."""
+    import sys
+    description = addon_utils.module_bl_info(sys.modules[addon[0]])["description"]
+    for word in ("Reconstruct", "generate", "pile"):
+        assert word in description, description
+
+
 def test_panel_is_registered(addon):
     panel = bpy.types.INFERMOD_PT_main
     assert panel.bl_space_type == 'VIEW_3D' and panel.bl_region_type == 'UI'
@@ -111,6 +119,19 @@ def test_panel_is_registered(addon):
     import importlib
     ui = importlib.import_module(addon[0] + ".blender.ui.panel")
     assert ui.native_failure() is None  # the panel shows no error: the native module loaded
+
+
+def test_every_panel_button_is_a_registered_operator(addon):
+    import importlib
+    import inspect
+    names = set()
+    for module in ("panel", "generate_panel"):
+        source = inspect.getsource(importlib.import_module(addon[0] + ".blender.ui." + module))
+        names |= set(re.findall(r"\.operator\(\s*\"([a-z_]+\.[a-z_]+)\"", source))
+    assert len(names) >= 10, names
+    for name in sorted(names):
+        group, op = name.split(".")
+        getattr(getattr(bpy.ops, group), op).get_rna_type()  # raises for an unknown operator
 
 
 def test_file_import_menu_has_entry(addon):

@@ -4,6 +4,7 @@ objects in a collection, the operator run headless (execute), and its failure pa
 import importlib
 import json
 import os
+import re
 import sys
 import time
 
@@ -83,6 +84,37 @@ def test_operator_is_registered(addon):
     assert rna.identifier == "INFERMOD_OT_reconstruct"
     assert {"collection", "output", "step", "ring", "removal", "ground"} <= set(rna.properties.keys())
     assert hasattr(bpy.context.scene, "infermod_reconstruct")
+
+
+def rna_summary(prop):
+    """What must agree between two declarations of one option."""
+    out = [prop.type, prop.name, prop.description]
+    if prop.type == 'ENUM':
+        out += [prop.default, [(i.identifier, i.name, i.description) for i in prop.enum_items]]
+    else:
+        out += [prop.default]
+        if prop.type in ('INT', 'FLOAT'):
+            out += [prop.hard_min, prop.hard_max]
+    return out
+
+
+def test_panel_settings_match_the_operator_options(addon):
+    settings = importlib.import_module(addon[0] + ".blender.reconstruct_settings")
+    op = bpy.ops.infermod.reconstruct.get_rna_type().properties
+    panel = bpy.context.scene.infermod_reconstruct.bl_rna.properties
+    assert set(settings.PANEL_OPTIONS) <= set(settings.OPTIONS) <= set(op.keys())
+    for name in settings.PANEL_OPTIONS:
+        assert rna_summary(panel[name]) == rna_summary(op[name]), name
+
+
+def test_ground_auto_text_gives_the_cores_share(addon):
+    header = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                          "native", "include", "infermod", "recognize", "reconstruct_scene.h")
+    share = float(re.search(r"\bground_min_fraction\s*=\s*([0-9.]+)", open(header).read()).group(1))
+    settings = importlib.import_module(addon[0] + ".blender.reconstruct_settings")
+    assert settings.GROUND_AUTO_SHARE == share
+    auto = bpy.ops.infermod.reconstruct.get_rna_type().properties["ground"].enum_items["auto"]
+    assert "at least %d%% of the points" % round(100 * share) in auto.description
 
 
 def test_reconstruct_solids_at_the_true_poses(addon, setup):

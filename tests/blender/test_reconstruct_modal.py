@@ -3,13 +3,11 @@ keys). Needs a windowed Blender, so it starts one under Xvfb with --enable-event
 test_pile_modal.py does (only from the Blender-executable run; the bpy module has no windows)."""
 import os
 import re
-import shutil
-import subprocess
 import sys
-import tempfile
 
-import bpy
 import pytest
+
+from conftest import run_windowed
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "python"))
@@ -22,23 +20,7 @@ def cloud_path(tmp_path_factory):
 
 
 def run_modal(mode, addon, addon_zip, cloud_path):
-    if not bpy.app.binary_path or not os.path.basename(bpy.app.binary_path).startswith("blender"):
-        pytest.skip("needs a Blender executable (the bpy module has no windows)")
-    if shutil.which("xvfb-run") is None:
-        pytest.skip("xvfb-run is not installed")
-    if addon[1] != "legacy":
-        pytest.skip("the windowed helper installs the zip as a legacy add-on")
-    root = tempfile.mkdtemp(prefix="infermod-modal-")
-    env = dict(os.environ, INFERMOD_ADDON_ZIP=addon_zip,
-               BLENDER_USER_SCRIPTS=os.path.join(root, "scripts"),
-               BLENDER_USER_CONFIG=os.path.join(root, "config"))
-    try:
-        out = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x720x24", bpy.app.binary_path,
-                              "--factory-startup", "--enable-event-simulate", "--python",
-                              os.path.join(HERE, "reconstruct_modal_inner.py"), "--", cloud_path, mode],
-                             env=env, capture_output=True, text=True, timeout=300).stdout
-    finally:
-        shutil.rmtree(root, ignore_errors=True)
+    out = run_windowed("reconstruct_modal_inner.py", [cloud_path, mode], addon, addon_zip, timeout=300)
     m = re.search(r"MODAL-RESULT invoke=(\S+) mid=(\S+) seconds=(\S+) found=(\S+) keys=(\S+) undone=(.*?) extra=(.*)", out)
     assert m, out[-3000:]
     print("\nmodal %s: %s s" % (mode, m.group(3)))

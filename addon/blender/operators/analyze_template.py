@@ -7,8 +7,6 @@ Thin by design: gather the mesh with foreach_get, call core.analyze_cached (all 
 build the overlays with cloud_object.create_cloud_object, report. Nothing is created before the
 analysis has succeeded.
 """
-import os
-import tempfile
 import time
 
 import bpy
@@ -18,34 +16,18 @@ from bpy.props import BoolProperty, FloatProperty, IntProperty
 from ... import core
 from ..cloud_object import create_cloud_object
 from ..errors import user_error_types
+from ..mesh_data import mesh_arrays
+from ..prior_cache import cache_path
 
 #: Custom property on an overlay object: "<template name>/<feature|occlusion>".
 OVERLAY_TAG = "infermod_prior_overlay"
 WEIGHT_ATTRIBUTE = "infer_weight"
 
 
-def cache_path() -> str:
-    """The prior library that keeps analyses across runs (keyed by mesh and parameters)."""
-    folder = os.path.join(tempfile.gettempdir(), "infermod")
-    os.makedirs(folder, exist_ok=True)
-    return os.path.join(folder, "template_priors.bin")
-
-
 def weight_colors(w: np.ndarray) -> np.ndarray:
     """(N,) weights in [0, 1] as (N, 3) linear gray, lighter = higher (0 stays faintly visible)."""
     g = (0.03 + 0.97 * np.clip(np.asarray(w, np.float64), 0.0, 1.0)).astype(np.float32)
     return np.repeat(g[:, None], 3, axis=1)
-
-
-def mesh_arrays(ob):
-    """(vertices (V, 3) float32 in object space, triangles (F, 3) int32) of a mesh object."""
-    me = ob.data
-    v = np.empty(len(me.vertices) * 3, dtype=np.float32)
-    me.vertices.foreach_get("co", v)
-    me.calc_loop_triangles()
-    t = np.empty(len(me.loop_triangles) * 3, dtype=np.int32)
-    me.loop_triangles.foreach_get("vertices", t)
-    return v.reshape(-1, 3), t.reshape(-1, 3)
 
 
 class INFERMOD_OT_analyze_template(bpy.types.Operator):

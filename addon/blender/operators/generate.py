@@ -3,8 +3,9 @@
 infermod.annotate puts the selected vertices (Edit Mode) into the vertex group `infer_repeat`
 or `infer_swap.<set>.<part>`; infermod.make_curve creates a poly curve (Hilbert, turtle walk,
 random walk); infermod.generate reads the active template mesh and the selected curve,
-calls core.generate (all native work) and adds the result as a new mesh object. The template
-and the curve are never modified; nothing is created when generation fails.
+calls core.generate (all native work; through modal_job, so from the UI it runs in a worker
+thread and Esc cancels) and adds the result as a new mesh object. The template and the curve
+are never modified; nothing is created when generation fails or is cancelled.
 """
 import time
 
@@ -14,7 +15,8 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 
 from ... import core
 from ..errors import user_error_types
-from .analyze_template import mesh_arrays
+from ..mesh_data import mesh_arrays, new_mesh
+from ..modal_job import JobOperator, in_thread
 
 REPEAT_GROUP = "infer_repeat"
 SWAP_PREFIX = "infer_swap."
@@ -188,7 +190,7 @@ class INFERMOD_OT_make_curve(bpy.types.Operator):
         return {'FINISHED'}
 
 
-class INFERMOD_OT_generate(bpy.types.Operator):
+class INFERMOD_OT_generate(JobOperator, bpy.types.Operator):
     """Build a new closed mesh from the active template along the selected curve (repetition, interchange, clean joints)"""
 
     bl_idname = "infermod.generate"
@@ -214,33 +216,26 @@ class INFERMOD_OT_generate(bpy.types.Operator):
         ob = context.active_object
         return ob is not None and ob.type == 'MESH' and context.mode == 'OBJECT' and cls.curve_of(context) is not None
 
-    def execute(self, context):
-        template = context.active_object
-        curve = self.curve_of(context)
-        wm = context.window_manager
-        t0 = time.perf_counter()
-        wm.progress_begin(0, 1000)
-        try:
-            v, f = mesh_arrays(template)
-            if len(f) == 0:
-                raise ValueError("'%s' has no faces" % template.name)
-            ann = template_annotations(template)
-            pts, tilt = curve_polyline(curve)
-            diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
-            params = core.GenerateParams(sample_spacing=self.sample_fraction * diag,
-                                         node_spacing=self.node_fraction * diag, seed=self.seed)
-            r = core.generate(v, f, pts, ann, tilt, params, lambda fr, _m: wm.progress_update(int(1000 * fr)))
-        except user_error_types() as e:
-            self.report({'ERROR'}, str(e))
-            return {'CANCELLED'}
-        finally:
-            wm.progress_end()
-        me = bpy.data.meshes.new("%s generated" % template.name)
-        me.from_pydata(r.vertices.astype(np.float64).tolist(), [], r.faces.tolist())
-        me.update()
+    def job(self, context):
+        template, curve = context.active_object, self.curve_of(context)
+        self._t0 = time.perf_counter()
+        v, f = mesh_arrays(template)
+        if len(f) == 0:
+            raise ValueError("'%s' has no faces" % template.name)
+        ann = template_annotations(template)
+        pts, tilt = curve_polyline(curve)
+        diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+        params = core.GenerateParams(sample_spacing=self.sample_fraction * diag,
+                                     node_spacing=self.node_fraction * diag, seed=self.seed)
+        self._names = template.name, curve.name
+        return in_thread(lambda progress: core.generate(v, f, pts, ann, tilt, params, progress))
+
+    def job_done(self, context, r):
+        template, curve = self._names
+        me = new_mesh("%s generated" % template, r.vertices, r.faces)
         ob = bpy.data.objects.new(me.name, me)
-        ob[GENERATED_TAG] = "%s/%s/%d" % (template.name, curve.name, self.seed)
+        ob[GENERATED_TAG] = "%s/%s/%d" % (template, curve, self.seed)
         context.collection.objects.link(ob)
         self.report({'INFO'}, "%s: %d faces, %d repetitions, %d patches fitted in %.2f s" % (
-            ob.name, len(r.faces), r.counts["repetitions"], r.counts["fitted_patches"], time.perf_counter() - t0))
+            ob.name, len(r.faces), r.counts["repetitions"], r.counts["fitted_patches"], time.perf_counter() - self._t0))
         return {'FINISHED'}

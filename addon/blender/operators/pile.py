@@ -1,16 +1,16 @@
 """infermod.pile / infermod.settle / infermod.push: rigid-body heaps with Blender's physics.
 
-Thin by design: collect the objects, build a ``pile.sim.Job`` and run it. execute() (also what
-``-b`` runs, even for INVOKE_DEFAULT) does the whole job synchronously; invoke() runs the same
-job from a modal timer so the UI stays live and Esc cancels, restoring the scene. Any failure
-restores the scene too (the job's snapshot), then reports once here.
+Thin by design: collect the objects, build a ``pile.sim.Job`` and run its steps through
+modal_job: on the main thread (they step Blender's rigid-body simulation, and bpy is not
+thread-safe), from a modal timer when invoked from the UI (Esc cancels), all at once in
+execute() (also what ``-b`` runs, even for INVOKE_DEFAULT). A cancel or any failure restores
+the scene (the job's snapshot), then reports once.
 """
-import time
-
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 from mathutils import Vector
 
+from ..modal_job import JobOperator
 from ..pile import decompose, sim
 
 #: The last run's PileResult (for tests and the panel).
@@ -18,7 +18,7 @@ last_result = None
 
 
 def _shared_properties(cls):
-    """The physics options every operator here has (one place, mirrored in the panel)."""
+    """The physics options every operator here has, declared once for the three."""
     ann = cls.__annotations__
     ann["shape"] = EnumProperty(name="Collision", items=sim.SHAPES, default='CONVEX_HULL',
                                 description="Collision shape of each object (an object's "
@@ -65,96 +65,45 @@ def _targets(op, context):
     return list(context.selected_objects)
 
 
-class _JobOperator:
-    """execute() and the modal path around one sim.Job."""
+class _PileOperator(JobOperator):
+    """job() and job_done() around one sim.Job; subclasses make the job."""
     bl_options = {'REGISTER', 'UNDO'}
-    _job = None
-    _steps = None
-    _timer = None
 
     def make_job(self, context):
         raise NotImplementedError
 
-    def _start(self, context):
-        try:
-            self._job = self.make_job(context)
-        except sim.PileError as e:
-            self.report({'ERROR'}, str(e))
-            return False
+    def user_errors(self):
+        # Only the refusals before the run; an error inside it (a mesh CoACD cannot take)
+        # reads "<label> failed, scene unchanged: ...".
+        return (sim.PileError,)
+
+    def job(self, context):
+        job = self.make_job(context)
         if self.shape == 'DECOMPOSE' and not decompose.available():
             self.report({'WARNING'}, "CoACD is not available, using convex hulls: %s"
                         % decompose.unavailable_reason())
-        return True
+        return _simulate(job)
 
-    def _finish(self, context):
+    def job_done(self, context, job):
         global last_result
-        last_result = self._job.result
-        for w in self._job.warnings:
+        last_result = r = job.result
+        for w in job.warnings:
             self.report({'WARNING'}, w)
-        r = self._job.result
         self.report({'INFO'}, "%s: %d objects, %d frames in %.2f s, %s (max speed %.3f m/s)"
-                    % (self.bl_label, len(self._job.objects), r.frames, r.seconds,
+                    % (self.bl_label, len(job.objects), r.frames, r.seconds,
                        "at rest" if r.at_rest else "frame limit reached", r.max_speed))
         return {'FINISHED'}
 
-    def execute(self, context):
-        if not self._start(context):
-            return {'CANCELLED'}
-        wm = context.window_manager
-        wm.progress_begin(0, 100)
-        try:
-            for p in self._job.steps():
-                wm.progress_update(int(100 * p))
-        except Exception as e:  # the job has restored the scene already
-            self.report({'ERROR'}, "%s failed, scene unchanged: %s" % (self.bl_label, e))
-            return {'CANCELLED'}
-        finally:
-            wm.progress_end()
-        return self._finish(context)
 
-    def invoke(self, context, event):
-        if context.window is None:
-            return self.execute(context)
-        if not self._start(context):
-            return {'CANCELLED'}
-        self._steps = self._job.steps()
-        wm = context.window_manager
-        wm.progress_begin(0, 100)
-        self._timer = wm.event_timer_add(0.001, window=context.window)
-        wm.modal_handler_add(self)
-        return {'RUNNING_MODAL'}
-
-    def _end_modal(self, context):
-        wm = context.window_manager
-        wm.event_timer_remove(self._timer)
-        wm.progress_end()
-
-    def modal(self, context, event):
-        if event.type == 'ESC':
-            self._steps.close()
-            self._job.cancel()
-            self._end_modal(context)
-            self.report({'WARNING'}, "%s cancelled, scene unchanged" % self.bl_label)
-            return {'CANCELLED'}
-        if event.type != 'TIMER':
-            return {'PASS_THROUGH'}
-        try:
-            t_end = time.perf_counter() + 0.05  # simulate ~50 ms per tick, then let the UI draw
-            while time.perf_counter() < t_end:
-                p = next(self._steps)
-                context.window_manager.progress_update(int(100 * p))
-        except StopIteration:
-            self._end_modal(context)
-            return self._finish(context)
-        except Exception as e:
-            self._end_modal(context)
-            self.report({'ERROR'}, "%s failed, scene unchanged: %s" % (self.bl_label, e))
-            return {'CANCELLED'}
-        return {'RUNNING_MODAL'}
+def _simulate(job):
+    """The work: one simulated frame per step. Closing it (Esc) or an error closes
+    job.steps(), which restores the scene's snapshot."""
+    yield from job.steps()
+    return job
 
 
 @_shared_properties
-class INFERMOD_OT_pile(_JobOperator, bpy.types.Operator):
+class INFERMOD_OT_pile(_PileOperator, bpy.types.Operator):
     """Drop the selected objects into a heap one by one (or in batches) above its current top, simulate until at rest, and keep the settled poses"""
     bl_idname = "infermod.pile"
     bl_label = "Pile"
@@ -178,7 +127,7 @@ class INFERMOD_OT_pile(_JobOperator, bpy.types.Operator):
 
 
 @_shared_properties
-class INFERMOD_OT_settle(_JobOperator, bpy.types.Operator):
+class INFERMOD_OT_settle(_PileOperator, bpy.types.Operator):
     """Remove interpenetration between the selected objects with a short, heavily damped simulation without gravity, moving them as little as needed"""
     bl_idname = "infermod.settle"
     bl_label = "Settle"
@@ -190,7 +139,7 @@ class INFERMOD_OT_settle(_JobOperator, bpy.types.Operator):
 
 
 @_shared_properties
-class INFERMOD_OT_push(_JobOperator, bpy.types.Operator):
+class INFERMOD_OT_push(_PileOperator, bpy.types.Operator):
     """Push the heap: a kinematic pusher moves from a point along a direction and back, then the heap is simulated until at rest or the frame limit"""
     bl_idname = "infermod.push"
     bl_label = "Push"

@@ -21,6 +21,7 @@ import bpy
 import numpy as np
 from mathutils import Matrix, Vector
 
+from ..mesh_data import mesh_triangles, new_mesh
 from . import decompose, logic
 
 #: Custom properties written on piled objects (the glTF exporter writes them as node extras).
@@ -59,22 +60,6 @@ def world_bbox(ob):
     """(min (3,), max (3,)) of the object's world bounding box corners."""
     c = np.array([ob.matrix_world @ Vector(b) for b in ob.bound_box])
     return c.min(axis=0), c.max(axis=0)
-
-
-def mesh_triangles(me):
-    v = np.empty(len(me.vertices) * 3, dtype=np.float32)
-    me.vertices.foreach_get("co", v)
-    me.calc_loop_triangles()
-    t = np.empty(len(me.loop_triangles) * 3, dtype=np.int32)
-    me.loop_triangles.foreach_get("vertices", t)
-    return v.reshape(-1, 3), t.reshape(-1, 3)
-
-
-def mesh_from_arrays(name, verts, tris):
-    me = bpy.data.meshes.new(name)
-    me.from_pydata([tuple(map(float, p)) for p in verts], [], [tuple(map(int, f)) for f in tris])
-    me.update()
-    return me
 
 
 def pieces_of(ob) -> List:
@@ -197,7 +182,7 @@ def ensure_pieces(ob, st: Settings, warnings: List[str]) -> Optional[List]:
     out = []
     for i, (pv, pt) in enumerate(parts):
         name = logic.collision_piece_name(ob.name, i)
-        piece = bpy.data.objects.new(name, mesh_from_arrays(name, pv, pt))
+        piece = bpy.data.objects.new(name, new_mesh(name, pv, pt))
         for coll in ob.users_collection:
             coll.objects.link(piece)
         piece.parent = ob

@@ -1,12 +1,12 @@
-"""The "Infer" tab in the 3D viewport's sidebar."""
+"""The "Infer" tab in the 3D viewport's sidebar. Buttons name their operators by bl_idname (as
+Blender's own UI does), so ui/ imports no operator module; tests/blender/test_addon.py checks
+that every name is a registered operator."""
 import textwrap
 
 import bpy
 
 from ... import core
-from ..operators.analyze_template import INFERMOD_OT_analyze_template
-from ..operators.import_cloud import INFERMOD_OT_import_cloud
-from ..operators.reconstruct import PANEL_FIELDS, INFERMOD_OT_reconstruct
+from ..reconstruct_settings import copy_panel_settings
 
 _native_failure = None  # the reason the native module did not load, once known
 
@@ -34,9 +34,9 @@ class INFERMOD_PT_main(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.operator(INFERMOD_OT_import_cloud.bl_idname, text="Import Point Cloud", icon='IMPORT')
-        layout.operator(INFERMOD_OT_analyze_template.bl_idname, text="Analyze Template", icon='MESH_DATA')
-        row = layout.row(align=True)  # rigid-body heap (operators/pile.py)
+        layout.operator("infermod.import_cloud", text="Import Point Cloud", icon='IMPORT')
+        layout.operator("infermod.analyze_template", text="Analyze Template", icon='MESH_DATA')
+        row = layout.row(align=True)  # rigid-body heap
         row.operator("infermod.pile", text="Pile", icon='PHYSICS')
         row.operator("infermod.settle", text="Settle")
         row.operator("infermod.push", text="Push")
@@ -55,7 +55,7 @@ class INFERMOD_PT_main(bpy.types.Panel):
 
     @staticmethod
     def draw_reconstruct(context, layout):
-        """Reconstruct (operators/reconstruct.py): templates, main options, the step-mode keys."""
+        """Reconstruct: templates, main options (reconstruct_settings.py), the step-mode keys."""
         settings = getattr(context.scene, "infermod_reconstruct", None)
         if settings is None:
             return
@@ -77,7 +77,4 @@ class INFERMOD_PT_main(bpy.types.Panel):
             col.label(text="Esc: cancel (scene unchanged)")
         else:
             box.label(text="Esc cancels (scene unchanged)")
-        op = box.operator(INFERMOD_OT_reconstruct.bl_idname, text="Reconstruct", icon='PLAY')
-        op.collection = settings.templates.name if settings.templates is not None else ""
-        for name in PANEL_FIELDS:
-            setattr(op, name, getattr(settings, name))
+        copy_panel_settings(settings, box.operator("infermod.reconstruct", text="Reconstruct", icon='PLAY'))

@@ -1,0 +1,89 @@
+"""Reconstruct's options, declared once for the operator (infermod.reconstruct, which has them
+all) and for the Infer panel's settings (INFERMOD_PG_reconstruct, scene.infermod_reconstruct,
+which has those the panel offers and copies onto the operator it runs), so a default or a
+description cannot differ between the two.
+
+The defaults are the core's (core.ReconstructOptions); the operator turns these properties into
+core.ReconstructOptions in one method (operators/reconstruct.py, ``_options``).
+"""
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+
+#: Share of the points the dominant plane must hold for Ground "Auto" to remove it. The core's
+#: ``ReconstructOptions::ground_min_fraction`` (native/include/infermod/recognize/
+#: reconstruct_scene.h); the binding does not expose it, so it is repeated here, and
+#: tests/blender/test_reconstruct.py checks it against the header.
+GROUND_AUTO_SHARE = 0.3
+
+OUTPUTS = [('SOLID', "Solid", "The reconstructed closed mesh of each object"),
+           ('INSTANCE', "Instance", "The template's own mesh data (shared) at each object's pose")]
+REMOVALS = [('surface', "Surface", "Points near the posed surface leave the cloud (accurate)"),
+            ('box', "Box", "Points inside the posed bounding box leave the cloud (fast)")]
+GROUNDS = [('auto', "Auto", "Remove the dominant plane when it holds at least %d%% of the points"
+            % round(100 * GROUND_AUTO_SHARE)),
+           ('on', "On", "Always remove the dominant plane"), ('off', "Off", "Keep every point")]
+
+
+def _option_properties():
+    """Fresh property definitions by name (a class's annotations must not share them)."""
+    return {
+        "output": EnumProperty(name="Output", items=OUTPUTS, default='SOLID'),
+        "step": BoolProperty(name="Step Mode", default=False,
+                             description="Accept (Enter) or reject (Backspace) each object before it is kept"),
+        "delta_fraction": FloatProperty(name="Support Radius", default=0.05, min=0.001, max=1.0, precision=3,
+                                        description="Support radius delta as a fraction of each template's diagonal"),
+        "ring": IntProperty(name="Ring", default=2, min=0, max=2, description="Ring size r_max of Eq. 3.9"),
+        "tol_root": FloatProperty(name="Root Tolerance", default=0.0, min=0.0, max=1.0,
+                                  description="Starting root tolerance (0 = calibrated per template)"),
+        "tol_ring": FloatProperty(name="Ring Tolerance", default=0.0, min=0.0, max=1.0,
+                                  description="Starting ring tolerance (0 = calibrated per template)"),
+        "removal": EnumProperty(name="Removal", items=REMOVALS, default='surface'),
+        "ground": EnumProperty(name="Ground", items=GROUNDS, default='auto'),
+        "estimate_scale": BoolProperty(name="Estimate Scale", default=False, description="Refine each object's scale"),
+        "max_objects": IntProperty(name="Max Objects", default=0, min=0,
+                                   description="Stop after this many (0 = no limit)"),
+        "sweep": BoolProperty(name="Point-Pair Sweep", default=True,
+                              description="After the patch search, look for sparsely scanned objects in the "
+                                          "leftover clusters"),
+        "seed": IntProperty(name="Seed", default=1, min=0),
+        "use_cache": BoolProperty(name="Use Cache", default=True,
+                                  description="Reuse stored template analyses when the mesh and parameters are "
+                                              "unchanged"),
+    }
+
+
+#: Every option, in the order the operator's redo panel shows them.
+OPTIONS = tuple(_option_properties())
+#: The options the panel keeps in the scene and copies onto the operator it runs.
+PANEL_OPTIONS = ("output", "step", "ring", "removal", "ground", "max_objects", "sweep")
+
+
+def with_options(*names):
+    """Class decorator: adds the named options (all when none are named) to the class's
+    properties, after those it declares itself."""
+    def add(cls):
+        props = _option_properties()
+        annotations = cls.__dict__.get("__annotations__")
+        if annotations is None:  # never write into a base class's annotations
+            annotations = {}
+            cls.__annotations__ = annotations
+        for name in names or OPTIONS:
+            annotations[name] = props[name]
+        return cls
+    return add
+
+
+@with_options(*PANEL_OPTIONS)
+class INFERMOD_PG_reconstruct(bpy.types.PropertyGroup):
+    """The Infer panel's Reconstruct settings (scene.infermod_reconstruct), passed to the operator."""
+
+    templates: bpy.props.PointerProperty(name="Templates", type=bpy.types.Collection,
+                                         description="Collection whose mesh objects are the templates")
+
+
+def copy_panel_settings(settings, op):
+    """The panel's settings onto the operator properties of the button it draws."""
+    op.collection = settings.templates.name if settings.templates is not None else ""
+    for name in PANEL_OPTIONS:
+        setattr(op, name, getattr(settings, name))
+
