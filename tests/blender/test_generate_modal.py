@@ -9,7 +9,7 @@ from conftest import run_windowed
 
 def test_modal_generate_adds_the_object_when_done_and_undo_removes_it(addon, addon_zip):
     out = run_windowed("generate_modal_inner.py", [], addon, addon_zip, timeout=120)
-    m = re.search(r"MODAL-RESULT invoke=(\S+) at_invoke=(\S+) made=(\S+) undone=(.*)", out)
+    m = re.search(r"MODAL-RESULT invoke=(\S+) at_invoke=(.*?) made=(.*?) undone=(.*)", out)
     assert m, out[-3000:]
     invoke, at_invoke, made, undone = m.groups()
     assert invoke == "['RUNNING_MODAL']" and at_invoke == "-"
