@@ -4,6 +4,7 @@ objects in a collection, the operator run headless (execute), and its failure pa
 import importlib
 import json
 import os
+import re
 import sys
 import time
 
@@ -83,6 +84,41 @@ def test_operator_is_registered(addon):
     assert rna.identifier == "INFERMOD_OT_reconstruct"
     assert {"collection", "output", "step", "ring", "removal", "ground"} <= set(rna.properties.keys())
     assert hasattr(bpy.context.scene, "infermod_reconstruct")
+
+
+def rna_summary(prop):
+    """What must agree between two declarations of one option."""
+    out = [prop.type, prop.name, prop.description]
+    if prop.type == 'ENUM':
+        out += [prop.default, [(i.identifier, i.name, i.description) for i in prop.enum_items]]
+    else:
+        out += [prop.default]
+        if prop.type in ('INT', 'FLOAT'):
+            out += [prop.hard_min, prop.hard_max]
+    return out
+
+
+def test_panel_settings_match_the_operator_options(addon):
+    settings = importlib.import_module(addon[0] + ".blender.reconstruct_settings")
+    op = bpy.ops.infermod.reconstruct.get_rna_type().properties
+    panel = bpy.context.scene.infermod_reconstruct.bl_rna.properties
+    assert set(settings.PANEL_OPTIONS) <= set(settings.OPTIONS) <= set(op.keys())
+    for name in settings.PANEL_OPTIONS:
+        assert rna_summary(panel[name]) == rna_summary(op[name]), name
+
+
+def test_operator_defaults_are_the_cores(addon):
+    core = importlib.import_module(addon[0] + ".core")
+    settings = importlib.import_module(addon[0] + ".blender.reconstruct_settings")
+    defaults = core.ReconstructOptions()
+    op = bpy.ops.infermod.reconstruct.get_rna_type().properties
+    for prop, key in settings.CORE_KEYS.items():
+        assert op[prop].default == pytest.approx(defaults[key], rel=1e-6) if isinstance(defaults[key], float) \
+            else op[prop].default == defaults[key], (prop, key)
+    share = defaults["prepare.ground_min_fraction"]
+    assert settings.GROUND_AUTO_SHARE == share
+    auto = op["ground"].enum_items["auto"]
+    assert "at least %d%% of the points" % round(100 * share) in auto.description
 
 
 def test_reconstruct_solids_at_the_true_poses(addon, setup):
