@@ -4,7 +4,6 @@ objects in a collection, the operator run headless (execute), and its failure pa
 import importlib
 import json
 import os
-import re
 import sys
 import time
 
