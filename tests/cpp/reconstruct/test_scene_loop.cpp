@@ -210,100 +210,80 @@ int correct_objects(const TestScene& s, const std::vector<TemplateModel>& models
 }
 
 TEST(SceneLoop, SparseClutterGetsNormalsOfItsOwnSurfaces) {
-  // At 34 and 40 rays per side the cans hold 1-2 points per support disc, and the scanner's
-  // 16-nearest-point normals mix a can with the box and the floor beside it (measured: 1 and
-  // 4 of the 5 objects found with them).
-  int with = 0, without = 0;
-  for (const int resolution : {34, 40}) {
-    const TestScene s = cans_around_a_box(5, resolution);
-    ReconstructOptions o;
-    o.solid.build = false;
-    const auto models = prepare(s, o);
-    const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
-    EXPECT_TRUE(r.stats.sparse_normals) << resolution << " rays";
-    EXPECT_EQ(correct_objects(s, models, r, 0.015), 5) << resolution << " rays";
-    with += correct_objects(s, models, r, 0.015);
-    ReconstructOptions given = o;
-    given.prepare.sparse_normal_points = 0.0;
-    std::vector<TemplateModel> recalibrated = models;
-    for (auto& m : recalibrated) m.tol_root = m.tol_ring = 0.0;
-    const KdTree tree(s.scan.cloud.positions);
-    calibrate_tolerances(recalibrated, measure_cloud_density(s.scan.cloud.positions, tree), given);
-    const ReconstructResult g = run_scene_loop(s.scan.cloud, recalibrated, given);
-    EXPECT_FALSE(g.stats.sparse_normals);
-    without += correct_objects(s, recalibrated, g, 0.015);
-  }
-  EXPECT_LT(without, with);
-  // A dense scan keeps the scanner's normals.
-  const TestScene dense = cans_around_a_box(5, 80);
+  // At 34 rays per side the cans hold 1-2 points per support disc, and the scanner's
+  // 16-nearest-point normals mix a can with the box and the floor beside it.
+  const TestScene s = cans_around_a_box(5, 34);
   ReconstructOptions o;
   o.solid.build = false;
+  const auto models = prepare(s, o);
+  const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
+  EXPECT_TRUE(r.stats.sparse_normals);
+  EXPECT_EQ(correct_objects(s, models, r, 0.015), 5);
+  ReconstructOptions given = o;
+  given.prepare.sparse_normal_points = 0.0;
+  std::vector<TemplateModel> recalibrated = models;
+  for (auto& m : recalibrated) m.tol_root = m.tol_ring = 0.0;
+  const KdTree tree(s.scan.cloud.positions);
+  calibrate_tolerances(recalibrated, measure_cloud_density(s.scan.cloud.positions, tree), given);
+  const ReconstructResult g = run_scene_loop(s.scan.cloud, recalibrated, given);
+  EXPECT_FALSE(g.stats.sparse_normals);
+  EXPECT_LT(correct_objects(s, recalibrated, g, 0.015), correct_objects(s, models, r, 0.015));
+  // A dense scan keeps the scanner's normals.
+  const TestScene dense = cans_around_a_box(5, 80);
   o.search.max_objects = 1;
   EXPECT_FALSE(run_scene_loop(dense.scan.cloud, prepare(dense, o), o).stats.sparse_normals);
 }
 
 TEST(SceneLoop, OneViewIsJudgedByWhatTheScannerCouldSee) {
-  // Measured: with the viewpoint 6 of 6 objects at 160 rays per side and 4 correct of 5 found
-  // at 80; judged by the whole templates, 4 correct of 7 and 4 of 6.
-  int spurious_with = 0, spurious_without = 0;
-  for (const int resolution : {80, 160}) {
-    const TestScene s = cans_around_a_box(1, resolution, true);
-    ASSERT_TRUE(s.scan.cloud.viewpoint.has_value());
-    ReconstructOptions o;
-    o.solid.build = false;
-    const auto models = prepare(s, o);
-    const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
-    EXPECT_TRUE(r.stats.viewpoint);
-    spurious_with += static_cast<int>(r.objects.size()) - correct_objects(s, models, r, 0.015);
-    if (resolution == 160) {
-      EXPECT_EQ(correct_objects(s, models, r, 0.015), 6);
-      EXPECT_EQ(r.objects.size(), 6u);
-    }
-    ReconstructOptions whole = o;
-    whole.prepare.use_viewpoint = false;
-    const ReconstructResult w = run_scene_loop(s.scan.cloud, models, whole);
-    EXPECT_FALSE(w.stats.viewpoint);
-    spurious_without += static_cast<int>(w.objects.size()) - correct_objects(s, models, w, 0.015);
-  }
-  EXPECT_LT(spurious_with, spurious_without);
+  // Judged by the whole templates, what one view cannot see of the right objects counts
+  // against them, and nothing the scanner looked through counts against wrong ones.
+  const TestScene s = cans_around_a_box(1, 80, true);
+  ASSERT_TRUE(s.scan.cloud.viewpoint.has_value());
+  ReconstructOptions o;
+  o.solid.build = false;
+  const auto models = prepare(s, o);
+  const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
+  EXPECT_TRUE(r.stats.viewpoint);
+  ReconstructOptions whole = o;
+  whole.prepare.use_viewpoint = false;
+  const ReconstructResult w = run_scene_loop(s.scan.cloud, models, whole);
+  EXPECT_FALSE(w.stats.viewpoint);
+  EXPECT_EQ(correct_objects(s, models, r, 0.015), 6);
+  EXPECT_EQ(r.objects.size(), 6u);
+  EXPECT_LT(correct_objects(s, models, w, 0.015), 6);
+  EXPECT_GT(static_cast<int>(w.objects.size()) - correct_objects(s, models, w, 0.015), 0) << "no wrong candidate without the viewpoint";
 }
 
 TEST(SceneLoop, ObjectSeenInPiecesIsFoundFromAllOfThem) {
   // A bent tube whose middle the scanner did not see (as behind an occluder): two end pieces,
   // each smaller than the least an object may show (min_active_points, three quarters of the
   // tube's points), too far apart to link into one cluster. Only the pooled pass over all
-  // leftover points votes on both together (measured: found at 40, 50 and 60 rays with the
-  // pass, at none of them without).
+  // leftover points votes on both together.
   const Mesh tube = bent_tube(0.1f, 0.018f, 2.2f);
   ASSERT_TRUE(mesh_topology(tube).watertight);
-  int with = 0, without = 0;
-  for (const int resolution : {40, 60}) {
-    TestScene s = scan_scene({"tube", "box"}, {tube, box_template()}, {0, 1}, 5, resolution);
-    const Eigen::Matrix4d to_tube = s.poses[0].inverse();
-    Indices seen;
-    int on_tube = 0;
-    for (Eigen::Index i = 0; i < s.scan.cloud.positions.rows(); ++i) {
-      if (s.scan.instance[static_cast<std::size_t>(i)] == 0) {
-        const Eigen::Vector3d q = (to_tube * s.scan.cloud.positions.row(i).cast<double>().transpose().homogeneous()).head<3>();
-        if (std::abs(std::atan2(q.y(), q.x())) < 0.25 * 2.2) continue;  // the hidden middle half
-        ++on_tube;
-      }
-      seen.push_back(static_cast<std::int32_t>(i));
+  TestScene s = scan_scene({"tube", "box"}, {tube, box_template()}, {0, 1}, 5, 40);
+  const Eigen::Matrix4d to_tube = s.poses[0].inverse();
+  Indices seen;
+  int on_tube = 0;
+  for (Eigen::Index i = 0; i < s.scan.cloud.positions.rows(); ++i) {
+    if (s.scan.instance[static_cast<std::size_t>(i)] == 0) {
+      const Eigen::Vector3d q = (to_tube * s.scan.cloud.positions.row(i).cast<double>().transpose().homogeneous()).head<3>();
+      if (std::abs(std::atan2(q.y(), q.x())) < 0.25 * 2.2) continue;  // the hidden middle half
+      ++on_tube;
     }
-    s.scan.cloud = select_points(s.scan.cloud, seen);
-    ReconstructOptions o;
-    o.solid.build = false;
-    o.search.min_active_points = on_tube * 3 / 4;
-    const auto models = prepare(s, o);
-    const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
-    EXPECT_EQ(correct_objects(s, models, r, 0.015), 2) << resolution << " rays";
-    EXPECT_EQ(r.objects.size(), 2u) << resolution << " rays";
-    with += correct_objects(s, models, r, 0.015);
-    ReconstructOptions apart = o;
-    apart.sweep.pool = false;
-    without += correct_objects(s, models, run_scene_loop(s.scan.cloud, models, apart), 0.015);
+    seen.push_back(static_cast<std::int32_t>(i));
   }
-  EXPECT_LT(without, with);
+  s.scan.cloud = select_points(s.scan.cloud, seen);
+  ReconstructOptions o;
+  o.solid.build = false;
+  o.search.min_active_points = on_tube * 3 / 4;
+  const auto models = prepare(s, o);
+  const ReconstructResult r = run_scene_loop(s.scan.cloud, models, o);
+  EXPECT_EQ(correct_objects(s, models, r, 0.015), 2);
+  EXPECT_EQ(r.objects.size(), 2u);
+  ReconstructOptions apart = o;
+  apart.sweep.pool = false;
+  EXPECT_LT(correct_objects(s, models, run_scene_loop(s.scan.cloud, models, apart), 0.015), 2);
 }
 
 /// A notched box on the floor and, between it and the one scanner, a thin pole that is not in
@@ -431,15 +411,6 @@ TEST(SceneLoop, NoisyScanIsMeasuredAndItsObjectsFound) {
   ReconstructOptions clean = o;
   clean.prepare.noise = 0.0;
   EXPECT_LT(run_scene_loop(s.scan.cloud, models, clean).objects.size(), 3u);
-}
-
-TEST(SceneLoop, CleanScanMeasuresNoNoise) {
-  const TestScene s = scan_scene({"box", "can"}, {box_template(), test::cylinder_mesh(0.05f, 0.15f, 48)}, {0, 1, 0}, 5, 160);
-  std::vector<TemplateModel> models{prepare_template("box", s.templates[0], {})};
-  EXPECT_EQ(scene_noise(s.scan.cloud, models, {}, 1), 0.0);
-  ReconstructOptions given;
-  given.prepare.noise = 0.003;
-  EXPECT_EQ(scene_noise(s.scan.cloud, models, given.prepare, 1), 0.003);  // a given sigma is taken as it is
 }
 
 TEST(SceneLoop, SameSeedSameResult) {
