@@ -165,6 +165,24 @@ def run(cli, out_path, other=None, keys=None):
     json.dump(run_scenes(cli, keys or scene_keys(), other=other), open(out_path, "w"), indent=1)
 
 
+def evaluate_record(cli, record, work=WORK):
+    """F1 and correct/found of every scene with a truth, scored by `infermod eval` on the
+    record's objects (ADD-S below 10% of the diameter)."""
+    out = {}
+    for key, entry in record["scenes"].items():
+        scene = json.load(open(os.path.join(work, key + ".json")))
+        if not scene["truth"]:
+            continue
+        folder = os.path.join(work, "eval", key)
+        os.makedirs(folder, exist_ok=True)
+        result = os.path.join(folder, "RESULT.json")
+        json.dump({"format": "infermod-result", "version": 1, "objects": entry["objects"]}, open(result, "w"))
+        call([cli, "eval", "--truth", scene["truth"], "--result", result, "--json", os.path.join(folder, "eval.json")])
+        ev = json.load(open(os.path.join(folder, "eval.json")))
+        out[key] = {"f1": ev["f1"], "correct": ev["correct"], "found": len(entry["objects"]), "truth": len(ev["truth_objects"])}
+    return out
+
+
 def compare_records(a, b, tolerance=1e-6):
     """Problems found between two records (empty when nothing moved)."""
     problems = []
@@ -194,6 +212,10 @@ def main():
     r.add_argument("--other", help="a second CLI timed alternately with --cli (solids on)")
     r.add_argument("--out", required=True)
     r.add_argument("--scenes", nargs="*")
+    e = sub.add_parser("eval")
+    e.add_argument("record")
+    e.add_argument("--cli", default=os.path.join(REPO, "build", "native", "infermod"))
+    e.add_argument("--work", default=WORK)
     c = sub.add_parser("compare")
     c.add_argument("a")
     c.add_argument("b")
@@ -201,6 +223,9 @@ def main():
     args = ap.parse_args()
     if args.cmd == "scenes":
         make_scenes(args.cli, sizes=not args.no_sizes)
+    elif args.cmd == "eval":
+        for key, v in evaluate_record(args.cli, json.load(open(args.record)), args.work).items():
+            print("%-5s F1 %.3f  %d correct of %d found, %d objects" % (key, v["f1"], v["correct"], v["found"], v["truth"]))
     elif args.cmd == "run":
         run(args.cli, args.out, args.other, args.scenes)
     else:

@@ -17,6 +17,11 @@ namespace {
 /// times the support distance.
 constexpr int kRootSupportSamples = 60;
 constexpr double kRootSupportReach = 2.0;
+/// The wider initial gate holds for the first half of the coarse ICP (from one patch's
+/// alignment, the template may start far off) and the first third of the object's ICP (from
+/// the walk's fit, it starts close).
+constexpr int kCoarseInitialDivisor = 2;
+constexpr int kObjectInitialDivisor = 3;
 
 PointsD prior_rows(const PointsD& all, const TemplatePriors& p, std::int32_t i) {
   const auto a = p.subsample_offsets[static_cast<std::size_t>(i)], b = p.subsample_offsets[static_cast<std::size_t>(i) + 1];
@@ -112,7 +117,7 @@ StartPose start_pose(const SceneView& scene, const Hypothesis& h, double beat_qu
   if (o.coarse_icp_iterations > 0) {
     IcpOptions coarse = so.icp;
     coarse.iterations = o.coarse_icp_iterations;
-    coarse.initial_iterations = o.coarse_icp_iterations / 2;
+    coarse.initial_iterations = o.coarse_icp_iterations / kCoarseInitialDivisor;
     PointsD sub, subn;
     dense_subset(model, h.voted ? o.voted_icp_samples : o.coarse_icp_samples, sub, subn);
     start = icp_refine(scene.cloud, sub, subn, start, coarse).transform;
@@ -159,7 +164,7 @@ Attempt finish_hypothesis(const SceneView& scene, const Hypothesis& h, const Sta
   po.icp = so.icp;
   po.icp.iterations = o.object_icp_iterations;
   po.icp.initial_max_distance = scene.wide(o.icp_initial_fraction * delta);
-  po.icp.initial_iterations = o.object_icp_iterations / 3;
+  po.icp.initial_iterations = o.object_icp_iterations / kObjectInitialDivisor;
   ObjectPose pose = estimate_object_pose(scene.cloud, model, s, h.scale, po);
   // The walk's patch centers can pull the pose off when few patches had data; keep the coarse
   // pose when the cloud supports it better.

@@ -23,6 +23,8 @@ constexpr std::uint64_t kDrawSalt = 0xCA1Bull;
 constexpr double kThinAbove = 1.2;
 /// ... and never below this many points.
 constexpr std::int32_t kMinScanPoints = 50;
+/// Template samples that judge whether a fit lies on the template.
+constexpr Eigen::Index kAlignmentSamples = 200;
 /// The node test is calibrated only from at least this many priors with data.
 constexpr std::int32_t kMinNodeSamples = 10;
 
@@ -41,7 +43,7 @@ double symmetric_alignment_error(const TemplateModel& m, const Similarity& t) {
   int count = 0;
   Indices nn;
   std::vector<float> d2;
-  const Eigen::Index step = std::max<Eigen::Index>(1, m.dense.rows() / 200);
+  const Eigen::Index step = std::max<Eigen::Index>(1, m.dense.rows() / kAlignmentSamples);
   for (Eigen::Index i = 0; i < m.dense.rows(); i += step) {
     const Eigen::Vector3d y = t.apply(m.dense.row(i).transpose());
     m.dense_tree->knn(y.cast<float>(), 1, nn, d2);
