@@ -183,6 +183,45 @@ def evaluate_record(cli, record, work=WORK):
     return out
 
 
+def pose_shift(a, b):
+    """The largest difference of any pose entry between two runs of one scene (None when the
+    objects differ)."""
+    oa, ob = a["objects"], b["objects"]
+    if [o["template"] for o in oa] != [o["template"] for o in ob]:
+        return None
+    return max([max(abs(x - y) for x, y in zip(p["pose"], q["pose"])) for p, q in zip(oa, ob)] or [0.0])
+
+
+def timing_report(before, after, work=WORK):
+    """Markdown: per scene the objects, whether they moved, and the median wall seconds of the
+    two binaries timed alternately in after's run (after = --cli, before = --other)."""
+    import statistics
+    rows = ["| scene | points | objects | poses moved by | before s (median of 3) | after s (median of 3) | after / before |",
+            "|---|---|---|---|---|---|---|"]
+    ratios = []
+    for key, entry in after["scenes"].items():
+        cloud = json.load(open(os.path.join(work, key + ".json")))["cloud"]
+        points = _ply_points(cloud)
+        shift = pose_shift(before["scenes"][key], entry) if key in before["scenes"] else None
+        new, old = statistics.median(entry["seconds"]), statistics.median(entry["other_seconds"])
+        ratios.append(new / old)
+        rows.append("| %s | %d | %d | %s | %.2f | %.2f | %.2f |" % (
+            key, points, len(entry["objects"]), "objects differ" if shift is None else "%.1g" % shift, old, new, new / old))
+    rows.append("")
+    rows.append("Geometric mean of after / before: %.3f." % (statistics.geometric_mean(ratios)))
+    return "\n".join(rows)
+
+
+def _ply_points(path):
+    with open(path, "rb") as fh:
+        for line in fh:
+            if line.startswith(b"element vertex"):
+                return int(line.split()[2])
+            if line.startswith(b"end_header"):
+                break
+    return 0
+
+
 def compare_records(a, b, tolerance=1e-6):
     """Problems found between two records (empty when nothing moved)."""
     problems = []
@@ -212,6 +251,9 @@ def main():
     r.add_argument("--other", help="a second CLI timed alternately with --cli (solids on)")
     r.add_argument("--out", required=True)
     r.add_argument("--scenes", nargs="*")
+    t = sub.add_parser("report")
+    t.add_argument("before", help="a record of the old binary (its objects)")
+    t.add_argument("after", help="a record run with --other OLD (its objects and both timings)")
     e = sub.add_parser("eval")
     e.add_argument("record")
     e.add_argument("--cli", default=os.path.join(REPO, "build", "native", "infermod"))
@@ -223,6 +265,8 @@ def main():
     args = ap.parse_args()
     if args.cmd == "scenes":
         make_scenes(args.cli, sizes=not args.no_sizes)
+    elif args.cmd == "report":
+        print(timing_report(json.load(open(args.before)), json.load(open(args.after))))
     elif args.cmd == "eval":
         for key, v in evaluate_record(args.cli, json.load(open(args.record)), args.work).items():
             print("%-5s F1 %.3f  %d correct of %d found, %d objects" % (key, v["f1"], v["correct"], v["found"], v["truth"]))
