@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <string>
 
+#include "infermod/base/error.h"
 #include "infermod/geometry/point_cloud.h"
 
 namespace infermod::test {
@@ -47,6 +49,33 @@ inline PointCloud sphere_cloud(int n, float radius = 1.0f, Eigen::Vector3f cente
     c.positions.row(i) = (center + radius * d).transpose();
   }
   return c;
+}
+
+/// n points uniformly on the square [0, side]^2 of the plane z = 0, with Gaussian noise of sigma
+/// (> 0) along every axis.
+inline Points noisy_plane(int n, double sigma, unsigned seed = 1, float side = 1.0f) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, side);
+  std::normal_distribution<float> g(0.0f, static_cast<float>(sigma));
+  Points p(n, 3);
+  for (int i = 0; i < n; ++i) p.row(i) << u(rng) + g(rng), u(rng) + g(rng), g(rng);
+  return p;
+}
+
+/// The message of the infermod::Error that f throws, or "" when it throws none.
+inline std::string error_message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// Whether text contains part, saying both when not (an empty text: nothing was thrown).
+inline ::testing::AssertionResult mentions(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not mention '" << part << "'";
 }
 
 }  // namespace infermod::test

@@ -1,8 +1,6 @@
 // Noise measurement and the noise-robust normal and position steps, against analytic shapes.
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include "../test_helpers.h"
 #include "infermod/cloud/estimate_noise.h"
 #include "infermod/cloud/estimate_normals.h"
@@ -13,15 +11,7 @@
 namespace infermod {
 namespace {
 
-/// n points on the unit square of the plane z = 0, with Gaussian noise of sigma along every axis.
-Points noisy_plane(int n, double sigma, unsigned seed = 1) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
-  std::normal_distribution<float> g(0.0f, static_cast<float>(sigma));
-  Points p(n, 3);
-  for (int i = 0; i < n; ++i) p.row(i) << u(rng) + g(rng), u(rng) + g(rng), g(rng);
-  return p;
-}
+using test::noisy_plane;
 
 TEST(EstimateNoise, RecoversTheSigmaOfANoisyPlane) {
   NoiseEstimationOptions o;
