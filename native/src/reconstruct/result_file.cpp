@@ -77,6 +77,7 @@ std::string write_reconstruction(const ReconstructResult& r, const std::string& 
   fs::create_directories(folder);
   const std::string path = report.empty() ? (fs::path(folder) / "RESULT.json").string() : report;
   const fs::path report_folder = fs::absolute(path).parent_path();
+  fs::create_directories(report_folder);
   // Mesh paths in RESULT.json are relative to its own folder.
   std::vector<std::string> names(r.objects.size());
   for (std::size_t i = 0; i < r.objects.size(); ++i) {

@@ -17,8 +17,10 @@ struct ObjectPose {
   int pairs = 0;        ///< pairs of the final ICP iteration
 };
 
-/// Umeyama over (mu_j, T_j(mu_j)) of the fitted priors (at least 3, else the root's transform
-/// is used), scale fixed at `scale` unless options.estimate_scale, then whole-template ICP.
+/// Umeyama over (mu_j, T_j(mu_j)) of the fitted priors, scale fixed at `scale` unless
+/// options.estimate_scale, then whole-template ICP. With fewer than 3 fitted priors the
+/// lowest-numbered fitted prior's transform is used (none fitted: the identity), at `scale`;
+/// the scene loop keeps its coarse pose when the cloud supports that better.
 ObjectPose estimate_object_pose(const CloudView& cloud, const TemplateModel& model, const StructureResult& structure,
                                 double scale, const ObjectPoseOptions& options);
 

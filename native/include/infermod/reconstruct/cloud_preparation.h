@@ -48,10 +48,10 @@ class ThinningMap {
   /// From voxel_downsample's map: per input point, the recognition point it went into.
   explicit ThinningMap(Indices recognition_point_of);
   bool identity() const { return point_of_.empty(); }
-  /// Input indices of recognition points, sorted.
+  /// Input indices of recognition points, sorted (the identity map returns them as given).
   Indices to_input(const Indices& recognition) const;
-  /// Recognition indices of input points, sorted, without repeats. Throws Error for an index
-  /// out of range.
+  /// Recognition indices of input points, sorted, without repeats; throws Error for an index
+  /// out of range (the identity map returns them as given).
   Indices to_recognition(const Indices& input) const;
 
  private:
@@ -89,7 +89,8 @@ PreparedCloud prepare_cloud(const PointCloud& input, const std::vector<TemplateM
 double smallest_delta(const std::vector<TemplateModel>& models);
 
 /// Points per unit area of a cloud: the median over up to 2000 points of k / (pi r_k^2), r_k
-/// the distance to the k-th neighbor (k = 8).
+/// the distance to the k-th neighbor (k = 8). Exact for uniformly scattered points; a square
+/// grid reads 4 / pi too high (its 8 nearest lie on a square, not a disc).
 double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed = 1);
 
 /// The density recognition works at: cloud_density, or the thinning target when

@@ -16,7 +16,8 @@ RecognitionResult result_file_contents(const ReconstructResult& result, const st
 std::string solid_file_name(std::size_t i, const ReconstructedObject& object);
 
 /// Writes each object's solid into folder (solid_file_name, binary PLY, cloud coordinates) and
-/// RESULT.json to report (default folder/RESULT.json), creating folder. Returns the report's path.
+/// RESULT.json to report (default folder/RESULT.json), creating both folders. Returns the
+/// report's path.
 std::string write_reconstruction(const ReconstructResult& result, const std::string& folder, const std::string& report = "");
 
 }  // namespace infermod
