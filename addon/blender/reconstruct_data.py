@@ -14,6 +14,7 @@ from mathutils import Matrix
 
 from .cloud_object import NORMAL_ATTRIBUTE, VIEWPOINT_PROPERTY
 from .mesh_data import mesh_arrays, new_mesh
+from .reconstruct_settings import UNITS_PROPERTY
 
 COLLECTION_NAME = "Reconstruction"
 CANDIDATE_NAME = "infermod candidate"
@@ -30,12 +31,13 @@ class Inputs:
     cloud_name: str
     positions: np.ndarray  #: (N, 3) float32, the cloud object's object space
     normals: object  #: (N, 3) float32 from the infer_normal attribute, or None (estimated)
-    templates: list  #: [(object name, vertices, faces)] in each template object's object space
+    templates: list  #: [(object name, vertices, faces or None for a point cloud)] in each template object's object space
     template_meshes: dict  #: object name -> its mesh datablock name (for INSTANCE output)
     viewpoint: object = None  #: (x, y, z) sensor position in the cloud's object space, from VIEWPOINT_PROPERTY, or None
+    units: dict = None  #: template object name -> its units ("auto", "mm", ... or a factor as text)
 
 
-def gather(context, collection_name: str) -> Inputs:
+def gather(context, collection_name: str, units: str = "auto") -> Inputs:
     """Reads the active point-cloud object and the template collection. Raises ValueError
     with a message for the user when either cannot be used."""
     ob = context.view_layer.objects.active
@@ -60,18 +62,17 @@ def gather(context, collection_name: str) -> Inputs:
     coll = bpy.data.collections.get(collection_name)
     if coll is None:
         raise ValueError("there is no collection named '%s'" % collection_name)
-    templates, meshes = [], {}
+    templates, meshes, unit_of = [], {}, {}
     for t in sorted(coll.all_objects, key=lambda o: o.name):
         if t.type != 'MESH' or t == ob:
             continue
         v, f = mesh_arrays(t)
-        if len(f) == 0:
-            raise ValueError("the template '%s' has no faces" % t.name)
-        templates.append((t.name, v, f))
+        templates.append((t.name, v, f if len(f) else None))  # no faces: a point-cloud template, meshed by the core
         meshes[t.name] = t.data.name
+        unit_of[t.name] = str(t.get(UNITS_PROPERTY, units))
     if not templates:
         raise ValueError("the collection '%s' holds no mesh objects to use as templates" % collection_name)
-    return Inputs(ob.name, positions.reshape(-1, 3), normals, templates, meshes, _viewpoint(ob))
+    return Inputs(ob.name, positions.reshape(-1, 3), normals, templates, meshes, _viewpoint(ob), unit_of)
 
 
 def _viewpoint(ob):

@@ -25,6 +25,12 @@ OUTPUTS = [('SOLID', "Solid", "The reconstructed closed mesh of each object"),
            ('INSTANCE', "Instance", "The template's own mesh data (shared) at each object's pose")]
 REMOVALS = [('surface', "Surface", "Points near the posed surface leave the cloud (accurate)"),
             ('box', "Box", "Points inside the posed bounding box leave the cloud (fast)")]
+UNITS = [('auto', "Auto", "Read each template's units off its size against the cloud's (the factor is reported)"),
+         ('m', "m", "The template meshes are in meters"), ('cm', "cm", "The template meshes are in centimeters"),
+         ('mm', "mm", "The template meshes are in millimeters"), ('in', "in", "The template meshes are in inches")]
+#: A template object's own units, overriding Template Units for it: a custom property holding
+#: one of the UNITS keys (or a factor, as text).
+UNITS_PROPERTY = "infermod_units"
 GROUNDS = [('auto', "Auto", "Remove the dominant plane when it holds at least %d%% of the points"
             % round(100 * GROUND_AUTO_SHARE)),
            ('on', "On", "Always remove the dominant plane"), ('off', "Off", "Keep every point")]
@@ -45,6 +51,9 @@ def _option_properties():
                                   description="Starting ring tolerance (0 = calibrated per template)"),
         "removal": EnumProperty(name="Removal", items=REMOVALS, default='surface'),
         "ground": EnumProperty(name="Ground", items=GROUNDS, default='auto'),
+        "units": EnumProperty(name="Template Units", items=UNITS, default='auto',
+                              description="Units of the template meshes (a template object's '%s' property "
+                                          "overrides it for that template)" % UNITS_PROPERTY),
         "estimate_scale": BoolProperty(name="Estimate Scale", default=False, description="Refine each object's scale"),
         "max_objects": IntProperty(name="Max Objects", default=0, min=0,
                                    description="Stop after this many (0 = no limit)"),
@@ -61,7 +70,7 @@ def _option_properties():
 #: Every option, in the order the operator's redo panel shows them.
 OPTIONS = tuple(_option_properties())
 #: The options the panel keeps in the scene and copies onto the operator it runs.
-PANEL_OPTIONS = ("output", "step", "ring", "removal", "ground", "max_objects", "sweep")
+PANEL_OPTIONS = ("output", "step", "ring", "removal", "ground", "units", "max_objects", "sweep")
 
 
 def with_options(*names):

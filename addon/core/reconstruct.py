@@ -174,6 +174,7 @@ class ReconstructResult:
     timings: dict  #: wall seconds by stage (as RESULT.json's timings_s)
     cloud_density: float = 0.0  #: points per unit area of the cloud recognition ran on
     cache_problem: str = ""  #: why an existing prior cache file was not used ("" when fine or absent)
+    notes: list = field(default_factory=list)  #: what the run decided for the user or gave up on (a unit factor applied, a calibration fallback), one line each
     preset: str = "default"  #: the options' preset ...
     changed_options: list = field(default_factory=list)  #: ... and (key, value) of the options set otherwise
     _native: object = field(default=None, repr=False, compare=False)
@@ -215,12 +216,22 @@ def _cloud_input(cloud, normals):
     return p, n, None if viewpoint is None else tuple(float(x) for x in viewpoint)
 
 
-def _templates(templates) -> list:
-    """[(name, path)] or [(name, vertices, faces)] from a dict {name: path or (vertices, faces)}
-    or a sequence of (name, path) or (name, vertices, faces)."""
+def _templates(templates, units="auto") -> list:
+    """[(name, path, units)] or [(name, vertices, faces or None, units)] from a dict {name: path
+    or (vertices, faces)} or a sequence of (name, path) or (name, vertices, faces). faces None
+    (or vertices alone) is a point-cloud template. units: one for every template ("auto", "m",
+    "cm", "mm", "in", "ft" or a factor), or a dict {name: units} (the rest "auto")."""
     items = list(templates.items()) if isinstance(templates, dict) else [tuple(t) for t in templates]
     if not items:
         raise native().Error("reconstruct: the template list is empty")
+    names = [str(item[0]) for item in items]
+    if isinstance(units, dict):
+        unknown = sorted(set(map(str, units)) - set(names))
+        if unknown:
+            raise ValueError("units names templates that are not given: %s" % ", ".join(unknown))
+        unit_of = {n: str(units.get(n, "auto")) for n in names}
+    else:
+        unit_of = {n: str(units) for n in names}
     out = []
     for i, item in enumerate(items):
         if isinstance(templates, dict):
@@ -231,12 +242,15 @@ def _templates(templates) -> list:
             name, mesh = item[0], item[1:]
         else:
             raise ValueError("templates[%d] must be (name, path) or (name, vertices, faces)" % i)
+        name = str(name)
         if isinstance(mesh, (str, os.PathLike)):
-            out.append((str(name), os.fspath(mesh)))
+            out.append((name, os.fspath(mesh), unit_of[name]))
             continue
+        if isinstance(mesh, np.ndarray):
+            mesh = (mesh, None)
         v, f = mesh
         v = _points(v, "template %r vertices" % (name,))
-        out.append((str(name), v, _faces(f, "template %r faces" % (name,), len(v))))
+        out.append((name, v, None if f is None else _faces(f, "template %r faces" % (name,), len(v)), unit_of[name]))
     return out
 
 
@@ -253,27 +267,30 @@ def _options(options) -> dict:
 def _result(d: dict, objects, run) -> ReconstructResult:
     return ReconstructResult(objects=objects, leftover=d["leftover"], ground=d["ground"], templates=d["templates"],
                              stats=d["stats"], timings=d["timings"], cloud_density=d["cloud_density"],
-                             cache_problem=d["cache_problem"], preset=d["preset"],
+                             cache_problem=d["cache_problem"], notes=list(d["notes"]), preset=d["preset"],
                              changed_options=[tuple(kv) for kv in d["changed_options"]], _native=run)
 
 
 def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
-                normals=None, prior_cache: str = "") -> ReconstructResult:
+                normals=None, prior_cache: str = "", units="auto") -> ReconstructResult:
     """Recognizes the templates in the cloud and keeps every object found (the automatic mode).
 
     cloud: a file path (read by the core, as the CLI reads it), a Cloud, or (N, 3) positions;
     normals (N, 3) pointing out of the objects (towards the scanner) come from ``normals``, else
     the Cloud's, else are estimated. templates: {name: path or (vertices (V, 3), faces (F, 3))},
-    or a sequence of (name, path) or (name, vertices, faces), in the cloud's units. options:
+    or a sequence of (name, path) or (name, vertices, faces); a point-cloud file, or faces None,
+    is a point-cloud template, meshed by the core. units: the templates' units, "auto" (read off
+    their size against the cloud's, reported in notes), "m", "cm", "mm", "in", "ft" or a factor,
+    or a dict {name: units}; poses map a template as given into the cloud. options:
     ReconstructOptions (or a dict of option keys). prior_cache: a prior library file;
     templates analyzed before with the same parameters are not analyzed again.
 
     The order is the core's: normals, prior analysis (Algorithm 1), density and noise,
     calibration on synthetic scans of each template, the scene loop, the solids. Raises
     ValueError for malformed arrays, InfermodError for an empty cloud, NaN values, an empty
-    template list, a template more than 100 times larger than the cloud, or bad options;
+    template list, a template no common unit makes fit the cloud, or bad options;
     Cancelled when progress returns False or raises."""
-    run = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates), _options(options),
+    run = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates, units), _options(options),
                                  str(prior_cache or ""), progress)
     d = run.run_all(progress)
     return _result(d, [FoundObject._from_native(o) for o in d["objects"]], run)
@@ -294,8 +311,8 @@ class Reconstructor:
     releases the GIL)."""
 
     def __init__(self, cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
-                 normals=None, prior_cache: str = ""):
-        self._native = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates), _options(options),
+                 normals=None, prior_cache: str = "", units="auto"):
+        self._native = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates, units), _options(options),
                                               str(prior_cache or ""), progress)
         self._kept = []
 

@@ -2,7 +2,9 @@
 // scene cloud and write one closed mesh per object found, with RESULT.json (docs/formats.md).
 // The work is one call into the core (reconstruct/reconstruction.h); this file turns arguments
 // into options and the result into lines on the terminal.
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -18,7 +20,7 @@ namespace {
 
 struct ReconstructArgs {
   std::string cloud, out, report, priors_cache, preset = "default", options_file, list_format;
-  std::vector<std::string> templates, sets;
+  std::vector<std::string> templates, sets, units;
   std::vector<std::pair<std::string, std::string>> user;  // (table key, text) of the user flags given
   bool list_options = false;
 };
@@ -88,14 +90,36 @@ int list_options(const ReconstructArgs& a) {
   return 0;
 }
 
+/// NAME=PATH, or PATH alone, named by its file's stem.
 std::vector<std::pair<std::string, std::string>> named_templates(const std::vector<std::string>& specs) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const std::string& spec : specs) {
     const auto eq = spec.find('=');
-    INFERMOD_CHECK(eq != std::string::npos && eq > 0 && eq + 1 < spec.size(), "--template " << spec << ": expected NAME=PATH");
+    if (eq == std::string::npos || std::filesystem::exists(spec)) {
+      const std::string stem = std::filesystem::path(spec).stem().string();
+      INFERMOD_CHECK(!stem.empty(), "--template " << spec << ": expected PATH or NAME=PATH");
+      out.emplace_back(stem, spec);
+      continue;
+    }
+    INFERMOD_CHECK(eq > 0 && eq + 1 < spec.size(), "--template " << spec << ": expected PATH or NAME=PATH");
     out.emplace_back(spec.substr(0, eq), spec.substr(eq + 1));
   }
   return out;
+}
+
+/// --units UNIT (every template) or NAME=UNIT (one), later ones winning.
+void apply_units(const std::vector<std::string>& specs, std::vector<TemplateInput>& templates) {
+  for (const std::string& spec : specs) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos) {
+      for (TemplateInput& t : templates) t.units = spec;
+      continue;
+    }
+    const std::string name = spec.substr(0, eq);
+    const auto it = std::find_if(templates.begin(), templates.end(), [&](const TemplateInput& t) { return t.name == name; });
+    INFERMOD_CHECK(it != templates.end(), "--units " << spec << ": no template is named " << name);
+    it->units = spec.substr(eq + 1);
+  }
 }
 
 void print_setup(const ReconstructResult& r) {
@@ -107,6 +131,7 @@ void print_setup(const ReconstructResult& r) {
     std::printf("template    %-16s %5d priors  delta %.4g  %7.3f s%s%s%s\n", t.name.c_str(), t.priors, t.delta, t.analysis_seconds,
                 t.priors_reused ? "  (cached)" : "", t.winding_flipped ? "  (faces were wound inward: flipped)" : "",
                 t.holes_filled ? ("  (" + std::to_string(t.holes_filled) + " holes closed)").c_str() : "");
+  for (const std::string& note : r.notes) std::printf("note        %s\n", note.c_str());
   if (s.noise > 0.0) std::printf("noise       sigma %.4g measured: normals and points smoothed, distance tests widened\n", s.noise);
   for (const TemplateSummary& t : r.templates)
     std::printf("tolerance   %-16s root %.4f ring %.4f  (%d correct of %d seeds on its own scan)\n", t.name.c_str(), t.start.root,
@@ -140,6 +165,7 @@ int run_reconstruct(const ReconstructArgs& a) {
   TerminalProgress progress;
   Stopwatch total;
   ReconstructionInput input = read_reconstruction_input(a.cloud, named_templates(a.templates));
+  apply_units(a.units, input.templates);
   input.priors_cache = a.priors_cache;
   std::printf("read        %9zu points  %7.3f s  (%s)\n", input.cloud.size(), total.seconds(), a.cloud.c_str());
   ReconstructResult r = reconstruct(std::move(input), options, progress);
@@ -178,7 +204,11 @@ Verb add_reconstruct_verb(CLI::App& app) {
   auto a = std::make_shared<ReconstructArgs>();
   auto* sub = app.add_subcommand("reconstruct", "Recognize templates in a scene cloud; one closed mesh per object found");
   sub->add_option("cloud", a->cloud, "Scene point cloud (.ply .pcd .xyz ...); normals are estimated when absent")->check(CLI::ExistingFile);
-  sub->add_option("--template", a->templates, "NAME=PATH of a template mesh (.obj .ply), in the cloud's units; repeat for several");
+  sub->add_option("--template", a->templates,
+                  "PATH or NAME=PATH of a template: a mesh (.obj .ply) or a point cloud of the object (.pcd .ply .xyz ...); repeat for several");
+  sub->add_option("--units", a->units,
+                  "Units of the templates: auto (from their size), m, cm, mm, in, ft or a factor; NAME=UNIT for one template")
+      ->type_name("UNIT");
   sub->add_option("--out", a->out, "Output folder for the meshes and RESULT.json");
   sub->add_option("--report", a->report, "RESULT.json path (default OUT/RESULT.json)");
   sub->add_option("--priors-cache", a->priors_cache, "Prior library file: templates analyzed before are not analyzed again");

@@ -105,20 +105,25 @@ void read_cloud(const py::object& cloud, ReconstructionInput& in) {
   }
 }
 
-/// The templates: (name, path) or (name, vertices, faces) each.
+/// The templates: (name, path[, units]) or (name, vertices, faces or None[, units]) each; no
+/// faces is a point-cloud template.
 void read_templates(const py::list& templates, ReconstructionInput& in) {
   for (std::size_t i = 0; i < py::len(templates); ++i) {
     const py::tuple t = templates[i].cast<py::tuple>();
-    INFERMOD_CHECK(t.size() == 2 || t.size() == 3, "template " << i << " must be (name, path) or (name, vertices, faces)");
+    INFERMOD_CHECK(t.size() >= 2 && t.size() <= 4,
+                   "template " << i << " must be (name, path[, units]) or (name, vertices, faces[, units])");
     const std::string name = t[0].cast<std::string>();
-    if (t.size() == 2) {
-      in.templates.push_back(read_template(name, t[1].cast<std::string>()));
+    if (py::isinstance<py::str>(t[1])) {
+      INFERMOD_CHECK(t.size() <= 3, "template " << name << ": (name, path) takes one more item at most, the units");
+      in.templates.push_back(read_template(name, t[1].cast<std::string>(), t.size() == 3 ? t[2].cast<std::string>() : "auto"));
       continue;
     }
+    INFERMOD_CHECK(t.size() >= 3, "template " << name << ": give (name, vertices, faces), with faces None for a point cloud");
     TemplateInput ti;
     ti.name = name;
     ti.mesh.vertices = points_from_array(t[1].cast<py::array>(), ("template " + name + " vertices").c_str());
-    ti.mesh.faces = faces_from_array(t[2].cast<py::array>(), "template " + name + " faces");
+    if (!t[2].is_none()) ti.mesh.faces = faces_from_array(t[2].cast<py::array>(), "template " + name + " faces");
+    if (t.size() == 4) ti.units = t[3].cast<std::string>();
     in.templates.push_back(std::move(ti));
   }
 }
@@ -229,10 +234,12 @@ class Reconstructor {
       tm["calibration_seeds"] = t.calibration_seeds, tm["calibration_matches"] = t.calibration_matches;
       tm["priors"] = t.priors, tm["priors_reused"] = t.priors_reused, tm["winding_flipped"] = t.winding_flipped;
       tm["holes_filled"] = t.holes_filled, tm["delta"] = t.delta, tm["diameter"] = t.diameter, tm["analysis_seconds"] = t.analysis_seconds;
+      tm["unit_scale"] = t.unit_scale, tm["units"] = t.units, tm["from_points"] = t.from_points;
       templates.append(tm);
     }
     d["templates"] = templates;
     d["cache_problem"] = r.cache_problem;
+    d["notes"] = r.notes;
     d["preset"] = r.preset;
     d["changed_options"] = r.changed_options;
     return d;

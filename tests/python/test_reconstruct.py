@@ -181,8 +181,8 @@ def test_bad_input(cloud, templates):
     with pytest.raises(core.InfermodError, match="template list is empty"):
         core.reconstruct(cloud, {})
     v, f = templates["BigBox"]
-    with pytest.raises(core.InfermodError, match="more than 100 times larger than the cloud"):
-        core.reconstruct(cloud, {"Huge": (v * 1000, f)})
+    with pytest.raises(core.InfermodError, match="no common unit makes it fit; state its units"):
+        core.reconstruct(cloud, {"Huge": (v * 1e7, f)})
     with pytest.raises(ValueError, match="template 'BigBox' faces names vertex 8"):
         core.reconstruct(cloud, {"BigBox": (v, f + 1)})
     with pytest.raises(ValueError, match="cloud normals has 3 rows"):
@@ -260,3 +260,55 @@ def test_cli_and_python_write_the_same_result(tmp_path, templates):
     for o in from_cli["objects"]:
         assert (tmp_path / "cli" / o["mesh"]).read_bytes() == (tmp_path / "python" / o["mesh"]).read_bytes()
 
+
+
+def closed_edges(faces):
+    """True when every edge of the triangles is shared by exactly two of them."""
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return bool(np.all(counts == 2))
+
+
+def box_surface_points(size, count, seed):
+    """count points spread evenly over the surface of a box centered on the origin (a scan of
+    the whole object, without normals)."""
+    rng = np.random.default_rng(seed)
+    h = np.asarray(size, np.float64) / 2
+    areas = np.array([h[1] * h[2], h[1] * h[2], h[0] * h[2], h[0] * h[2], h[0] * h[1], h[0] * h[1]])
+    face = rng.choice(6, size=count, p=areas / areas.sum())
+    p = rng.uniform(-1, 1, size=(count, 3)) * h
+    axis, side = face // 2, np.where(face % 2 == 0, -1.0, 1.0)
+    p[np.arange(count), axis] = side * h[axis]
+    return p.astype(np.float32)
+
+
+def test_a_template_in_millimeters_is_recognized_by_its_size(cloud, templates):
+    mm = {n: (v * 1000, f) for n, (v, f) in templates.items()}
+    r = core.reconstruct(cloud, mm, options=core.ReconstructOptions(build_solids=False))
+    assert sum("read as millimeters (x 0.001)" in n for n in r.notes) == 2, r.notes
+    assert all(t["unit_scale"] == pytest.approx(0.001) and t["units"] == "size" for t in r.templates)
+    assert len(r.objects) == len(scene.INSTANCES)
+    for o in r.objects:  # a pose takes the file's millimeters into the cloud's meters
+        assert np.cbrt(np.linalg.det(o.pose[:3, :3])) == pytest.approx(0.001, rel=1e-6)
+    assert_matches_truth([(o.template, o.pose @ np.diag([1000.0, 1000.0, 1000.0, 1.0])) for o in r.objects])
+    given = core.reconstruct(cloud, mm, options=core.ReconstructOptions(build_solids=False, max_objects=1), units="mm")
+    assert all(t["units"] == "given" for t in given.templates) and not any("read as" in n for n in given.notes)
+    with pytest.raises(core.InfermodError, match="BigBox with units m is .* check the units"):
+        core.reconstruct(cloud, mm, units={"BigBox": "m"})
+    with pytest.raises(core.InfermodError, match="expected m, dm, cm, mm, in, ft or a positive factor, got 'furlong'"):
+        core.reconstruct(cloud, mm, units="furlong")
+    with pytest.raises(ValueError, match="units names templates that are not given: Bigbox"):
+        core.reconstruct(cloud, mm, units={"Bigbox": "mm"})
+
+
+def test_a_point_cloud_template_is_meshed_and_its_solids_are_closed(cloud):
+    points = {n: (box_surface_points(size, 4000, i), None) for i, (n, size) in enumerate(scene.BOXES.items())}
+    r = core.reconstruct(cloud, points)
+    assert sum("a point cloud of 4000 points, meshed" in n for n in r.notes) == 2, r.notes
+    assert all(t["from_points"] == 4000 for t in r.templates)
+    assert len(r.objects) == len(scene.INSTANCES)
+    assert_matches_truth([(o.template, o.pose) for o in r.objects])
+    for o in r.objects:
+        assert len(o.faces) > 0 and closed_edges(o.faces), "%s: the solid is not closed" % o.template
+    with pytest.raises(core.InfermodError, match="is a point cloud of 150 points; at least 200 are needed"):
+        core.reconstruct(cloud, {"Few": (box_surface_points((0.1, 0.1, 0.1), 150, 9), None)})

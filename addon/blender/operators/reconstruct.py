@@ -52,7 +52,7 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
 
     def job(self, context):
         self._t0 = time.perf_counter()
-        inputs = self._inputs = rs.gather(context, self._template_collection(context))
+        inputs = self._inputs = rs.gather(context, self._template_collection(context), self.units)
         options, prior_cache = self._options(), cache_path() if self.use_cache else ""
         if self.step:
             return self._step_mode(context.scene, partial(_reconstructor, inputs, options, prior_cache))
@@ -62,6 +62,8 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
         global last_result, last_seconds
         coll, made = rs.build_output(context, self._inputs, result.objects, self.output)
         last_result, last_seconds = result, time.perf_counter() - self._t0
+        for note in result.notes:
+            self.report({'INFO'}, note)
         for o in result.objects:
             if o.solid_error:
                 self.report({'WARNING'}, "%s: no solid (%s); the template's mesh is used" % (o.template, o.solid_error))
@@ -110,13 +112,13 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
 
 def _reconstruct(inputs, options, prior_cache, progress):
     return core.reconstruct(inputs.positions, inputs.templates, options, progress, normals=inputs.normals,
-                            prior_cache=prior_cache)
+                            prior_cache=prior_cache, units=inputs.units or "auto")
 
 
 def _reconstructor(inputs, options, prior_cache, progress):
     """Step mode's start: the analysis and calibration of reconstruct()."""
     return core.Reconstructor(inputs.positions, inputs.templates, options, progress, normals=inputs.normals,
-                              prior_cache=prior_cache)
+                              prior_cache=prior_cache, units=inputs.units or "auto")
 
 
 def _answer(rec, obj, accept, progress):

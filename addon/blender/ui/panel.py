@@ -62,6 +62,7 @@ class INFERMOD_PT_main(bpy.types.Panel):
         box = layout.box()
         box.label(text="Reconstruct (active point cloud)", icon='MOD_BUILD')
         box.prop(settings, "templates")
+        box.prop(settings, "units")
         row = box.row(align=True)
         row.prop(settings, "output", expand=True)
         box.prop(settings, "removal")

@@ -13,7 +13,9 @@
 
 namespace infermod {
 
-bool orient_mesh_outward(Mesh& mesh) {
+namespace {
+
+double signed_volume_times_6(const Mesh& mesh) {
   double volume = 0.0;
   for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f) {
     const Eigen::Vector3d a = mesh.vertices.row(mesh.faces(f, 0)).cast<double>();
@@ -21,7 +23,18 @@ bool orient_mesh_outward(Mesh& mesh) {
     const Eigen::Vector3d c = mesh.vertices.row(mesh.faces(f, 2)).cast<double>();
     volume += a.dot(b.cross(c));
   }
-  if (volume >= 0.0) return false;
+  return volume;
+}
+
+}  // namespace
+
+bool orient_mesh_outward(Mesh& mesh) {
+  // The signed volume of an open surface depends on where the origin is (a sheet scanned from
+  // a camera at the origin always reads negative), so an open mesh is judged with its boundary
+  // loops closed.
+  Mesh closed = mesh;
+  fill_boundary_loops(closed);
+  if (signed_volume_times_6(closed) >= 0.0) return false;
   mesh.faces.col(1).swap(mesh.faces.col(2));
   if (mesh.vertex_normals.rows() == mesh.vertices.rows()) mesh.vertex_normals = -mesh.vertex_normals;
   return true;

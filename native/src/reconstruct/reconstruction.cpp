@@ -1,7 +1,9 @@
 #include "infermod/reconstruct/reconstruction.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -10,14 +12,12 @@
 #include "infermod/io/read_file.h"
 #include "infermod/priors/prior_library.h"
 #include "infermod/reconstruct/option_table.h"
+#include "infermod/reconstruct/point_template.h"
 #include "infermod/reconstruct/scene_loop.h"
+#include "infermod/reconstruct/template_units.h"
 
 namespace infermod {
 namespace {
-
-/// A template this much larger than the cloud is in other units: calibration would scan it at
-/// the cloud's density, millions of points.
-constexpr double kMaxTemplateToCloud = 100.0;
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -26,19 +26,22 @@ void check_input(const ReconstructionInput& in) {
   INFERMOD_CHECK(in.cloud.size() > 0, "reconstruct: the point cloud " << (in.cloud_source.empty() ? "" : in.cloud_source + " ") << "is empty");
   validate_point_cloud(in.cloud, "point cloud");
   INFERMOD_CHECK(!in.templates.empty(), "reconstruct: the template list is empty");
-  const double extent = (in.cloud.positions.colwise().maxCoeff() - in.cloud.positions.colwise().minCoeff()).norm();
   std::set<std::string> names;
   for (const auto& t : in.templates) {
     INFERMOD_CHECK(!t.name.empty(), "reconstruct: a template needs a name");
     INFERMOD_CHECK(names.insert(t.name).second, "reconstruct: the template name '" << t.name << "' is given twice");
-    INFERMOD_CHECK(t.mesh.vertices.rows() > 0 && t.mesh.faces.rows() > 0, "template " << t.name << " has no faces; a mesh is needed");
+    if (t.units != "auto") parse_template_units(t.units);
+    if (t.mesh.faces.rows() == 0) {
+      INFERMOD_CHECK(static_cast<std::size_t>(t.mesh.vertices.rows()) >= kMinTemplatePoints,
+                     "template " << t.name << " is a point cloud of " << t.mesh.vertices.rows() << " points; at least "
+                                 << kMinTemplatePoints << " are needed to mesh it (or give a mesh)");
+      continue;
+    }
     validate_mesh(t.mesh, ("template " + t.name).c_str());
-    const double d = (t.mesh.vertices.colwise().maxCoeff() - t.mesh.vertices.colwise().minCoeff()).norm();
-    INFERMOD_CHECK(d <= kMaxTemplateToCloud * std::max(extent, 1e-12),
-                   "template " << t.name << " (diameter " << d << ") is more than 100 times larger than the cloud (extent " << extent
-                               << "): check the units");
   }
 }
+
+double diagonal_of(const Points& p) { return (p.colwise().maxCoeff() - p.colwise().minCoeff()).cast<double>().norm(); }
 
 TemplateSummary summary_of(const TemplateModel& m, const std::string& source, const Tolerances& start) {
   TemplateSummary t;
@@ -53,10 +56,38 @@ TemplateSummary summary_of(const TemplateModel& m, const std::string& source, co
   return t;
 }
 
+const char* to_string(UnitSource s) {
+  switch (s) {
+    case UnitSource::Given: return "given";
+    case UnitSource::Same: return "same";
+    case UnitSource::Size: return "size";
+  }
+  return "?";
+}
+
 }  // namespace
 
-TemplateInput read_template(const std::string& name, const std::string& path) {
-  return {name, read_mesh(path), std::filesystem::absolute(path).string()};
+TemplateInput read_template(const std::string& name, const std::string& path, const std::string& units) {
+  TemplateInput t;
+  t.name = name;
+  t.source = std::filesystem::absolute(path).string();
+  t.units = units;
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".obj") {
+    t.mesh = read_mesh(path);
+    return t;
+  }
+  CloudFile file = read_point_cloud(path);
+  t.mesh.vertices = std::move(file.cloud.positions);
+  t.mesh.faces = std::move(file.faces);
+  if (t.mesh.faces.rows() > 0) {
+    t.mesh.vertex_normals = std::move(file.cloud.normals);
+  } else {
+    t.normals = std::move(file.cloud.normals);
+    t.viewpoint = file.cloud.viewpoint;
+  }
+  return t;
 }
 
 ReconstructionInput read_reconstruction_input(const std::string& cloud_path,
@@ -73,6 +104,10 @@ ReconstructionInput read_reconstruction_input(const std::string& cloud_path,
 
 struct Reconstruction::State {
   ReconstructionInput input;
+  std::vector<TemplateUnits> units;        // per template: file units -> cloud units
+  std::vector<std::size_t> from_points;    // per template: points it was meshed from (0: a mesh)
+  std::vector<std::shared_ptr<const Mesh>> point_meshes;
+  std::vector<std::string> notes;
   ReconstructOptions asked;    // as given
   ReconstructOptions options;  // as run: the analysis seed and the noise resolved
   std::vector<TemplateModel> models;
@@ -106,12 +141,59 @@ struct Reconstruction::State {
     setup.analysis = since(t);
   }
 
+  /// Point-cloud templates meshed, every template brought to the cloud's units.
+  void condition_templates(double density, Progress& progress) {
+    const double extent = diagonal_of(input.cloud.positions);
+    const double spacing = density > 0.0 ? 1.0 / std::sqrt(density) : 0.0;
+    for (TemplateInput& t : input.templates) {
+      std::size_t points = 0;
+      std::shared_ptr<const Mesh> made;
+      if (t.mesh.faces.rows() == 0) {
+        progress.step(0.0, "meshing point template " + t.name);
+        PointCloud pc;
+        pc.positions = t.mesh.vertices;
+        pc.normals = t.normals;
+        pc.viewpoint = t.viewpoint;
+        points = pc.size();
+        t.mesh = mesh_point_template(t.name, std::move(pc), progress);
+        made = std::make_shared<const Mesh>(t.mesh);
+        notes.push_back("template " + t.name + ": a point cloud of " + std::to_string(points) + " points, meshed (" +
+                        std::to_string(t.mesh.faces.rows()) + " faces)");
+      }
+      const double d = diagonal_of(t.mesh.vertices);
+      const TemplateUnits u = t.units == "auto" ? template_units_from_size(t.name, d, extent, spacing) : parse_template_units(t.units);
+      INFERMOD_CHECK(u.source != UnitSource::Given || d * u.scale <= 100.0 * extent,
+                     "template " << t.name << " with units " << t.units << " is " << d * u.scale << " across, more than 100 times the cloud's extent "
+                                 << extent << ": check the units");
+      if (u.source != UnitSource::Same) notes.push_back(describe_template_units(t.name, u, d, extent));
+      if (u.scale != 1.0) t.mesh.vertices *= static_cast<float>(u.scale);
+      units.push_back(u);
+      from_points.push_back(points);
+      point_meshes.push_back(made);
+    }
+  }
+
+  /// Poses as reported (template file -> cloud) and as the loop keeps them (cloud units -> cloud).
+  ReconstructedObject reported(ReconstructedObject o) const {
+    o.pose.scale *= units[static_cast<std::size_t>(o.model)].scale;
+    return o;
+  }
+  ReconstructedObject internal(ReconstructedObject o) const {
+    o.pose.scale /= units[static_cast<std::size_t>(o.model)].scale;
+    return o;
+  }
+
   void calibrate(double density, Progress& progress) {
     const auto t = Clock::now();
     progress.step(0.3, "calibrating tolerances");
     // Calibration scans the templates with the cloud's noise: it is measured once, here.
     options.prepare.noise = scene_noise(input.cloud, models, options.prepare, options.seed);
     calibrate_tolerances(models, density, options, progress);
+    for (const TemplateModel& m : models)
+      if (m.calibration_matches < options.calibrate.min_matches)
+        notes.push_back("template " + m.name + ": calibration found " + std::to_string(m.calibration_matches) + " correct of " +
+                        std::to_string(m.calibration_seeds) + " seeds on its own scan (needs " + std::to_string(options.calibrate.min_matches) +
+                        "); its tolerances fell back to calibrate.fallback_tolerance " + option_text(get_option(options, "calibrate.fallback_tolerance")));
     setup.calibration = since(t);
   }
 };
@@ -126,12 +208,13 @@ Reconstruction::Reconstruction(ReconstructionInput input, const ReconstructOptio
   s.asked = s.options = options;
   s.options.templates.analysis.seed = options.seed;  // one seed for the analysis and the search
   if (options.prepare.viewpoint) s.input.cloud.viewpoint = options.prepare.viewpoint;
-  s.estimate_normals(progress);
   double density = 0.0;
   {
     const KdTree tree(s.input.cloud.positions);
     density = measure_cloud_density(s.input.cloud.positions, tree, s.options.seed);
   }
+  s.condition_templates(density, progress);
+  s.estimate_normals(progress);
   s.prepare_templates(density, progress);
   s.calibrate(density, progress);
   progress.step(0.6, "indexing the cloud");
@@ -141,25 +224,43 @@ Reconstruction::Reconstruction(ReconstructionInput input, const ReconstructOptio
 
 Reconstruction::~Reconstruction() = default;
 
-std::optional<ReconstructedObject> Reconstruction::next(Progress& progress) { return state_->loop->next(progress); }
-void Reconstruction::accept(ReconstructedObject object) { state_->loop->accept(std::move(object)); }
-void Reconstruction::reject(const ReconstructedObject& object) { state_->loop->reject(object); }
-const std::vector<ReconstructedObject>& Reconstruction::kept() const { return state_->loop->kept(); }
+std::optional<ReconstructedObject> Reconstruction::next(Progress& progress) {
+  std::optional<ReconstructedObject> o = state_->loop->next(progress);
+  if (o) o = state_->reported(std::move(*o));
+  return o;
+}
+void Reconstruction::accept(ReconstructedObject object) { state_->loop->accept(state_->internal(std::move(object))); }
+void Reconstruction::reject(const ReconstructedObject& object) { state_->loop->reject(state_->internal(object)); }
+std::vector<ReconstructedObject> Reconstruction::kept() const {
+  std::vector<ReconstructedObject> out;
+  for (const ReconstructedObject& o : state_->loop->kept()) out.push_back(state_->reported(o));
+  return out;
+}
 const ReconstructOptions& Reconstruction::options() const { return state_->options; }
 
 ObjectSolid Reconstruction::build_solid(const ReconstructedObject& object, Progress& progress) const {
   const State& s = *state_;
-  return build_object_solid(s.models[static_cast<std::size_t>(object.model)], object.structure, object.pose, s.options.solid.object, progress);
+  const ReconstructedObject o = s.internal(object);
+  return build_object_solid(s.models[static_cast<std::size_t>(o.model)], o.structure, o.pose, s.options.solid.object, progress);
 }
 
 void Reconstruction::build_solids(std::vector<ReconstructedObject>& objects, Progress& progress) const {
+  for (ReconstructedObject& o : objects) o = state_->internal(std::move(o));
   infermod::build_solids(objects, state_->models, state_->options.solid.object, progress);
+  for (ReconstructedObject& o : objects) o = state_->reported(std::move(o));
 }
 
 ReconstructResult Reconstruction::result() const {
   const State& s = *state_;
   ReconstructResult r = s.loop->result();
-  for (std::size_t i = 0; i < s.models.size(); ++i) r.templates[i] = summary_of(s.models[i], s.input.templates[i].source, r.templates[i].start);
+  for (ReconstructedObject& o : r.objects) o = s.reported(std::move(o));
+  for (std::size_t i = 0; i < s.models.size(); ++i) {
+    TemplateSummary& t = r.templates[i];
+    t = summary_of(s.models[i], s.input.templates[i].source, t.start);
+    t.unit_scale = s.units[i].scale, t.units = to_string(s.units[i].source);
+    t.from_points = s.from_points[i], t.point_mesh = s.point_meshes[i];
+  }
+  r.notes = s.notes;
   r.cloud_source = s.input.cloud_source;
   r.cache_problem = s.cache_problem;
   r.stats.normals_estimated = s.normals_estimated;

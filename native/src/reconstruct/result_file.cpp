@@ -34,7 +34,16 @@ ResultFields template_details(const TemplateSummary& t) {
           {"calibration_matches", std::int64_t{t.calibration_matches}},
           {"priors", std::int64_t{t.priors}},
           {"delta", t.delta},
-          {"diameter", t.diameter}};
+          {"diameter", t.diameter},
+          {"unit_scale", t.unit_scale},
+          {"units", t.units},
+          {"from_points", static_cast<std::int64_t>(t.from_points)}};
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const std::string& l : lines) out += (out.empty() ? "" : "\n") + l;
+  return out;
 }
 
 ResultFields option_fields(const ReconstructResult& r) {
@@ -68,6 +77,7 @@ RecognitionResult result_file_contents(const ReconstructResult& r, const std::ve
   out.summary = {{"leftover_points", static_cast<std::int64_t>(r.leftover.size())},
                  {"ground_points", static_cast<std::int64_t>(r.ground.size())},
                  {"cloud_density", r.cloud_density}};
+  if (!r.notes.empty()) out.summary.emplace_back("notes", joined(r.notes));
   out.sections = {{"stats", stat_fields(r.stats)}, {"timings_s", timing_fields(r.timings)}, {"options", option_fields(r)}};
   return out;
 }
@@ -89,7 +99,18 @@ std::string write_reconstruction(const ReconstructResult& r, const std::string& 
     write_ply(file.string(), v, o.solid->mesh.faces, PlyEncoding::BinaryLittleEndian);
     names[i] = fs::proximate(fs::absolute(file), report_folder).generic_string();
   }
-  write_result(path, result_file_contents(r, names));
+  RecognitionResult contents = result_file_contents(r, names);
+  // A point-cloud template is written as the mesh made of it, so that eval can score against it.
+  for (std::size_t i = 0; i < r.templates.size(); ++i) {
+    const TemplateSummary& t = r.templates[i];
+    if (!t.point_mesh) continue;
+    const fs::path file = fs::path(folder) / ("template_" + t.name + ".ply");
+    PointCloud v;
+    v.positions = t.point_mesh->vertices;
+    write_ply(file.string(), v, t.point_mesh->faces, PlyEncoding::BinaryLittleEndian);
+    contents.templates[i].path = fs::proximate(fs::absolute(file), report_folder).generic_string();
+  }
+  write_result(path, contents);
   return path;
 }
 

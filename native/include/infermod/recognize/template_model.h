@@ -59,8 +59,9 @@ struct TemplateModel {
   double analysis_seconds = 0.0;
 };
 
-/// Flips every face when the signed volume of the mesh is negative (faces wound inward, as in
-/// the Stanford bunny's bun_zipper.ply), so that face normals point out of the object. Returns
+/// Flips every face when the signed volume of the mesh, with its boundary loops closed, is
+/// negative (faces wound inward, as in the Stanford bunny's bun_zipper.ply), so that face
+/// normals point out of the object; an open sheet counts as the solid its loops close. Returns
 /// whether it flipped. Recognition compares cloud normals (pointing at the scanner, i.e. out
 /// of objects) with template normals, so an inward template could never match.
 bool orient_mesh_outward(Mesh& mesh);

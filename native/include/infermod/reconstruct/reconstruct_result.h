@@ -1,6 +1,7 @@
 #pragma once
 // What a Reconstruct run found, left, counted and timed. The same names serve RESULT.json, the
 // Python binding and the CLI's summary (stat_fields, timing_fields).
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,7 +51,11 @@ struct TemplateSummary {
   bool priors_reused = false;         ///< from the prior cache
   bool winding_flipped = false;       ///< its faces were wound inward
   int holes_filled = 0;
-  double delta = 0.0, diameter = 0.0, analysis_seconds = 0.0;
+  double delta = 0.0, diameter = 0.0, analysis_seconds = 0.0;  ///< delta and diameter in the cloud's units
+  double unit_scale = 1.0;            ///< file units -> cloud units (template_units.h)
+  std::string units;                  ///< how that was decided: "given", "same" or "size"
+  std::size_t from_points = 0;        ///< > 0: a point-cloud template of this many points, meshed
+  std::shared_ptr<const Mesh> point_mesh;  ///< that mesh, in the file's units (for RESULT.json and eval)
 };
 
 struct ReconstructResult {
@@ -61,6 +66,7 @@ struct ReconstructResult {
   double cloud_density = 0.0;       ///< points per unit area of the cloud recognition ran on
   std::string cloud_source;         ///< the file the cloud was read from ("" = given as arrays)
   std::string cache_problem;        ///< why an existing prior cache was not used ("" = fine or none)
+  std::vector<std::string> notes;   ///< what the run decided for the user or gave up on (a unit factor, a calibration fallback), one line each
   std::string preset;               ///< the options' preset ...
   std::vector<std::pair<std::string, std::string>> changed_options;  ///< ... and the options set otherwise (key, value as text)
   ReconstructStats stats;

@@ -19,8 +19,11 @@ namespace infermod {
 
 struct TemplateInput {
   std::string name;    ///< unique; names the objects found
-  Mesh mesh;           ///< in the cloud's units
+  Mesh mesh;           ///< in its file's units (see units); no faces = a point-cloud template, meshed at setup
+  Points normals;      ///< a point-cloud template's normals (#P by 3, pointing out), or none (estimated)
+  std::optional<Eigen::Vector3f> viewpoint;  ///< where a point-cloud template was scanned from, if known
   std::string source;  ///< the file it was read from, for the report ("" = given as arrays)
+  std::string units = "auto";  ///< the file's units: auto (read off its size against the cloud's), m, dm, cm, mm, in, ft, or a factor
 };
 
 struct ReconstructionInput {
@@ -30,21 +33,26 @@ struct ReconstructionInput {
   std::string priors_cache;      ///< prior library file: templates analyzed before are not analyzed again ("" = none)
 };
 
-/// A template read from a mesh file (io/read_file.h), its absolute path recorded.
-TemplateInput read_template(const std::string& name, const std::string& path);
+/// A template read from a mesh file, or from a point-cloud file (.pcd, .xyz, a PLY without
+/// faces: meshed at setup, point_template.h), its absolute path recorded (io/read_file.h).
+TemplateInput read_template(const std::string& name, const std::string& path, const std::string& units = "auto");
 
 /// Reads the cloud and the templates (name, path) from files (io/read_file.h), recording their
 /// absolute paths. Throws Error naming the file for a bad one, or a name given twice.
 ReconstructionInput read_reconstruction_input(const std::string& cloud_path,
                                               const std::vector<std::pair<std::string, std::string>>& templates);
 
+/// The reported poses map a template as given (in its file's units) into the cloud; inside,
+/// the scene loop works on templates brought to the cloud's units. accept, reject and
+/// build_solid take objects as next() gave them.
+
 /// The job one object at a time: the constructor does the setup, next() proposes, the caller
 /// accepts or rejects (the dissertation's semi-automatic mode); reconstruct() keeps them all.
 class Reconstruction {
  public:
-  /// Throws Error for an empty cloud, NaN values, no templates, a template without faces, a
-  /// template more than 100 times larger than the cloud (checked before any analysis: the
-  /// units are likely wrong), or bad options; Cancelled via progress.
+  /// Throws Error for an empty cloud, NaN values, no templates, a degenerate template, a
+  /// point-cloud template too small to mesh, a template no common unit makes fit the cloud
+  /// (checked before any analysis, template_units.h), or bad options; Cancelled via progress.
   Reconstruction(ReconstructionInput input, const ReconstructOptions& options, Progress& progress = no_progress());
   ~Reconstruction();
 
@@ -55,7 +63,7 @@ class Reconstruction {
   ObjectSolid build_solid(const ReconstructedObject& object, Progress& progress = no_progress()) const;
   /// Builds the solids of objects, in parallel (build_solids.h).
   void build_solids(std::vector<ReconstructedObject>& objects, Progress& progress = no_progress()) const;
-  const std::vector<ReconstructedObject>& kept() const;
+  std::vector<ReconstructedObject> kept() const;
   /// Everything so far: the kept objects (with the solids they carry), templates, stats, timings.
   ReconstructResult result() const;
   const ReconstructOptions& options() const;
