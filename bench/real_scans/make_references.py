@@ -197,18 +197,24 @@ class Model:
         self.diameter = float(np.max(np.linalg.norm(self.verts[:, None] - self.verts[None, ::40], axis=2)))
 
 
-def point_to_plane_step(src, dst, dst_n):
-    """Small-angle least squares: R, t minimizing sum ((R src + t - dst) . n)^2."""
+def point_to_plane_step(src, dst, dst_n, w=None):
+    """Small-angle least squares: R, t minimizing sum w ((R src + t - dst) . n)^2."""
     A = np.hstack([np.cross(src, dst_n), dst_n])
     b = np.einsum("ij,ij->i", dst - src, dst_n)
+    if w is not None:
+        A = A * np.sqrt(w)[:, None]
+        b = b * np.sqrt(w)
     x, *_ = np.linalg.lstsq(A, b, rcond=None)
     R = rotation_about(x[:3], np.linalg.norm(x[:3])) if np.linalg.norm(x[:3]) > 1e-12 else np.eye(3)
     return R, x[3:]
 
 
-def icp(model, pose, tgt, tgt_n, tree, bounds, iters_each=10, trim=0.9, facing_only=True):
+def icp(model, pose, tgt, tgt_n, tree, bounds, iters_each=10, trim=0.9, facing_only=True, contact=None,
+        contact_share=0.2, full=None):
     """Trimmed point-to-plane ICP of the model's camera-facing samples onto the target points.
-    bounds: the successive maximum correspondence distances."""
+    bounds: the successive maximum correspondence distances. contact: a plane (n, d) the object
+    rests on: the model's lowest samples (of `full`, the whole model's samples, within 2 mm of
+    its lowest point) are pulled onto it, with contact_share of the data term's total weight."""
     pose = pose.copy()
     for bound in bounds:
         for _ in range(iters_each):
@@ -223,7 +229,19 @@ def icp(model, pose, tgt, tgt_n, tree, bounds, iters_each=10, trim=0.9, facing_o
             keep = np.nonzero(ok)[0]
             if trim < 1:
                 keep = keep[np.argsort(dist[keep])[: max(20, int(trim * len(keep)))]]
-            R, t = point_to_plane_step(p[keep], tgt[j[keep]], tgt_n[j[keep]])
+            src, dst, dn = p[keep], tgt[j[keep]], tgt_n[j[keep]]
+            w = np.ones(len(src))
+            if contact is not None:
+                cn, cd = contact
+                allp = tf.transform(pose, full)
+                h = allp @ cn + cd
+                low = allp[h < h.min() + 0.002]
+                hl = low @ cn + cd
+                src = np.vstack([src, low])
+                dst = np.vstack([dst, low - hl[:, None] * cn])
+                dn = np.vstack([dn, np.tile(cn, (len(low), 1))])
+                w = np.concatenate([w, np.full(len(low), contact_share * len(keep) / len(low))])
+            R, t = point_to_plane_step(src, dst, dn, w)
             step = np.eye(4)
             step[:3, :3] = R
             step[:3, 3] = t
@@ -285,7 +303,7 @@ def search(frame, intr, model, seg_pts, seg_n, starts=240, seed=0, max_points=20
     return results
 
 
-def refine(frame, intr, model, pose, seg_pts, seg_n):
+def refine(frame, intr, model, pose, seg_pts, seg_n, contact=None):
     tree = cKDTree(seg_pts)
     pose, _ = icp(model, pose, seg_pts, seg_n, tree, bounds=[0.02, 0.01, 0.006, 0.004], iters_each=15, trim=0.9)
     # last rounds only on the unhidden camera-facing samples (self-occlusion by the z-buffer)
@@ -295,7 +313,8 @@ def refine(frame, intr, model, pose, seg_pts, seg_n):
         vis = facing & self_ok & unocc
         sub = Model.__new__(Model)
         sub.samples, sub.normals = model.samples[vis], model.normals[vis]
-        pose, _ = icp(sub, pose, seg_pts, seg_n, tree, bounds=[0.004], iters_each=15, trim=0.9, facing_only=False)
+        pose, _ = icp(sub, pose, seg_pts, seg_n, tree, bounds=[0.004], iters_each=15, trim=0.9, facing_only=False,
+                      contact=contact, full=model.samples)
     return pose
 
 
@@ -364,7 +383,20 @@ def overlay(color_png, intr, posed_models, out_png, scale=2):
     Image.fromarray(arr).save(out_png)
 
 
-def build_frame(key, overlays_dir, starts, verbose=True):
+# Objects not standing on the table (no contact term): the soup can of frame 2 stands on the
+# potted meat can.
+RESTS_ON_TABLE = {("000002", "tomato_soup_can"): False}
+
+
+def pose_change(a, b, model):
+    """(mean displacement of the model's vertices in mm, rotation angle in degrees) from a to b."""
+    d = np.linalg.norm(tf.transform(a, model.verts) - tf.transform(b, model.verts), axis=1).mean()
+    R = a[:3, :3].T @ b[:3, :3]
+    ang = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1)))
+    return [round(1000 * float(d), 2), round(float(ang), 2)]
+
+
+def build_frame(key, overlays_dir, starts, verbose=True, contact=False):
     ply = os.path.join(DATA, "tabletop", "tabletop_%s.ply" % key)
     frame = tf.read_frame(ply)
     intr, resid = tf.fit_intrinsics(frame["xyz"], frame["uv"])
@@ -382,6 +414,23 @@ def build_frame(key, overlays_dir, starts, verbose=True):
         best = res[0]
         pose = refine(frame, intr, model, best[2], seg, seg_n)
         m = measure(frame, intr, model, pose, table)
+        if RESTS_ON_TABLE.get((key, name), True):
+            # the same refinement with the object's lowest points pulled onto the table: how far
+            # the pose moves when the physical contact is enforced is a measure of how well the
+            # depth alone fixes it
+            plane = local_table(frame, table, tf.transform(pose, model.dense))
+            pose_c = refine(frame, intr, model, pose, seg, seg_n, contact=plane)
+            mc = measure(frame, intr, model, pose_c, table)
+            variant = {k: mc[k] for k in ("median_frame_to_model_mm", "facing_unhidden_within_5mm",
+                                          "median_facing_unhidden_to_frame_mm", "table_gap_mm")}
+            variant["pose_change_mm_deg"] = pose_change(pose, pose_c, model)
+            if contact:
+                variant = {k: m[k] for k in variant if k in m}
+                m.update(mc)
+                pose = pose_c
+                m["without_contact"] = variant
+            else:
+                m["with_table_contact"] = variant
         m.update({"segment_points": int(len(idx)), "search_score": round(float(best[0]), 4),
                   "runner_up_scores": [round(float(r[0]), 4) for r in res[1:4]],
                   "seconds": round(time.time() - t0, 1)})
@@ -398,16 +447,75 @@ def build_frame(key, overlays_dir, starts, verbose=True):
     return out
 
 
+# What the overlays (written by this tool to --overlays, looked at by eye) showed, per object.
+# Filled in by hand after looking; a rerun that moves a pose by more than a few millimetres
+# needs a new look.
+OVERLAY_NOTES = {}
+
+TRUTH_TEMPLATE_DIR = "../../../../shared/data/ycb"  # from bench/real_scans/truth/ (eval resolves
+# a template path relative to the truth file's folder): ../shared/data/ycb from the repo root
+
+
+def truth_json(key, r, starts):
+    fx, fy, cx, cy = r["intrinsics"]
+    n, d = r["table"]
+    names = [o["name"] for o in r["objects"]]
+    doc = {
+        "format": "infermod-scene", "version": 1,
+        "source": "reference poses of the YCB objects in ../shared/data/tabletop/tabletop_%s.ply (repo-root "
+                  "relative), made by bench/real_scans/make_references.py; see docs/real_scans_references.md" % key,
+        "cloud": "../shared/data/tabletop/tabletop_%s.ply" % key,
+        "crop": {"z_max_m": tf.CROP_Z},
+        "units": "m",
+        "pose_convention": "4x4 row-major, template file coordinates -> camera frame (x right, y down, z forward, "
+                           "the camera at the origin)",
+        "intrinsics": {"fx": round(fx, 4), "fy": round(fy, 4), "cx": round(cx, 4), "cy": round(cy, 4),
+                       "width": tf.WIDTH, "height": tf.HEIGHT,
+                       "fit_rms_px": [float("%.2g" % v) for v in r["intrinsics_rms_px"]]},
+        "table_plane": {"normal": [round(float(v), 6) for v in n], "d": round(float(d), 6),
+                        "meaning": "n . x + d = 0, n toward the camera (RANSAC then least squares)"},
+        "templates": [{"name": nm, "path": TRUTH_TEMPLATE_DIR + "/" + TEMPLATES[nm]} for nm in names],
+        "ground": None,
+        "objects": [],
+    }
+    for o in r["objects"]:
+        m = dict(o["measure"])
+        doc["objects"].append({
+            "template": o["name"],
+            "pose": [round(float(v), 7) for v in o["pose"].ravel()],
+            "symmetry": SYMMETRY[o["name"]],
+            "visible_fraction": m.pop("visible_fraction"),
+            "icp_residual_mm": m["median_frame_to_model_mm"],
+            "method": "segment: frame points in the image box %s (pixels), more than 4 mm above the table, largest "
+                      "connected piece (%d points); search: %d seeded random rotations, each a short trimmed "
+                      "point-to-plane ICP of the template's camera-facing samples onto the segment, scored on the whole "
+                      "frame; refine: trimmed point-to-plane ICP with bounds 20-4 mm, the last rounds on the z-buffered "
+                      "unhidden camera-facing samples only" % (list(dict(OBJECTS[key])[o["name"]]),
+                                                               m["segment_points"], starts),
+            "overlay_checked": OVERLAY_NOTES.get((key, o["name"]), "not yet looked at"),
+            "measures": m,
+        })
+    return doc
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--frames", nargs="+", default=["000000", "000002"])
     ap.add_argument("--overlays", default="/work/notes/tabletop_overlays")
     ap.add_argument("--starts", type=int, default=240)
     ap.add_argument("--dump", default=None, help="write the raw poses and numbers to this JSON")
+    ap.add_argument("--truth", default=os.path.join(HERE, "truth"), help="folder for tabletop_<frame>.json")
+    ap.add_argument("--contact", action="store_true", help="also pull each object's lowest points onto the table "
+                                                            "(not used for the published references)")
     args = ap.parse_args()
     dump = {}
     for key in args.frames:
-        r = build_frame(key, args.overlays, args.starts)
+        r = build_frame(key, args.overlays, args.starts, contact=args.contact)
+        if args.truth:
+            os.makedirs(args.truth, exist_ok=True)
+            with open(os.path.join(args.truth, "tabletop_%s.json" % key), "w") as f:
+                json.dump(truth_json(key, r, args.starts), f, indent=1)
+                f.write("\n")
         dump[key] = {"intrinsics": r["intrinsics"], "table": [list(r["table"][0]), r["table"][1]],
                      "objects": [{"name": o["name"], "pose": o["pose"].tolist(), "measure": o["measure"]}
                                  for o in r["objects"]]}
@@ -415,9 +523,6 @@ def main():
         with open(args.dump, "w") as f:
             json.dump(dump, f, indent=1)
 
-
-if __name__ == "__main__":
-    main()
 
 
 def zoom_panels(color_png, frame, intr, posed_models, boxes, out_png, scale=3, margin=12):
@@ -464,3 +569,7 @@ def zoom_panels(color_png, frame, intr, posed_models, boxes, out_png, scale=3, m
     width = max(r.shape[1] for r in rows)
     rows = [np.pad(r, ((0, 6), (0, width - r.shape[1]), (0, 0))) for r in rows]
     Image.fromarray(np.concatenate(rows, axis=0)).save(out_png)
+
+
+if __name__ == "__main__":
+    main()

@@ -61,18 +61,23 @@ def fit_intrinsics(xyz, uv):
 
 
 def read_obj(path):
-    """Vertices (V,3) and triangles (F,3) of a Wavefront OBJ (v and f lines; f may hold v/vt/vn)."""
-    verts, faces = [], []
+    """Vertices (V,3) and triangles (F,3) of a Wavefront OBJ (v and f lines; f may hold v/vt/vn;
+    polygons are fanned into triangles)."""
+    verts, tris, polys = [], [], []
     with open(path) as f:
-        for line in f:
-            if line.startswith("v "):
-                verts.append([float(t) for t in line.split()[1:4]])
-            elif line.startswith("f "):
-                idx = [int(t.split("/")[0]) for t in line.split()[1:]]
-                idx = [i - 1 if i > 0 else len(verts) + i for i in idx]
-                for k in range(1, len(idx) - 1):
-                    faces.append([idx[0], idx[k], idx[k + 1]])
-    return np.asarray(verts, dtype=np.float64), np.asarray(faces, dtype=np.int64)
+        lines = f.read().splitlines()
+    vlines = [ln[2:] for ln in lines if ln.startswith("v ")]
+    verts = np.array(" ".join(vlines).split(), dtype=np.float64).reshape(len(vlines), -1)[:, :3]
+    for ln in lines:
+        if ln.startswith("f "):
+            toks = ln.split()[1:]
+            (tris if len(toks) == 3 else polys).append([int(t.split("/")[0]) for t in toks])
+    faces = [t for t in tris]
+    for idx in polys:
+        faces.extend([idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1))
+    faces = np.asarray(faces, dtype=np.int64)
+    faces = np.where(faces > 0, faces - 1, len(verts) + faces)
+    return verts, faces
 
 
 def sample_mesh(verts, faces, count, seed=0):
@@ -161,18 +166,14 @@ def nearest_frame_distance(frame, intr, pts, window=6):
     u, v = project(intr, pts)
     ui = np.rint(u).astype(int)
     vi = np.rint(v).astype(int)
-    best = np.full(len(pts), np.inf)
-    for dv in range(-window, window + 1):
-        for du in range(-window, window + 1):
-            uu = ui + du
-            vv = vi + dv
-            ok = (uu >= 0) & (uu < WIDTH) & (vv >= 0) & (vv < HEIGHT)
-            j = np.full(len(pts), -1)
-            j[ok] = idx_img[vv[ok], uu[ok]]
-            has = j >= 0
-            d = np.linalg.norm(xyz[j[has]] - pts[has], axis=1)
-            best[has] = np.minimum(best[has], d)
-    return best
+    off = np.arange(-window, window + 1)
+    uu = ui[:, None, None] + off[None, None, :]
+    vv = vi[:, None, None] + off[None, :, None]
+    ok = (uu >= 0) & (uu < WIDTH) & (vv >= 0) & (vv < HEIGHT)
+    j = np.where(ok, idx_img[np.clip(vv, 0, HEIGHT - 1), np.clip(uu, 0, WIDTH - 1)], -1).reshape(len(pts), -1)
+    d = np.linalg.norm(xyz[np.maximum(j, 0)] - pts[:, None, :], axis=2)
+    d[j < 0] = np.inf
+    return d.min(axis=1) if len(pts) else np.zeros(0)
 
 
 def visible_samples(frame, intr, pose, verts, faces, samples, normals, occlusion_margin=0.01):
