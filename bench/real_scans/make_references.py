@@ -450,7 +450,27 @@ def build_frame(key, overlays_dir, starts, verbose=True, contact=False):
 # What the overlays (written by this tool to --overlays, looked at by eye) showed, per object.
 # Filled in by hand after looking; a rerun that moves a pose by more than a few millimetres
 # needs a new look.
-OVERLAY_NOTES = {}
+OVERLAY_NOTES = {
+    ("000000", "mustard_bottle"): "yes: the outline follows the bottle's contour and cap within about 2 px; the depth "
+                                  "residual inside is mostly within +-5 mm",
+    ("000000", "power_drill"): "yes: the outline follows the chuck, grip and battery; on the upper left of the body it lies "
+                               "about 2 px outside the drill",
+    ("000000", "cracker_box"): "yes: the outline sits on every visible edge of the box within about 1 px",
+    ("000000", "tomato_soup_can"): "yes: on the can; its top edge about 2-3 px below the rim in the picture, the left side "
+                                   "1-2 px outside",
+    ("000000", "potted_meat_can"): "roughly: the outline is about 3-4 px (3 mm) right of the can; the can's left fifth lies "
+                                   "in the depth image's empty left band (no depth left of u = 45 in these rows), so "
+                                   "only its right part holds the fit",
+    ("000002", "cracker_box"): "yes: the left, right and bottom edges within about 1 px; the box's top is outside the "
+                               "image",
+    ("000002", "mustard_bottle"): "yes: the contour within 1-2 px; its lower left is hidden behind the soup can (the "
+                                  "residual shows the can nearer)",
+    ("000002", "power_drill"): "yes, the weakest: lying on its side, the battery pack and the body's top edge sit on the "
+                               "drill's edges and the chuck runs behind the mug's handle (hidden); around the grip the "
+                               "frame is up to 1 cm farther than the model",
+    ("000002", "tomato_soup_can"): "yes: on the can within 1-2 px, standing on the potted meat can",
+    ("000002", "potted_meat_can"): "yes: on the can within 1-2 px; its top is hidden by the soup can standing on it",
+}
 
 TRUTH_TEMPLATE_DIR = "../../../../shared/data/ycb"  # from bench/real_scans/truth/ (eval resolves
 # a template path relative to the truth file's folder): ../shared/data/ycb from the repo root
@@ -498,6 +518,63 @@ def truth_json(key, r, starts):
     return doc
 
 
+def principal_axes(model):
+    """The template's principal axes (of its dense surface samples) and its bounding-box center."""
+    q = model.dense - model.dense.mean(0)
+    _, vec = np.linalg.eigh(q.T @ q)
+    return vec.T, model.center
+
+
+def alternatives(frame, intr, model, pose, seg, seg_n, table):
+    """The pose turned by 180 degrees about each of the template's principal axes (through its
+    center), refined the same way and measured: which near-symmetric poses the depth cannot tell
+    from the reference."""
+    axes, c = principal_axes(model)
+    out = []
+    for i, a in enumerate(axes):
+        S = np.eye(4)
+        S[:3, :3] = rotation_about(a, np.pi)
+        S[:3, 3] = c - S[:3, :3] @ c
+        alt = refine(frame, intr, model, pose @ S, seg, seg_n)
+        m = measure(frame, intr, model, alt, table)
+        out.append({
+            "turn": "180 degrees about the template's principal axis %d (%s, template coordinates, through %s)"
+                    % (i, [round(float(v), 4) for v in a], [round(float(v), 4) for v in c]),
+            "median_facing_unhidden_to_frame_mm": m["median_facing_unhidden_to_frame_mm"],
+            "facing_unhidden_within_5mm": m["facing_unhidden_within_5mm"],
+            "median_frame_to_model_mm": m["median_frame_to_model_mm"],
+            "pose_change_mm_deg": pose_change(pose, alt, model),
+            "pose": [round(float(v), 7) for v in alt.ravel()],
+        })
+    return out
+
+
+def annotate(truth_dir, frames):
+    """Add the overlay notes and the 180-degree alternatives to existing truth files (no new search)."""
+    for key in frames:
+        path = os.path.join(truth_dir, "tabletop_%s.json" % key)
+        doc = json.load(open(path))
+        frame = tf.read_frame(os.path.join(DATA, "tabletop", "tabletop_%s.ply" % key))
+        intr = tuple(doc["intrinsics"][k] for k in ("fx", "fy", "cx", "cy"))
+        table = (np.asarray(doc["table_plane"]["normal"]), doc["table_plane"]["d"])
+        boxes = dict(OBJECTS[key])
+        for o in doc["objects"]:
+            name = o["template"]
+            o["overlay_checked"] = OVERLAY_NOTES.get((key, name), "not yet looked at")
+            if "alternatives" in o:
+                continue
+            model = Model(name, os.path.join(DATA, "ycb", TEMPLATES[name]))
+            idx = segment(frame, table, boxes[name])
+            seg = frame["xyz"][idx]
+            o["alternatives"] = alternatives(frame, intr, model, np.asarray(o["pose"]).reshape(4, 4), seg,
+                                             estimate_normals(seg), table)
+            print(key, name, [(a["median_facing_unhidden_to_frame_mm"], a["facing_unhidden_within_5mm"],
+                               a["pose_change_mm_deg"]) for a in o["alternatives"]], flush=True)
+        with open(path, "w") as f:
+            json.dump(doc, f, indent=1)
+            f.write("\n")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--frames", nargs="+", default=["000000", "000002"])
@@ -507,7 +584,12 @@ def main():
     ap.add_argument("--truth", default=os.path.join(HERE, "truth"), help="folder for tabletop_<frame>.json")
     ap.add_argument("--contact", action="store_true", help="also pull each object's lowest points onto the table "
                                                             "(not used for the published references)")
+    ap.add_argument("--annotate", action="store_true", help="only add the overlay notes and the 180-degree "
+                                                             "alternatives to the existing truth files")
     args = ap.parse_args()
+    if args.annotate:
+        annotate(args.truth, args.frames)
+        return
     dump = {}
     for key in args.frames:
         r = build_frame(key, args.overlays, args.starts, contact=args.contact)
