@@ -50,15 +50,18 @@ TEMPLATES = {
 }
 
 SYMMETRY = {
-    "cracker_box": "none used: the box's shape has the symmetries of a box (180 degree turns about its "
-                   "three axes); its print decides between them, and the reference was checked against the print",
-    "mustard_bottle": "none: the cap and the bottle's cross-section fix every rotation",
-    "power_drill": "none",
-    "tomato_soup_can": "continuous about the can's axis: the rotation about the axis is not determined by the "
-                       "shape (the label is not in the template) and the reference's value of it is arbitrary; "
-                       "score it with ADD-S or a symmetry-aware metric",
-    "potted_meat_can": "nearly a 180 degree turn about its height axis in shape (the key tab and the rounded "
-                       "corners break it only slightly); checked against the print",
+    "cracker_box": "discrete in shape: 180 degree turns about the box's three axes. The depth does not tell the "
+                   "reference from its turn about the box's thinnest axis (upside down, the same face to the camera; "
+                   "see alternatives[0]); the reference is the one with the template's +z up, as the shape fixes for "
+                   "the mustard bottle and the drill; the print is not in the template and was not used",
+    "mustard_bottle": "nearly a 180 degree turn about the bottle's height axis in shape (an oval cross-section); the "
+                      "depth favors the reference only slightly over that turn (alternatives[2])",
+    "power_drill": "none: every 180 degree turn fits far worse (alternatives)",
+    "tomato_soup_can": "continuous about the can's axis: the rotation about it is arbitrary in the reference (the "
+                       "label is not in the template); the top-bottom flip (alternatives[0], [1]) also fits as well "
+                       "within the noise; score with ADD-S or a symmetry-aware metric",
+    "potted_meat_can": "a 180 degree turn about the template's principal axis 1 (alternatives[1]) fits as well as the "
+                       "reference within the noise; the other turns fit worse",
 }
 
 # Image boxes (u0, v0, u1, v1) of the objects, read off the color images by eye.
@@ -425,7 +428,9 @@ def build_frame(key, overlays_dir, starts, verbose=True, contact=False):
                                           "median_facing_unhidden_to_frame_mm", "table_gap_mm")}
             variant["pose_change_mm_deg"] = pose_change(pose, pose_c, model)
             if contact:
+                moved = variant["pose_change_mm_deg"]
                 variant = {k: m[k] for k in variant if k in m}
+                variant["pose_change_mm_deg"] = moved
                 m.update(mc)
                 pose = pose_c
                 m["without_contact"] = variant
@@ -561,6 +566,7 @@ def annotate(truth_dir, frames):
         for o in doc["objects"]:
             name = o["template"]
             o["overlay_checked"] = OVERLAY_NOTES.get((key, name), "not yet looked at")
+            o["symmetry"] = SYMMETRY[name]
             if "alternatives" in o:
                 continue
             model = Model(name, os.path.join(DATA, "ycb", TEMPLATES[name]))
