@@ -59,7 +59,8 @@ SYMMETRY = {
     "power_drill": "none: every 180 degree turn fits far worse (alternatives)",
     "tomato_soup_can": "continuous about the can's axis: the rotation about it is arbitrary in the reference (the "
                        "label is not in the template); the top-bottom flip (alternatives[0], [1]) also fits as well "
-                       "within the noise; score with ADD-S or a symmetry-aware metric",
+                       "within the noise, and the reference has the template's +z (the wider rim) up by convention "
+                       "(UP_BY_CONVENTION in the tool); score with ADD-S or a symmetry-aware metric",
     "potted_meat_can": "a 180 degree turn about the template's principal axis 1 (alternatives[1]) fits as well as the "
                        "reference within the noise; the other turns fit worse",
 }
@@ -386,6 +387,13 @@ def overlay(color_png, intr, posed_models, out_png, scale=2):
     Image.fromarray(arr).save(out_png)
 
 
+# Templates whose near-symmetric poses the depth cannot tell apart (their 180-degree alternatives
+# fit as well) and whose top the shape does not fix: the reference takes the pose with the
+# template's +z up, where these YCB meshes have the top of every object whose shape does fix it
+# (the mustard bottle's cap, the standing drill). For the soup can the top rim (at +z) is also the
+# wider one (radius 31 mm against 28 mm in the last 4 mm), as a can's lid seam is.
+UP_BY_CONVENTION = {"cracker_box", "tomato_soup_can"}
+
 # Objects not standing on the table (no contact term): the soup can of frame 2 stands on the
 # potted meat can.
 RESTS_ON_TABLE = {("000002", "tomato_soup_can"): False}
@@ -417,6 +425,24 @@ def build_frame(key, overlays_dir, starts, verbose=True, contact=False):
         best = res[0]
         pose = refine(frame, intr, model, best[2], seg, seg_n)
         m = measure(frame, intr, model, pose, table)
+        alts = alternatives(frame, intr, model, pose, seg, seg_n, table)
+        if name in UP_BY_CONVENTION and (pose[:3, :3].T @ table[0])[2] < 0:
+            # the depth cannot decide between near-symmetric poses: of those that fit as well,
+            # take the one with the template's +z up (see UP_BY_CONVENTION)
+            ok = [a for a in alts
+                  if (np.asarray(a["pose"]).reshape(4, 4)[:3, :3].T @ table[0])[2] > 0
+                  and a["facing_unhidden_within_5mm"] >= m["facing_unhidden_within_5mm"] - 0.02
+                  and a["median_facing_unhidden_to_frame_mm"] <= m["median_facing_unhidden_to_frame_mm"] + 0.1]
+            if ok:
+                pick = max(ok, key=lambda a: a["facing_unhidden_within_5mm"])
+                m_old = m
+                pose = np.asarray(pick["pose"]).reshape(4, 4)
+                m = measure(frame, intr, model, pose, table)
+                m["up_by_convention"] = ("the best fit had the template's +z down (seen median %.2f mm, %.3f within "
+                                         "5 mm); this pose, %s from it, fits as well and has +z up"
+                                         % (m_old["median_facing_unhidden_to_frame_mm"],
+                                            m_old["facing_unhidden_within_5mm"], pick["turn"]))
+                alts = alternatives(frame, intr, model, pose, seg, seg_n, table)
         if RESTS_ON_TABLE.get((key, name), True):
             # the same refinement with the object's lowest points pulled onto the table: how far
             # the pose moves when the physical contact is enforced is a measure of how well the
@@ -441,7 +467,7 @@ def build_frame(key, overlays_dir, starts, verbose=True, contact=False):
                   "seconds": round(time.time() - t0, 1)})
         if verbose:
             print(key, name, json.dumps(m), flush=True)
-        out["objects"].append({"name": name, "pose": pose, "measure": m, "model": model})
+        out["objects"].append({"name": name, "pose": pose, "measure": m, "model": model, "alternatives": alts})
         posed.append((name, tf.transform(pose, model.verts), model.faces))
     if overlays_dir:
         os.makedirs(overlays_dir, exist_ok=True)
@@ -461,8 +487,8 @@ OVERLAY_NOTES = {
     ("000000", "power_drill"): "yes: the outline follows the chuck, grip and battery; on the upper left of the body it lies "
                                "about 2 px outside the drill",
     ("000000", "cracker_box"): "yes: the outline sits on every visible edge of the box within about 1 px",
-    ("000000", "tomato_soup_can"): "yes: on the can; its top edge about 2-3 px below the rim in the picture, the left side "
-                                   "1-2 px outside",
+    ("000000", "tomato_soup_can"): "yes: on the can within 1-2 px, its top edge on the rim (the +z-down best fit before "
+                                   "the convention's flip had its top edge 2-3 px below the rim)",
     ("000000", "potted_meat_can"): "roughly: the outline is about 3-4 px (3 mm) right of the can; the can's left fifth lies "
                                    "in the depth image's empty left band (no depth left of u = 45 in these rows), so "
                                    "only its right part holds the fit",
@@ -519,6 +545,7 @@ def truth_json(key, r, starts):
                                                                m["segment_points"], starts),
             "overlay_checked": OVERLAY_NOTES.get((key, o["name"]), "not yet looked at"),
             "measures": m,
+            "alternatives": o["alternatives"],
         })
     return doc
 
