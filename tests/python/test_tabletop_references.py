@@ -23,7 +23,7 @@ MEDIAN_BOUND = 0.003  # m, every object
 WITHIN_5MM = 0.75  # every object
 # and no worse than the numbers the truth file records for the object (measured on 40,000
 # samples when the reference was made) by more than these margins: this catches 29 of 30 shifts
-# by 5 mm and 23 of 30 turns by 5 degrees of the ten references (bench/real_scans/perturb_check.py)
+# by 5 mm and 22 of 30 turns by 5 degrees of the ten references (bench/real_scans/perturb_check.py)
 MEDIAN_MARGIN = 0.0004  # m
 WITHIN_MARGIN = 0.03
 FRAMES = ["000000", "000002"]
