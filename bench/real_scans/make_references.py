@@ -322,6 +322,21 @@ def refine(frame, intr, model, pose, seg_pts, seg_n, contact=None):
     return pose
 
 
+def silhouette_numbers(frame, intr, model, pose):
+    """Of the pixels the posed model covers: the share where the frame has no depth, and, of those
+    with depth, the share where the frame saw more than 2 cm beyond the model (the model would
+    cover observed free space: its outline spills over the object there, or something else is
+    wrong) and more than 2 cm nearer (hidden behind something in front)."""
+    z = tf.render_depth(intr, tf.transform(pose, model.verts), model.faces)
+    cov = np.isfinite(z)
+    fz = frame["z_image"]
+    has = cov & (fz > 0)
+    return {"covered_pixels": int(cov.sum()),
+            "covered_without_depth": round(float((cov & ~(fz > 0)).sum() / max(cov.sum(), 1)), 4),
+            "covered_free_space": round(float((has & (fz > z + 0.02)).sum() / max(has.sum(), 1)), 4),
+            "covered_hidden": round(float((has & (fz < z - 0.02)).sum() / max(has.sum(), 1)), 4)}
+
+
 def measure(frame, intr, model, pose, table):
     """The numbers a reference is confirmed by."""
     xyz = frame["xyz"]
@@ -346,6 +361,7 @@ def measure(frame, intr, model, pose, table):
     n, d = local_table(frame, table, posed)
     heights = posed @ n + d
     return {
+        "silhouette": silhouette_numbers(frame, intr, model, pose),
         "frame_points_within_1cm": int(ok.sum()),
         "median_frame_to_model_mm": round(1000 * float(np.median(pt_dist)), 3) if ok.any() else None,
         "camera_facing_unhidden_samples": int(vis.sum()),
@@ -594,9 +610,11 @@ def annotate(truth_dir, frames):
             name = o["template"]
             o["overlay_checked"] = OVERLAY_NOTES.get((key, name), "not yet looked at")
             o["symmetry"] = SYMMETRY[name]
+            model = Model(name, os.path.join(DATA, "ycb", TEMPLATES[name]))
+            o["measures"]["silhouette"] = silhouette_numbers(frame, intr, model, np.asarray(o["pose"]).reshape(4, 4))
+            print(key, name, o["measures"]["silhouette"], flush=True)
             if "alternatives" in o:
                 continue
-            model = Model(name, os.path.join(DATA, "ycb", TEMPLATES[name]))
             idx = segment(frame, table, boxes[name])
             seg = frame["xyz"][idx]
             o["alternatives"] = alternatives(frame, intr, model, np.asarray(o["pose"]).reshape(4, 4), seg,
