@@ -181,6 +181,47 @@ def test_panel_settings_name_the_templates(addon, setup):
     assert len(new_collections(before)[0].objects) == 1
 
 
+def replace_template_meshes(coll, make):
+    """Gives each template object of coll the mesh make(name, size) returns as (vertices, faces)."""
+    for ob in coll.objects:
+        v, f = make(ob.name, scene.BOXES[ob.name])
+        me = bpy.data.meshes.new(ob.name + " as given")
+        me.from_pydata(v.tolist(), [], f.tolist())
+        me.update()
+        ob.data = me
+
+
+def test_templates_in_millimeters_and_as_points(addon, setup):
+    cloud, coll = setup
+    replace_template_meshes(coll, lambda name, size: (scene.box_mesh(size)[0] * 1000, scene.box_mesh(size)[1]))
+    # The operator told "m", each template object's own property "mm": the objects win.
+    for ob in coll.objects:
+        ob["infermod_units"] = "mm"
+    before = snapshot()
+    assert bpy.ops.infermod.reconstruct(collection=coll.name, output='INSTANCE', units='m') == {'FINISHED'}
+    obs = list(new_collections(before)[0].objects)
+    assert len(obs) == len(scene.INSTANCES)
+    for o in obs:  # the instance's transform carries the millimeters
+        assert np.cbrt(np.linalg.det(np.array(o.matrix_world)[:3, :3])) == pytest.approx(0.001, rel=1e-5)
+    found = [(o["infer_template"], np.array(o.matrix_world) @ np.diag([1000.0, 1000.0, 1000.0, 1.0])) for o in obs]
+    for ti, fi, err, align in scene.match_found(found):
+        assert fi is not None and err < 0.1 and align > 0.95, (ti, fi, err, align)
+    # Without the property, Template Units "m" is taken at its word and refused with the sizes.
+    for ob in coll.objects:
+        del ob["infermod_units"]
+    assert "with units m is" in failing(collection=coll.name, output='INSTANCE', units='m')
+    # Templates given as points only (objects without faces), in meters: meshed by the core.
+    replace_template_meshes(coll, lambda name, size: (scene.box_surface_points(size, 4000, 3), np.zeros((0, 3), np.int32)))
+    bpy.context.view_layer.objects.active = cloud
+    before = snapshot()
+    assert bpy.ops.infermod.reconstruct(collection=coll.name, output='SOLID', max_objects=1) == {'FINISHED'}
+    obs = list(new_collections(before)[0].objects)
+    assert len(obs) == 1 and len(obs[0].data.polygons) > 0
+    found = [(obs[0]["infer_template"], np.array(obs[0].matrix_world))]
+    (fi, err, align), = [(f, e, a) for _, f, e, a in scene.match_found(found) if f is not None]
+    assert err < 0.1 and align > 0.95
+
+
 def failing(**kw):
     before = snapshot()
     with pytest.raises(RuntimeError) as e:  # an operator's ERROR report raises in bpy.ops

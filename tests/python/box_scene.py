@@ -32,6 +32,19 @@ def box_mesh(size):
     return v.astype(np.float32), np.array(f, dtype=np.int32)
 
 
+def box_surface_points(size, count, seed):
+    """count points spread evenly over the surface of a box centered on the origin (a scan of
+    the whole object, without normals)."""
+    rng = np.random.default_rng(seed)
+    h = np.asarray(size, np.float64) / 2
+    areas = np.array([h[1] * h[2], h[1] * h[2], h[0] * h[2], h[0] * h[2], h[0] * h[1], h[0] * h[1]])
+    face = rng.choice(6, size=count, p=areas / areas.sum())
+    p = rng.uniform(-1, 1, size=(count, 3)) * h
+    axis, side = face // 2, np.where(face % 2 == 0, -1.0, 1.0)
+    p[np.arange(count), axis] = side * h[axis]
+    return p.astype(np.float32)
+
+
 def truth_poses():
     """[(template, 4x4 pose)] of the instances: rotation about z, resting on z = 0."""
     out = []

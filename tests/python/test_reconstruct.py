@@ -269,19 +269,6 @@ def closed_edges(faces):
     return bool(np.all(counts == 2))
 
 
-def box_surface_points(size, count, seed):
-    """count points spread evenly over the surface of a box centered on the origin (a scan of
-    the whole object, without normals)."""
-    rng = np.random.default_rng(seed)
-    h = np.asarray(size, np.float64) / 2
-    areas = np.array([h[1] * h[2], h[1] * h[2], h[0] * h[2], h[0] * h[2], h[0] * h[1], h[0] * h[1]])
-    face = rng.choice(6, size=count, p=areas / areas.sum())
-    p = rng.uniform(-1, 1, size=(count, 3)) * h
-    axis, side = face // 2, np.where(face % 2 == 0, -1.0, 1.0)
-    p[np.arange(count), axis] = side * h[axis]
-    return p.astype(np.float32)
-
-
 def test_a_template_in_millimeters_is_recognized_by_its_size(cloud, templates):
     mm = {n: (v * 1000, f) for n, (v, f) in templates.items()}
     r = core.reconstruct(cloud, mm, options=core.ReconstructOptions(build_solids=False))
@@ -302,7 +289,7 @@ def test_a_template_in_millimeters_is_recognized_by_its_size(cloud, templates):
 
 
 def test_a_point_cloud_template_is_meshed_and_its_solids_are_closed(cloud):
-    points = {n: (box_surface_points(size, 4000, i), None) for i, (n, size) in enumerate(scene.BOXES.items())}
+    points = {n: (scene.box_surface_points(size, 4000, i), None) for i, (n, size) in enumerate(scene.BOXES.items())}
     r = core.reconstruct(cloud, points)
     assert sum("a point cloud of 4000 points, meshed" in n for n in r.notes) == 2, r.notes
     assert all(t["from_points"] == 4000 for t in r.templates)
@@ -311,4 +298,4 @@ def test_a_point_cloud_template_is_meshed_and_its_solids_are_closed(cloud):
     for o in r.objects:
         assert len(o.faces) > 0 and closed_edges(o.faces), "%s: the solid is not closed" % o.template
     with pytest.raises(core.InfermodError, match="is a point cloud of 150 points; at least 200 are needed"):
-        core.reconstruct(cloud, {"Few": (box_surface_points((0.1, 0.1, 0.1), 150, 9), None)})
+        core.reconstruct(cloud, {"Few": (scene.box_surface_points((0.1, 0.1, 0.1), 150, 9), None)})
