@@ -191,6 +191,11 @@ def test_bad_input(cloud, templates):
         core.reconstruct(cloud, templates, {"ring": 9})
     with pytest.raises(core.InfermodError, match="remove.mode must be one of surface|box"):
         core.reconstruct(cloud, templates, {"remove.mode": "fast"})
+    rng = np.random.default_rng(1)
+    floor = np.c_[rng.uniform(-0.5, 0.5, (20000, 2)), np.zeros(20000)].astype(np.float32)
+    up = np.tile(np.float32([0, 0, 1]), (20000, 1))
+    with pytest.raises(core.InfermodError, match=r"the floor plane holds every point of the cloud \(20000\); none is left"):
+        core.reconstruct(floor, templates, normals=up)
 
 
 def test_the_gil_is_released_while_it_runs(cloud, templates):

@@ -232,6 +232,9 @@ SceneLoop::SceneLoop(const PointCloud& cloud, const std::vector<TemplateModel>& 
   State& s = *state_;
   const PreparedCloud& p = s.prepared;
   s.octree.remove(p.ground);
+  INFERMOD_CHECK(s.octree.active_count() > 0, "reconstruct: the floor plane holds every point of the cloud ("
+                                                  << p.thinning.to_input(p.ground).size()
+                                                  << "); none is left to recognize objects in (--ground off keeps the plane)");
   s.refresh_active_tree();
   s.initial_active = s.octree.active_count();
   s.min_active = least_active_points(s.context, p);
