@@ -183,10 +183,11 @@ def blender_pile(out, templates, count, seed=1):
 
 # --- peers (Open3D) ------------------------------------------------------------------------------
 
-def o3d_remove_ground(o3d, pc, scale):
-    """Drop the dominant plane (the ground) the way an Open3D user would: RANSAC plane fit."""
+def o3d_remove_ground(o3d, pc, scale, any_direction=False):
+    """Drop the dominant plane (the ground) the way an Open3D user would: RANSAC plane fit.
+    any_direction: accept a plane of any tilt (a table seen by a camera), not only z-up."""
     model, inliers = pc.segment_plane(distance_threshold=0.004 * scale, ransac_n=3, num_iterations=1000)
-    if len(inliers) > 0.15 * len(pc.points) and abs(model[2]) > 0.9:
+    if len(inliers) > 0.15 * len(pc.points) and (any_direction or abs(model[2]) > 0.9):
         return pc.select_by_index(inliers, invert=True)
     return pc
 
@@ -199,20 +200,27 @@ def o3d_features(o3d, pc, voxel):
 
 
 def peer_recognition(o3d, cloud_path, templates, voxel, max_failures=2, min_fitness=0.3, max_per_template=8,
-                     ransac_iterations=50000):
+                     ransac_iterations=50000, model_clouds=None, ground_any_direction=False, ground_scale=None):
     """Open3D FPFH + RANSAC global registration + point-to-plane ICP, iterated per template with
-    removal of the matched scene points. Returns (objects, seconds)."""
+    removal of the matched scene points. Returns (objects, seconds).
+
+    templates: name -> mesh path, sampled with 20000 points. model_clouds: name -> an Open3D
+    point cloud used as the model instead (a point template, or one already scaled to the
+    cloud's units). ground_any_direction: remove the dominant plane whatever its tilt (camera
+    frames); ground_scale: the length its 0.4% tolerance is of (default the cloud's diagonal)."""
     reg = o3d.pipelines.registration
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
     o3d.utility.random.seed(1)
     t0 = time.perf_counter()
-    scene = o3d.io.read_point_cloud(cloud_path)
-    ext = np.linalg.norm(scene.get_axis_aligned_bounding_box().get_extent())
-    scene = o3d_remove_ground(o3d, scene, ext)
+    scene = o3d.io.read_point_cloud(cloud_path, remove_nan_points=True, remove_infinite_points=True)
+    ext = ground_scale or np.linalg.norm(scene.get_axis_aligned_bounding_box().get_extent())
+    scene = o3d_remove_ground(o3d, scene, ext, ground_any_direction)
     models = {}
     for name, path in templates.items():
         mesh = o3d.io.read_triangle_mesh(path)
         pts = mesh.sample_points_uniformly(20000, use_triangle_normal=True)
+        models[name] = (pts,) + o3d_features(o3d, pts, voxel)
+    for name, pts in (model_clouds or {}).items():
         models[name] = (pts,) + o3d_features(o3d, pts, voxel)
     found = []
     remaining = scene
