@@ -203,7 +203,9 @@ def run_method(method, case, scene, models, folder, args, pcl_exe, pcl_why):
     return result, rec
 
 
-def run_case(case, args, pcl_exe, pcl_why, o3d):
+def run_case(case, args, pcl_exe, pcl_why, o3d, previous=None):
+    """Runs every method on one case and scores it. previous: the records of an earlier run of
+    this case (--rescore): their results are scored again instead of running the methods."""
     work = os.path.join(args.out, case["name"])
     os.makedirs(work, exist_ok=True)
     scene, geometry, models, add_points, notes = prepare(case, work, args.infermod, o3d)
@@ -213,10 +215,15 @@ def run_case(case, args, pcl_exe, pcl_why, o3d):
         truth_scene = os.path.join(work, "truth_eval.json")
         json.dump(rc.eval_scene(truth, geometry), open(truth_scene, "w"), indent=1)
     rows = []
-    for method in args.methods:
-        print("%s: %s ..." % (case["name"], method), flush=True)
-        result, rec = run_method(method, case, scene, models, os.path.join(work, method), args, pcl_exe, pcl_why)
-        rec.update(case=case["name"], method=method)
+    for method in args.methods if previous is None else [r["method"] for r in previous]:
+        if previous is None:
+            print("%s: %s ..." % (case["name"], method), flush=True)
+            result, rec = run_method(method, case, scene, models, os.path.join(work, method), args, pcl_exe, pcl_why)
+        else:
+            rec = {k: v for k, v in next(r for r in previous if r["method"] == method).items()
+                   if k not in ("score", "found") and not (k == "why" and v.startswith("no reference yet"))}
+            result = rec.get("result")
+        rec.update(case=case["name"], method=method, result=result)
         if result and truth_scene:
             try:
                 rec["score"] = score(args.infermod, truth_scene, result, os.path.join(work, method), truth, add_points)
@@ -264,9 +271,12 @@ def report(cases, args, load0, load1, started, seconds):
          "scene's units (the parasaurolophus scaled by its known 0.001) as point samples; infermod is given the "
          "files as they are, with no unit and no viewpoint beyond what the file records." % args.timeout, "",
          "Machine: %s  " % machine(),
-         "Revision: %s (infermod %s); started %s; %.0f s in all.  " % (git_revision(), args.infermod_version, started, seconds),
+         "Revision: %s (infermod %s, %s); started %s; %.0f s in all%s.  " % (
+             args.revision, args.infermod_version, args.infermod, started, seconds,
+             "; rescored %s against the references present then" % time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+             if args.rescore else ""),
          "Command: `.venv/bin/python bench/real_scans/run.py%s`  " % (" " + " ".join(args.argv) if args.argv else ""),
-         "Load average (1, 5, 15 min) before: %.2f %.2f %.2f; after: %.2f %.2f %.2f." % (load0 + load1), "",
+         "Load average (1, 5, 15 min) before: %.2f %.2f %.2f; after: %.2f %.2f %.2f." % (tuple(load0) + tuple(load1)), "",
          "| case | method | correct | found | recall | precision | ADD / diameter | wall s | CPU s | parameters | notes |",
          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cases:
@@ -298,9 +308,11 @@ def main():
     ap.add_argument("--case", action="append", help="run only this case (repeat for several)")
     ap.add_argument("--methods", default=",".join(METHODS), help="comma-separated of %s" % ", ".join(METHODS))
     ap.add_argument("--timeout", type=int, default=300, help="seconds per method and case (default 300)")
-    ap.add_argument("--infermod", default=os.path.join(rc.REPO, "build", "native", "infermod"))
+    ap.add_argument("--infermod", default=None, help="the CLI (default build/native/infermod; with --rescore, the last run's)")
     ap.add_argument("--out", default=os.path.join(OUT, "real_scans"))
     ap.add_argument("--no-benchmarks-md", action="store_true", help="write bench/out only")
+    ap.add_argument("--rescore", action="store_true", help="score the last run's results (bench/out/real_scans.json) "
+                    "against the references present now, without running the methods again")
     args = ap.parse_args()
     args.argv = sys.argv[1:]
     args.methods = [m.strip() for m in args.methods.split(",") if m.strip()]
@@ -310,6 +322,11 @@ def main():
     if not os.path.isdir(rc.SHARED):
         print("real-scan suite skipped: %s is absent (the team's real data; see docs/real_scans.md)" % rc.SHARED)
         return
+    measured = args.out.rstrip("/") + ".json"
+    if args.rescore and not os.path.exists(measured):
+        sys.exit("--rescore: %s is absent (no earlier run to score again)" % measured)
+    if args.infermod is None:
+        args.infermod = json.load(open(measured))["infermod"] if args.rescore else os.path.join(rc.REPO, "build", "native", "infermod")
     if not os.path.exists(args.infermod):
         sys.exit("the infermod CLI is missing at %s: run `python3 build_addon.py` or pass --infermod" % args.infermod)
     args.infermod_version = check([args.infermod, "--version"], "infermod --version").strip()
@@ -324,14 +341,26 @@ def main():
             sys.exit("--case: unknown %s (known: %s)" % (", ".join(sorted(unknown)), ", ".join(c["name"] for c in cases)))
         cases = [c for c in cases if c["name"] in args.case]
     os.makedirs(args.out, exist_ok=True)
-    pcl_exe, pcl_why = build_pcl_peer() if "pcl" in args.methods else (None, "not run")
-    load0, started, t0 = os.getloadavg(), time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), time.perf_counter()
-    done = [run_case(c, args, pcl_exe, pcl_why, o3d) for c in cases]
-    load1 = os.getloadavg()
-    text = report(done, args, load0, load1, started, time.perf_counter() - t0)
-    open(os.path.join(OUT, "real_scans.md"), "w").write(text.replace(SECTION, "# Real scans (issue 18)", 1))
-    json.dump({"cases": done, "load_before": load0, "load_after": load1}, open(os.path.join(OUT, "real_scans.json"), "w"),
-              indent=1)
+    if args.rescore:
+        # The last run's results scored against the references present now (a reference that
+        # arrived later); its times, load and start are kept.
+        last = json.load(open(measured))
+        by_name = {c["name"]: c for c in cases}
+        done = [run_case(by_name[c["name"]], args, None, "", o3d, c["rows"]) for c in last["cases"] if c["name"] in by_name]
+        load0, load1, started, seconds = last["load_before"], last["load_after"], last["started"], last["seconds"]
+        args.argv, args.infermod_version, revision = last["argv"], last["infermod_version"], last["revision"]
+    else:
+        pcl_exe, pcl_why = build_pcl_peer() if "pcl" in args.methods else (None, "not run")
+        load0, started, t0 = os.getloadavg(), time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), time.perf_counter()
+        done = [run_case(c, args, pcl_exe, pcl_why, o3d) for c in cases]
+        load1, seconds, revision = os.getloadavg(), time.perf_counter() - t0, git_revision()
+        json.dump({"cases": done, "load_before": load0, "load_after": load1, "started": started, "seconds": seconds,
+                   "argv": args.argv, "infermod": args.infermod, "infermod_version": args.infermod_version,
+                   "revision": revision},
+                  open(measured, "w"), indent=1)
+    args.revision = revision
+    text = report(done, args, load0, load1, started, seconds)
+    open(args.out.rstrip("/") + ".md", "w").write(text.replace(SECTION, "# Real scans (issue 18)", 1))
     if not args.no_benchmarks_md:
         update_benchmarks_md(text)
     print(text)
