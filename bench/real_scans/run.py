@@ -75,8 +75,11 @@ class Run:
         if self.rc is None:
             return "timeout after %d s" % timeout
         lines = [ln.strip() for ln in (self.err or self.out).splitlines() if ln.strip()]
-        errs = [ln for ln in lines if re.search(r"error|failed|cannot|refus", ln, re.I)]
-        return (errs or lines or ["exit code %d" % self.rc])[0][:200]
+        # A program's own message first (PCL prints harmless "Failed to find match for field"
+        # warnings before it), then a Python exception's last line, then anything.
+        own = [ln for ln in lines if re.match(r"(pcl_peer:|o3d_peer:|infermod: error|error:)", ln)]
+        exc = [ln for ln in lines if re.match(r"\w+(Error|Exception): ", ln)]
+        return (own or exc[-1:] or lines or ["exit code %d" % self.rc])[0][:200]
 
 
 def check(cmd, what):
@@ -276,7 +279,10 @@ def report(cases, args, load0, load1, started, seconds):
              "; rescored %s against the references present then" % time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
              if args.rescore else ""),
          "Command: `.venv/bin/python bench/real_scans/run.py%s`  " % (" " + " ".join(args.argv) if args.argv else ""),
-         "Load average (1, 5, 15 min) before: %.2f %.2f %.2f; after: %.2f %.2f %.2f." % (tuple(load0) + tuple(load1)), "",
+         "Load average (1, 5, 15 min) before: %.2f %.2f %.2f; after: %.2f %.2f %.2f." % (tuple(load0) + tuple(load1)), ""]
+    if args.note:
+        L += [args.note, ""]
+    L += [
          "| case | method | correct | found | recall | precision | ADD / diameter | wall s | CPU s | parameters | notes |",
          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cases:
@@ -311,10 +317,14 @@ def main():
     ap.add_argument("--infermod", default=None, help="the CLI (default build/native/infermod; with --rescore, the last run's)")
     ap.add_argument("--out", default=os.path.join(OUT, "real_scans"))
     ap.add_argument("--no-benchmarks-md", action="store_true", help="write bench/out only")
+    ap.add_argument("--note", default="", help="a paragraph for the report's header (e.g. which build ran)")
     ap.add_argument("--rescore", action="store_true", help="score the last run's results (bench/out/real_scans.json) "
                     "against the references present now, without running the methods again")
     args = ap.parse_args()
-    args.argv = sys.argv[1:]
+    # The command as reported, without the note (which the report prints on its own).
+    argv = sys.argv[1:]
+    args.argv = [a for i, a in enumerate(argv) if a != "--note" and (i == 0 or argv[i - 1] != "--note")
+                 and not a.startswith("--note=")]
     args.methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     bad = [m for m in args.methods if m not in METHODS]
     if bad:
