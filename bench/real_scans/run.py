@@ -237,7 +237,7 @@ def run_case(case, args, pcl_exe, pcl_why, o3d, previous=None):
             rec["why"] = no_truth
         print("  %s" % summary(rec), flush=True)
         rows.append(rec)
-    return {"name": case["name"], "what": case.get("what", ""), "notes": notes, "truth": no_truth or "%d objects" % len(truth),
+    return {"name": case["name"], "what": case.get("what", ""), "notes": notes, "truth": no_truth or "%d object%s" % (len(truth), "" if len(truth) == 1 else "s"),
             "rows": rows}
 
 
