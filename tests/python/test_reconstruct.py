@@ -117,6 +117,41 @@ def test_one_view_is_judged_from_its_viewpoint(tmp_path, templates):
         core.reconstruct(one_view, templates, options=core.ReconstructOptions(viewpoint=(0.0, float("nan"), 1.0)))
 
 
+def camera_frame(viewpoint, target):
+    """4x4 from the scene into a camera at viewpoint looking at target (OpenCV: +z forward)."""
+    z = np.asarray(target, float) - viewpoint
+    z /= np.linalg.norm(z)
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    m = np.eye(4)
+    m[:3, :3] = np.stack([x, np.cross(z, x), z])
+    m[:3, 3] = -m[:3, :3] @ viewpoint
+    return m
+
+
+def test_a_view_in_its_sensors_frame_is_judged_from_the_origin(tmp_path, templates):
+    path = scene.make_scene(str(tmp_path), views=1)
+    with open(path + ".json") as fh:
+        viewpoint = np.asarray(json.load(fh)["viewpoints"][0], float)
+    view = core.read_point_cloud(path)
+    to_camera = camera_frame(viewpoint, (0.0, 0.0, 0.05))
+    positions = (view.positions @ to_camera[:3, :3].T + to_camera[:3, 3]).astype(np.float32)
+    normals = (view.normals @ to_camera[:3, :3].T).astype(np.float32)
+    options = core.ReconstructOptions(build_solids=False)
+    r = core.reconstruct(positions, templates, options, normals=normals)
+    assert r.stats["viewpoint"] and any("judged from a viewpoint at the origin" in n for n in r.notes)
+    assert r.objects
+    back = np.linalg.inv(to_camera)
+    found = scene.match_found([(o.template, back @ o.pose) for o in r.objects])
+    assert sum(fi is not None and err < 0.1 for _, fi, err, _ in found) == len(r.objects), "an object that matches no box"
+    # The same view in scene coordinates (a floor through the origin) is not taken for one.
+    plain = core.reconstruct(view, templates, core.ReconstructOptions(build_solids=False, max_objects=1))
+    assert not plain.stats["viewpoint"] and not any("viewpoint" in n for n in plain.notes)
+    off = core.reconstruct(positions, templates, core.ReconstructOptions(build_solids=False, max_objects=1, use_viewpoint=False),
+                           normals=normals)
+    assert not off.stats["viewpoint"]
+
+
 def test_step_mode_reject_then_accept(cloud, templates):
     r = core.Reconstructor(cloud, templates, core.ReconstructOptions(build_solids=False))
     first = r.next()

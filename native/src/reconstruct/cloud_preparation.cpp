@@ -136,6 +136,16 @@ double smallest_delta(const std::vector<TemplateModel>& models) {
   return d;
 }
 
+bool in_sensor_frame(const Points& positions) {
+  if (positions.rows() == 0) return false;
+  const double cos_limit = std::cos(kCameraFrameHalfAngleDegrees * 3.14159265358979323846 / 180.0);
+  for (Eigen::Index i = 0; i < positions.rows(); ++i) {
+    const Eigen::Vector3d p = positions.row(i).transpose().cast<double>();
+    if (!(p.z() > 0.0) || p.z() < cos_limit * p.norm()) return false;
+  }
+  return true;
+}
+
 double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed) {
   const auto n = static_cast<std::int32_t>(positions.rows());
   if (n < kDensityNeighbors + 1) return 0.0;

@@ -208,6 +208,13 @@ Reconstruction::Reconstruction(ReconstructionInput input, const ReconstructOptio
   s.asked = s.options = options;
   s.options.templates.analysis.seed = options.seed;  // one seed for the analysis and the search
   if (options.prepare.viewpoint) s.input.cloud.viewpoint = options.prepare.viewpoint;
+  if (!s.input.cloud.viewpoint && options.prepare.use_viewpoint && in_sensor_frame(s.input.cloud.positions)) {
+    // A camera frame without a recorded viewpoint (a depth camera's PLY, a laser view) has its
+    // sensor at the origin; what the sensor could see is the strongest test a single view has
+    // against false finds (docs/reconstruct.md).
+    s.input.cloud.viewpoint = Eigen::Vector3f::Zero();
+    s.notes.push_back("the cloud lies in front of the origin as one sensor view does: judged from a viewpoint at the origin (--no-viewpoint turns this off)");
+  }
   double density = 0.0;
   {
     const KdTree tree(s.input.cloud.positions);

@@ -93,6 +93,17 @@ double smallest_delta(const std::vector<TemplateModel>& models);
 /// grid reads 4 / pi too high (its 8 nearest lie on a square, not a disc).
 double measure_cloud_density(const Points& positions, const KdTree& tree, std::uint64_t seed = 1);
 
+/// Widest angle from the +z axis at which a depth camera's own frame holds points: beyond the
+/// widest fields of view of depth cameras (about 75 degrees half-diagonal).
+constexpr double kCameraFrameHalfAngleDegrees = 80.0;
+
+/// Whether the cloud lies as a single view in its own sensor's frame does (the OpenCV
+/// convention of depth cameras and of laser scans exported per view: the sensor at the origin,
+/// looking along +z): every point in front of the origin (z > 0) and within
+/// kCameraFrameHalfAngleDegrees of the +z axis. A scene in world coordinates, with a floor
+/// through the origin or points around it, is not.
+bool in_sensor_frame(const Points& positions);
+
 /// The density recognition works at: cloud_density, or the thinning target when
 /// max_patch_points thins the cloud.
 double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const PrepareStageOptions& options);
