@@ -29,7 +29,7 @@ nlohmann::json topology_json(const MeshTopology& t) {
 
 int run_eval(const EvalArgs& a) {
   Stopwatch t;
-  const Scene truth = read_scene(a.truth);
+  const Scene truth = truth_scene(read_scene(a.truth));  // finds on distractors count as false
   const RecognitionResult result = read_result(a.result);
   TerminalProgress progress;
   const EvaluationReport r = evaluate_result(truth, scene_base_dir(a.truth), result, scene_base_dir(a.result), a.options, progress);

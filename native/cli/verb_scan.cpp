@@ -7,6 +7,7 @@
 #include <string>
 
 #include "infermod/base/error.h"
+#include "infermod/io/pcd.h"
 #include "infermod/io/read_file.h"
 #include "infermod/scan/scene_json.h"
 #include "infermod/scan/simulate_scan.h"
@@ -18,7 +19,7 @@ namespace infermod::cli {
 namespace {
 
 struct ScanArgs {
-  std::string scene, out, viewpoints, labels, json, normals = "mesh", noise_of = "largest";
+  std::string scene, out, viewpoints, labels, json, normals = "mesh", noise_of = "largest", sensor = "ideal";
   ScanOptions options;
   bool no_ground = false, ascii = false;
 };
@@ -55,6 +56,8 @@ int run_scan(ScanArgs a) {
   a.options.normals = a.normals == "mesh" ? ScanNormals::Mesh : ScanNormals::Estimated;
   INFERMOD_CHECK(a.noise_of == "largest" || a.noise_of == "own", "--noise-of must be largest or own, got " << a.noise_of);
   a.options.noise_scale = a.noise_of == "largest" ? ScanNoiseScale::Largest : ScanNoiseScale::Own;
+  a.options.sensor = default_sensor_model(parse_sensor(a.sensor));
+  const bool device = a.options.sensor.kind != Sensor::Ideal;
   Stopwatch t;
   const Scene scene = read_scene(a.scene);
   const auto templates = load_scene_templates(scene, scene_base_dir(a.scene));
@@ -65,7 +68,15 @@ int run_scan(ScanArgs a) {
   TerminalProgress progress;
   const ScanResult r = simulate_scan(objects, a.options, progress);
   const double seconds = t.seconds();
-  write_point_cloud(a.out, r.cloud, a.ascii);
+  // One device view to a .pcd keeps its image grid, as a real camera frame would be.
+  const bool organized = device && r.images.size() == 1 && a.out.size() > 4 && a.out.substr(a.out.size() - 4) == ".pcd";
+  if (organized) {
+    const OrganizedView& v = r.images[0];
+    write_organized_pcd(a.out, v.positions, v.width, v.height, v.viewpoint, Eigen::Quaternionf(v.rotation),
+                        a.ascii ? PcdEncoding::Ascii : PcdEncoding::Binary);
+  } else {
+    write_point_cloud(a.out, r.cloud, a.ascii);
+  }
   if (a.labels.empty()) {
     const auto dot = a.out.find_last_of('.');
     a.labels = (dot == std::string::npos ? a.out : a.out.substr(0, dot)) + ".labels.txt";
@@ -81,8 +92,14 @@ int run_scan(ScanArgs a) {
   for (auto i : r.instance) ground += i < 0;
   std::printf("scan        %9zu points  %7.3f s  (%zu views, %zu rays, %zu hits, %zu ground points)\n", r.cloud.size(), seconds,
               r.viewpoints.size(), r.rays, r.hits, ground);
-  std::printf("noise sigma %g (%s object size, largest %g), keep %g, normals %s\n", r.noise_sigma,
-              a.noise_of == "own" ? "each point's own" : "the largest", r.object_size, a.options.keep, a.normals.c_str());
+  if (device) {
+    const OrganizedView& v = r.images[0];
+    std::printf("sensor      %s, %dx%d px, f %.1f px%s\n", a.sensor.c_str(), v.width, v.height, v.focal_px,
+                organized ? ", organized (NaN for no return)" : "");
+  } else {
+    std::printf("noise sigma %g (%s object size, largest %g), keep %g, normals %s\n", r.noise_sigma,
+                a.noise_of == "own" ? "each point's own" : "the largest", r.object_size, a.options.keep, a.normals.c_str());
+  }
   std::printf("wrote %s and %s\n", a.out.c_str(), a.labels.c_str());
   if (!a.json.empty()) {
     nlohmann::json j;
@@ -100,6 +117,17 @@ int run_scan(ScanArgs a) {
     j["object_sizes"] = r.object_sizes;
     j["keep"] = a.options.keep;
     j["normals"] = a.normals;
+    j["sensor"] = a.sensor;
+    if (device) {
+      j["images"] = nlohmann::json::array();
+      for (const auto& v : r.images) {
+        const Eigen::Quaternionf q(v.rotation);
+        j["images"].push_back({{"width", v.width}, {"height", v.height}, {"focal_px", v.focal_px},
+                               {"cx", 0.5 * v.width}, {"cy", 0.5 * v.height},
+                               {"viewpoint", {v.viewpoint.x(), v.viewpoint.y(), v.viewpoint.z()}},
+                               {"orientation_wxyz", {q.w(), q.x(), q.y(), q.z()}}});
+      }
+    }
     j["viewpoints"] = nlohmann::json::array();
     for (const auto& v : r.viewpoints) j["viewpoints"].push_back({v.x(), v.y(), v.z()});
     std::ofstream(a.json) << j.dump(1) << "\n";
@@ -119,9 +147,11 @@ Verb add_scan_verb(CLI::App& app) {
   auto* vp = sub->add_option("--viewpoints", a->viewpoints, "File of scanner positions: \"x y z [tx ty tz]\" per line")
                  ->check(CLI::ExistingFile);
   views->excludes(vp);
-  sub->add_option("--resolution", a->options.resolution, "Rays per view along each image axis")->capture_default_str()
+  sub->add_option("--sensor", a->sensor, "ideal, kinect, realsense or laser (scene in meters; docs/sensor_models.md)")
+      ->capture_default_str();
+  sub->add_option("--resolution", a->options.resolution, "Rays per view along each image axis (ideal)")->capture_default_str()
       ->check(CLI::Range(1, 16384));
-  sub->add_option("--noise", a->options.noise, "Gaussian noise sigma, fraction of an object size (--noise-of)")
+  sub->add_option("--noise", a->options.noise, "Gaussian noise sigma, fraction of an object size (ideal; --noise-of)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_option("--noise-of", a->noise_of, "largest: of the largest object, for every point; own: of the object the "
                   "point lies on (the dissertation's Example 3; ground points: the median object)")->capture_default_str();

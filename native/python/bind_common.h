@@ -20,6 +20,7 @@ void bind_surface(py::module_& m);
 void bind_priors(py::module_& m);
 void bind_reconstruct(py::module_& m);
 void bind_generate(py::module_& m);
+void bind_scan(py::module_& m);
 
 /// Copies an (N, 3) float32 C-contiguous array into Points; name is used in the error message.
 Points points_from_array(const py::array& a, const char* name);

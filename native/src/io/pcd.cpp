@@ -33,6 +33,7 @@ struct PcdHeader {
   std::size_t height = 0;
   std::size_t points = 0;
   std::optional<Eigen::Vector3f> viewpoint;
+  Eigen::Vector4f orientation{1, 0, 0, 0};  // VIEWPOINT qw qx qy qz
   std::string data;             // "ascii", "binary" or "binary_compressed"
   std::size_t data_offset = 0;  // first byte after the DATA line
   std::size_t data_line = 0;    // line number of the DATA line (ascii messages count from it)
@@ -120,6 +121,7 @@ PcdHeader parse_header(const std::string& path, const std::string& bytes) {
       INFERMOD_CHECK(n == 7, path << ": line " << line_no << ": VIEWPOINT expects 7 numbers (tx ty tz qw qx qy qz), found " << n);
       h.viewpoint = Eigen::Vector3f(parse_header_float(path, line_no, words[1]), parse_header_float(path, line_no, words[2]),
                                     parse_header_float(path, line_no, words[3]));
+      for (int q = 0; q < 4; ++q) h.orientation[q] = parse_header_float(path, line_no, words[4 + q]);
     } else if (key == "DATA") {
       INFERMOD_CHECK(n == 1 && (words[1] == "ascii" || words[1] == "binary" || words[1] == "binary_compressed"),
                      path << ": line " << line_no << ": DATA expects ascii, binary or binary_compressed");
@@ -524,7 +526,9 @@ void append_float(std::string& s, float v) {
   s.append(buf, r.ptr);
 }
 
-std::string pcd_header(const PointCloud& cloud, const char* data) {
+// width x height points; orientation is VIEWPOINT's qw qx qy qz.
+std::string pcd_header(const PointCloud& cloud, const char* data, std::size_t width, std::size_t height,
+                       const Eigen::Vector4f& orientation) {
   const bool n = cloud.has_normals(), c = cloud.has_colors();
   const int nf = 3 + (n ? 3 : 0) + (c ? 1 : 0);
   auto repeat = [nf](const char* word) {
@@ -535,11 +539,12 @@ std::string pcd_header(const PointCloud& cloud, const char* data) {
   std::ostringstream h;
   h << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z" << (n ? " normal_x normal_y normal_z" : "")
     << (c ? " rgb" : "") << "\nSIZE" << repeat("4") << "\nTYPE" << repeat("F") << "\nCOUNT" << repeat("1")
-    << "\nWIDTH " << cloud.size() << "\nHEIGHT 1\nVIEWPOINT ";
+    << "\nWIDTH " << width << "\nHEIGHT " << height << "\nVIEWPOINT ";
   const Eigen::Vector3f vp = cloud.viewpoint.value_or(Eigen::Vector3f::Zero());
   std::string s = h.str();
   for (int c = 0; c < 3; ++c) append_float(s, vp[c]), s += ' ';
-  s += "1 0 0 0\nPOINTS " + std::to_string(cloud.size()) + "\nDATA " + data + "\n";
+  for (int q = 0; q < 4; ++q) append_float(s, orientation[q]), s += q < 3 ? " " : "";
+  s += "\nPOINTS " + std::to_string(cloud.size()) + "\nDATA " + data + "\n";
   return s;
 }
 
@@ -612,6 +617,18 @@ std::string compressed_body(const std::string& path, const PointCloud& cloud) {
   return s;
 }
 
+std::string pcd_bytes(const std::string& path, const PointCloud& cloud, PcdEncoding encoding, std::size_t width, std::size_t height,
+                      const Eigen::Vector4f& orientation) {
+  switch (encoding) {
+    case PcdEncoding::Ascii: return pcd_header(cloud, "ascii", width, height, orientation) + ascii_body(cloud);
+    case PcdEncoding::Binary:
+      return pcd_header(cloud, "binary", width, height, orientation) + (cloud.empty() ? std::string() : binary_records(cloud, false));
+    case PcdEncoding::BinaryCompressed:
+      return pcd_header(cloud, "binary_compressed", width, height, orientation) + compressed_body(path, cloud);
+  }
+  return {};
+}
+
 }  // namespace
 
 CloudFile read_pcd(const std::string& path) {
@@ -622,6 +639,7 @@ CloudFile read_pcd(const std::string& path) {
   for (const auto& f : h.fields) out.info.fields.push_back(f.name);
   if (h.height > 1) out.info.width = h.width, out.info.height = h.height;
   out.cloud.viewpoint = h.viewpoint;
+  if (h.viewpoint) out.info.viewpoint_orientation = h.orientation;
   if (h.data == "ascii") read_ascii(path, bytes, h, out);
   else if (h.data == "binary") read_binary(path, bytes, h, out);
   else read_binary_compressed(path, bytes, h, out);
@@ -630,15 +648,24 @@ CloudFile read_pcd(const std::string& path) {
 
 void write_pcd(const std::string& path, const PointCloud& cloud, PcdEncoding encoding) {
   validate_point_cloud(cloud, path.c_str());
-  std::string bytes;
-  switch (encoding) {
-    case PcdEncoding::Ascii: bytes = pcd_header(cloud, "ascii") + ascii_body(cloud); break;
-    case PcdEncoding::Binary:
-      bytes = pcd_header(cloud, "binary") + (cloud.empty() ? std::string() : binary_records(cloud, false));
-      break;
-    case PcdEncoding::BinaryCompressed: bytes = pcd_header(cloud, "binary_compressed") + compressed_body(path, cloud); break;
-  }
-  detail::write_file_bytes(path, bytes);
+  detail::write_file_bytes(path, pcd_bytes(path, cloud, encoding, cloud.size(), 1, Eigen::Vector4f(1, 0, 0, 0)));
+}
+
+void write_organized_pcd(const std::string& path, const Points& grid, int width, int height, const Eigen::Vector3f& origin,
+                         const Eigen::Quaternionf& orientation, PcdEncoding encoding) {
+  INFERMOD_CHECK(width >= 1 && height >= 1 && grid.rows() == static_cast<Eigen::Index>(width) * height,
+                 path << ": an organized " << width << "x" << height << " cloud needs " << static_cast<long long>(width) * height
+                      << " rows, got " << grid.rows());
+  INFERMOD_CHECK(origin.allFinite() && orientation.coeffs().allFinite(), path << ": the viewpoint is not finite");
+  for (Eigen::Index i = 0; i < grid.rows(); ++i)
+    INFERMOD_CHECK(grid.row(i).allFinite() || grid.row(i).array().isNaN().all(),
+                   path << ": pixel " << i << " is neither a finite point nor all NaN (no return)");
+  PointCloud cloud;
+  cloud.positions = grid;
+  cloud.viewpoint = origin;
+  const Eigen::Quaternionf q = orientation.normalized();
+  detail::write_file_bytes(path, pcd_bytes(path, cloud, encoding, static_cast<std::size_t>(width), static_cast<std::size_t>(height),
+                                           Eigen::Vector4f(q.w(), q.x(), q.y(), q.z())));
 }
 
 }  // namespace infermod

@@ -99,4 +99,14 @@ Mesh posed_object_mesh(const Scene& scene, const std::vector<Mesh>& templates, s
   return m;
 }
 
+Scene truth_scene(const Scene& scene) {
+  Scene truth = scene;
+  truth.templates.clear(), truth.objects.clear();
+  for (const auto& t : scene.templates)
+    if (!t.distractor) truth.templates.push_back(t);
+  for (const auto& o : scene.objects)
+    if (truth.template_index(o.template_name) >= 0) truth.objects.push_back(o);
+  return truth;
+}
+
 }  // namespace infermod

@@ -19,6 +19,10 @@ Scene parse_scene_json(const std::string& text, const std::string& what) {
     SceneTemplate t;
     t.name = detail::require_string(templates[i], "name", where);
     t.path = detail::require_string(templates[i], "path", where);
+    if (auto d = templates[i].find("distractor"); d != templates[i].end()) {
+      INFERMOD_CHECK(d->is_boolean(), where << ".distractor: expected true or false, got " << d->type_name());
+      t.distractor = d->get<bool>();
+    }
     scene.templates.push_back(std::move(t));
   }
   const json& objects = detail::require_key(j, "objects", what);
@@ -56,7 +60,11 @@ std::string scene_to_json(const Scene& scene) {
   j["format"] = "infermod-scene";
   j["version"] = 1;
   j["templates"] = json::array();
-  for (const auto& t : scene.templates) j["templates"].push_back({{"name", t.name}, {"path", t.path}});
+  for (const auto& t : scene.templates) {
+    json tj = {{"name", t.name}, {"path", t.path}};
+    if (t.distractor) tj["distractor"] = true;
+    j["templates"].push_back(tj);
+  }
   j["objects"] = json::array();
   for (const auto& o : scene.objects) j["objects"].push_back({{"template", o.template_name}, {"pose", detail::pose_json(o.pose)}});
   j["ground"] = scene.ground ? json{{"z", scene.ground_z}} : json(nullptr);

@@ -11,6 +11,7 @@
 #include "infermod/base/error.h"
 #include "infermod/spatial/ray_caster.h"
 #include "infermod/base/random.h"
+#include "scan/detail/gaussian.h"
 
 namespace infermod {
 
@@ -28,27 +29,15 @@ void check_options(const ScanOptions& o, std::size_t objects) {
   INFERMOD_CHECK(o.field_of_view_degrees >= 0 && o.field_of_view_degrees < 179,
                  "scan: field of view must be in [0, 179) degrees, got " << o.field_of_view_degrees);
   INFERMOD_CHECK(o.noise >= 0 && std::isfinite(o.noise), "scan: noise must be >= 0, got " << o.noise);
+  INFERMOD_CHECK(o.sensor.kind == Sensor::Ideal || o.noise == 0,
+                 "scan: noise is the ideal sensor's; the " << to_string(o.sensor.kind) << " brings its own (give noise 0)");
   INFERMOD_CHECK(o.keep > 0 && o.keep <= 1, "scan: keep must be in (0, 1], got " << o.keep);
   INFERMOD_CHECK(o.normal_k >= 3, "scan: normal_k must be >= 3, got " << o.normal_k);
   INFERMOD_CHECK(o.ground_margin >= 0 && std::isfinite(o.ground_margin) && std::isfinite(o.ground_z),
                  "scan: ground_margin must be >= 0 and ground_z finite");
 }
 
-// Standard normal deviates by Box-Muller from the fixed-algorithm generator.
-struct Gaussian {
-  Rng rng;
-  bool has_spare = false;
-  double spare = 0;
-  explicit Gaussian(std::uint64_t seed) : rng(seed) {}
-  double operator()() {
-    if (has_spare) return has_spare = false, spare;
-    double u1;
-    do u1 = rng.uniform(); while (u1 <= 0.0);
-    const double u2 = rng.uniform(), r = std::sqrt(-2.0 * std::log(u1));
-    spare = r * std::sin(2 * kPi * u2), has_spare = true;
-    return r * std::cos(2 * kPi * u2);
-  }
-};
+using detail::Gaussian;
 
 // The largest side of the box along the vertices' principal axes: the object's own largest
 // dimension, independent of how the pile happened to rotate it (an axis-aligned box is not).
@@ -63,6 +52,109 @@ double principal_size(const Points& v) {
 double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+
+// A device sensor's views: each is the device's pinhole camera, its exact depth image degraded
+// by apply_sensor_model; the returned pixels go to pos/nrm/labels in view and pixel order.
+void scan_with_sensor(const ScanOptions& o, const RayCaster& caster, const std::vector<Eigen::Index>& first_face,
+                      std::size_t objects, const std::vector<Eigen::Vector3f>& targets, ScanResult& result,
+                      std::vector<Eigen::Vector3f>& pos, std::vector<Eigen::Vector3f>& nrm, Progress& progress) {
+  const SensorModel& m = o.sensor;
+  const SensorCamera& c = m.camera;
+  INFERMOD_CHECK(c.width >= 1 && c.height >= 1 && c.width <= 16384 && c.height <= 16384,
+                 "scan: the " << to_string(m.kind) << " image must be 1..16384 px each way, got " << c.width << "x" << c.height);
+  INFERMOD_CHECK(c.horizontal_fov_degrees > 0 && c.horizontal_fov_degrees < 179,
+                 "scan: the " << to_string(m.kind) << " field of view must be in (0, 179) degrees, got " << c.horizontal_fov_degrees);
+  const int width = c.width, height = c.height;
+  const Eigen::Index n = static_cast<Eigen::Index>(width) * height;
+  const double focal = 0.5 * width / std::tan(c.horizontal_fov_degrees * kPi / 360);
+  const double lateral = m.kind == Sensor::Kinect ? m.kinect.lateral_px : 0;
+  std::size_t exact_hits = 0;
+  for (std::size_t v = 0; v < result.viewpoints.size(); ++v) {
+    progress.step(0.8 * v / result.viewpoints.size(), "scan: casting rays");
+    const Eigen::Vector3f eye = result.viewpoints[v];
+    INFERMOD_CHECK(eye.allFinite() && targets[v].allFinite(), "scan: viewpoint " << v << " is not finite");
+    INFERMOD_CHECK((targets[v] - eye).norm() > 0, "scan: viewpoint " << v << " coincides with its target");
+    const Eigen::Vector3f forward = (targets[v] - eye).normalized();
+    Eigen::Vector3f up = std::abs(forward.z()) > 0.99f ? Eigen::Vector3f::UnitY() : Eigen::Vector3f::UnitZ();
+    const Eigen::Vector3f right = forward.cross(up).normalized();
+    up = right.cross(forward);
+
+    // The reported pixel is nominal; the depth it reports comes from a laterally jittered ray.
+    Gaussian jitter(derive_seed(o.seed, 100 + v));
+    Points origins(n, 3), directions(n, 3), nominal(n, 3);
+    for (int iy = 0; iy < height; ++iy)
+      for (int ix = 0; ix < width; ++ix) {
+        const Eigen::Index k = static_cast<Eigen::Index>(iy) * width + ix;
+        const double x = ix + 0.5 - 0.5 * width, y = iy + 0.5 - 0.5 * height;
+        const double jx = lateral > 0 ? lateral * jitter() : 0, jy = lateral > 0 ? lateral * jitter() : 0;
+        nominal.row(k) = (forward + static_cast<float>(x / focal) * right - static_cast<float>(y / focal) * up).transpose();
+        directions.row(k) = (forward + static_cast<float>((x + jx) / focal) * right - static_cast<float>((y + jy) / focal) * up)
+                                .normalized().transpose();
+        origins.row(k) = eye.transpose();
+      }
+    const RayHits hits = caster.cast_all(origins, directions);
+    result.rays += static_cast<std::size_t>(n);
+
+    DepthImage im;
+    im.width = width, im.height = height, im.focal_px = focal;
+    im.depth.assign(n, std::numeric_limits<float>::quiet_NaN());
+    im.cos_incidence.assign(n, 0.0f);
+    im.lit.assign(n, 0);
+    std::vector<std::int32_t> instance(n, -2);
+    Points normal = Points::Zero(n, 3), shadow_origin(n, 3), shadow_direction(n, 3);
+    Eigen::VectorXf shadow_length = Eigen::VectorXf::Zero(n);
+    const Eigen::Vector3f projector = eye + static_cast<float>(c.projector_baseline) * right;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      shadow_origin.row(k) = projector.transpose();
+      shadow_direction.row(k) = forward.transpose();
+      if (hits.face(k) < 0) continue;
+      ++exact_hits;
+      const Eigen::Vector3f d = directions.row(k).transpose(), p = eye + hits.distance(k) * d;
+      Eigen::Vector3f nk = hits.normal.row(k).transpose();
+      if (nk.dot(d) > 0) nk = -nk;
+      normal.row(k) = nk.transpose();
+      im.depth[k] = hits.distance(k) * d.dot(forward);
+      im.cos_incidence[k] = std::abs(nk.dot(d));
+      const auto it = std::upper_bound(first_face.begin(), first_face.end(), static_cast<Eigen::Index>(hits.face(k)));
+      const auto obj = static_cast<std::int32_t>(it - first_face.begin()) - 1;
+      instance[k] = obj < static_cast<std::int32_t>(objects) ? obj : -1;
+      const Eigen::Vector3f to_p = p - projector;
+      shadow_length(k) = to_p.norm();
+      // The projector must face the surface too; a surface seen from behind is in its shadow.
+      if (c.projector_baseline == 0) im.lit[k] = 1;
+      else if (nk.dot(-to_p) > 0 && shadow_length(k) > 0) shadow_direction.row(k) = (to_p / shadow_length(k)).transpose(), im.lit[k] = 2;
+    }
+    if (c.projector_baseline != 0) {
+      const RayHits shadow = caster.cast_all(shadow_origin, shadow_direction);
+      for (Eigen::Index k = 0; k < n; ++k)
+        if (im.lit[k] == 2) im.lit[k] = shadow.distance(k) >= shadow_length(k) * (1 - 1e-4f) - 1e-6f;
+    }
+
+    const std::vector<float> z = apply_sensor_model(m, im, derive_seed(o.seed, 200 + v));
+    OrganizedView view;
+    view.width = width, view.height = height, view.focal_px = focal, view.viewpoint = eye;
+    view.rotation.col(0) = right, view.rotation.col(1) = -up, view.rotation.col(2) = forward;
+    view.positions = Points::Constant(n, 3, std::numeric_limits<float>::quiet_NaN());
+    view.instance.assign(n, -2);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (!std::isfinite(z[k])) continue;
+      // nominal has unit length along the optical axis, so z scales it to the point.
+      const Eigen::Vector3f p = eye + z[k] * Eigen::Vector3f(nominal.row(k).transpose());
+      view.positions.row(k) = p.transpose();
+      view.instance[k] = instance[k];
+      pos.push_back(p);
+      nrm.push_back(normal.row(k).transpose());
+      result.instance.push_back(instance[k]);
+      result.view.push_back(static_cast<std::int32_t>(v));
+    }
+    result.images.push_back(std::move(view));
+  }
+  result.hits = exact_hits;
+  INFERMOD_CHECK(exact_hits > 0, "scan: no ray hit anything (" << result.rays << " rays); check the viewpoints and targets");
+  INFERMOD_CHECK(!pos.empty(), "scan: the " << to_string(m.kind) << " returned nothing although " << exact_hits << " rays hit the scene: "
+                 "is the scene in meters and within the sensor's range of " << c.min_range << " to " << c.max_range << " m?");
 }
 
 }  // namespace
@@ -142,9 +234,12 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
     targets = o.targets.empty() ? std::vector<Eigen::Vector3f>(o.viewpoints.size(), center) : o.targets;
   }
 
+  std::vector<Eigen::Vector3f> pos, nrm;
+  if (o.sensor.kind != Sensor::Ideal) {
+    scan_with_sensor(o, caster, first_face, objects.size(), targets, result, pos, nrm, progress);
+  } else {
   // Cast every view; hits keep view-major, pixel order so the result is deterministic.
   const int r = o.resolution;
-  std::vector<Eigen::Vector3f> pos, nrm;
   for (std::size_t v = 0; v < result.viewpoints.size(); ++v) {
     progress.step(0.8 * v / result.viewpoints.size(), "scan: casting rays");
     const Eigen::Vector3f eye = result.viewpoints[v];
@@ -185,6 +280,7 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
   }
   result.hits = pos.size();
   INFERMOD_CHECK(!pos.empty(), "scan: no ray hit anything (" << result.rays << " rays); check the viewpoints and targets");
+  }
 
   // Noise, then thinning, each from its own seeded stream.
   result.noise_sigma = o.noise * result.object_size;

@@ -320,3 +320,40 @@ TEST(PcdRealData, BunnyScans) {
   EXPECT_EQ(b.cloud.size(), 361u);
   EXPECT_FLOAT_EQ(b.cloud.positions(1, 1), 0.12201f);
 }
+
+TEST(PcdWrite, OrganizedRoundTripKeepsTheGridAndTheViewpoint) {
+  // A 4x3 grid, pixels 1 and 6 without a return.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  Points grid(12, 3);
+  for (int i = 0; i < 12; ++i) grid.row(i) << 0.1f * i, -0.2f * i, 1.0f + 0.01f * i;
+  grid.row(1).setConstant(nan), grid.row(6).setConstant(nan);
+  const Eigen::Vector3f origin(0.5f, -1.25f, 2.0f);
+  const Eigen::Quaternionf q(Eigen::AngleAxisf(0.7f, Eigen::Vector3f(1, 2, 3).normalized()));
+  for (PcdEncoding e : {PcdEncoding::Ascii, PcdEncoding::Binary, PcdEncoding::BinaryCompressed}) {
+    const std::string path = test::temp_path("organized.pcd");
+    write_organized_pcd(path, grid, 4, 3, origin, q, e);
+    const CloudFile f = read_pcd(path);
+    EXPECT_EQ(f.info.width, 4u);
+    EXPECT_EQ(f.info.height, 3u);
+    EXPECT_EQ(f.info.dropped_invalid, 2u);
+    ASSERT_EQ(f.cloud.size(), 10u);
+    for (int i = 0, j = 0; i < 12; ++i)
+      if (i != 1 && i != 6) EXPECT_EQ(f.cloud.positions.row(j++), grid.row(i)) << "pixel " << i;
+    ASSERT_TRUE(f.cloud.viewpoint);
+    EXPECT_EQ(*f.cloud.viewpoint, origin);
+    ASSERT_TRUE(f.info.viewpoint_orientation);
+    EXPECT_NEAR((*f.info.viewpoint_orientation - Eigen::Vector4f(q.w(), q.x(), q.y(), q.z())).norm(), 0, 1e-6);
+  }
+  // A pixel that is half NaN is neither a point nor a missing return.
+  grid(3, 1) = nan;
+  EXPECT_CONTAINS(std::string([&] {
+                    try {
+                      write_organized_pcd(test::temp_path("bad.pcd"), grid, 4, 3, origin, q);
+                    } catch (const Error& e) {
+                      return std::string(e.what());
+                    }
+                    return std::string();
+                  }()),
+                  "pixel 3");
+  EXPECT_THROW(write_organized_pcd(test::temp_path("bad.pcd"), grid.topRows(11), 4, 3, origin, q), Error);
+}

@@ -12,6 +12,7 @@ struct FileInfo {
   std::vector<std::string> fields;  ///< properties/fields/columns in file order, skipped ones included
   std::size_t width = 0;            ///< organized clouds (PCD): columns; 0 when unorganized
   std::size_t height = 0;           ///< organized clouds (PCD): rows; 0 when unorganized
+  std::optional<Eigen::Vector4f> viewpoint_orientation;  ///< PCD VIEWPOINT's qw qx qy qz, when the file has a VIEWPOINT
   std::size_t dropped_invalid = 0;  ///< points dropped because they were NaN (organized PCD pixels without data)
 };
 

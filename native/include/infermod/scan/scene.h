@@ -33,6 +33,9 @@ Points apply_pose(const Pose& pose, const Points& points);
 struct SceneTemplate {
   std::string name;  ///< unique key objects refer to
   std::string path;  ///< mesh file (.obj or .ply); relative paths are relative to the scene file's folder
+  /// A mesh that is not a template: its objects are scanned but are not in the truth, so a find
+  /// on one counts as false (a bowl, a mug, a mesh left out of the template set).
+  bool distractor = false;
 };
 
 struct SceneObject {
@@ -49,6 +52,9 @@ struct Scene {
   /// Index of the template named name, or -1.
   int template_index(const std::string& name) const;
 };
+
+/// The truth of scene: scene without its distractor templates and their objects.
+Scene truth_scene(const Scene& scene);
 
 /// Throws Error when two templates share a name, a name or path is empty, an object names a
 /// template that is not listed, or a pose is not a similarity (see decompose_pose).

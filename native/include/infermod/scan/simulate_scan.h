@@ -6,6 +6,7 @@
 
 #include "infermod/base/progress.h"
 #include "infermod/geometry/mesh.h"
+#include "infermod/scan/sensor_model.h"
 
 namespace infermod {
 
@@ -39,6 +40,21 @@ struct ScanOptions {
   double ground_z = 0;            ///< height of the ground plane
   double ground_margin = 0.25;    ///< the ground quad extends this fraction of the objects' xy diagonal beyond them
   std::uint64_t seed = 1;         ///< noise and thinning; the same scene, options and seed give the same cloud
+  /// The sensor (default_sensor_model): Ideal keeps resolution, field_of_view_degrees and noise;
+  /// a device uses its own image size and field of view, its own noise (noise must be 0) and
+  /// reads the scene in meters.
+  SensorModel sensor;
+};
+
+/// One view of a device sensor as its image: one entry per pixel, row-major from the top left.
+struct OrganizedView {
+  int width = 0;
+  int height = 0;
+  double focal_px = 0;                 ///< fx = fy; the principal point is the image center
+  Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();     ///< camera position in the scene
+  Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();  ///< camera to scene; columns: image x (right), image y (down), optical axis
+  Points positions;                    ///< width * height rows in scene coordinates, NaN where nothing returned
+  std::vector<std::int32_t> instance;  ///< per pixel: object, -1 ground, -2 no return
 };
 
 struct ScanResult {
@@ -50,7 +66,8 @@ struct ScanResult {
   std::vector<double> object_sizes;     ///< per object: the largest side of its principal-axes bounding box
   double noise_sigma = 0;               ///< the largest absolute sigma used (noise * object_size for Largest)
   std::size_t rays = 0;                 ///< rays cast
-  std::size_t hits = 0;                 ///< hits before thinning
+  std::size_t hits = 0;                 ///< exact ray hits (before the sensor model and thinning)
+  std::vector<OrganizedView> images;    ///< per view, for a device sensor (empty for Ideal)
 };
 
 /// Scans objects (meshes already in scene coordinates, one per scene object) from each view: a
@@ -60,6 +77,10 @@ struct ScanResult {
 /// noise * (the largest or the point's own object size, options.noise_scale) to every coordinate, keeps a random round(keep * hits) of the points
 /// (order preserved), and gives normals as options.normals says (computed after the noise, as
 /// a real scan's would be; mesh normals are not perturbed). Threaded casting, deterministic.
+/// With a device sensor (options.sensor), each view is the device's camera: rays jittered by its
+/// lateral noise, the depth image degraded by apply_sensor_model (the projector's shadows cast
+/// from its baseline), the cloud is the returned pixels in view and pixel order, and images
+/// holds every view's organized grid.
 /// Throws Error for no objects, invalid meshes, options out of range, or a scan with no hits;
 /// Cancelled via progress.
 ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& options = {},
