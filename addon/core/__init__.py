@@ -412,3 +412,48 @@ from .reconstruct import (FoundObject, ReconstructOptions, ReconstructResult, Re
 
 __all__ += ["ReconstructOptions", "FoundObject", "ReconstructResult", "Reconstructor", "reconstruct",
             "estimate_oriented_normals"]
+
+
+@dataclass
+class Scan:
+    """A synthetic scan: the returned points in view and pixel order, with per-point labels."""
+
+    positions: np.ndarray  #: (N, 3) float32
+    normals: np.ndarray  #: (N, 3) float32, the hit triangles' normals facing the scanner
+    instance: np.ndarray  #: (N,) int32: index of the object hit, -1 for the ground
+    view: np.ndarray  #: (N,) int32: the view that saw each point
+    viewpoints: list  #: scanner positions
+    #: per view of a device sensor: dict(width, height, focal_px, viewpoint, rotation (3, 3)
+    #: camera to scene with columns image x, image y (down), optical axis, positions (H, W, 3)
+    #: with NaN where nothing returned, instance (H, W) with -2 for no return)
+    images: list
+    rays: int = 0
+    hits: int = 0  #: exact ray hits before the sensor model
+
+
+SENSORS = ("ideal", "kinect", "realsense", "laser")
+
+
+def scan(objects, sensor: str = "ideal", views: int = 4, viewpoints=None, targets=None, resolution: int = 256,
+         noise: float = 0.0, keep: float = 1.0, ground: bool = True, ground_z: float = 0.0, distance: float = 2.5,
+         elevation: float = 40.0, seed: int = 1) -> Scan:
+    """Scans meshes (a list of (vertices, faces) in scene coordinates) as ``infermod scan`` does.
+
+    sensor: "ideal" (exact hits plus ``noise``, ``resolution`` rays per image axis) or a device,
+    "kinect", "realsense" or "laser", which uses its own image, field of view and noise, reads the
+    scene in meters and returns organized images (docs/sensor_models.md). distance is in
+    bounding-sphere radii of the objects; viewpoints (with optional targets) override the ring."""
+    if sensor not in SENSORS:
+        raise ValueError("sensor must be one of %s, got %r" % (", ".join(SENSORS), sensor))
+    objs = []
+    for i, (v, f) in enumerate(objects):
+        vv = _points(v, "objects[%d] vertices" % i)
+        objs.append((vv, _faces(f, "objects[%d] faces" % i, len(vv))))
+    vps = [[float(x) for x in p] for p in (viewpoints or [])]
+    tgs = [[float(x) for x in p] for p in (targets or [])]
+    d = native().simulate_scan(objs, sensor, int(views), vps, tgs, int(resolution), float(noise), float(keep), bool(ground),
+                               float(ground_z), float(distance), float(elevation), int(seed))
+    for im in d["images"]:
+        im["positions"] = im["positions"].reshape(im["height"], im["width"], 3)
+        im["instance"] = im["instance"].reshape(im["height"], im["width"])
+    return Scan(**d)
