@@ -338,7 +338,9 @@ TEST(PcdWrite, OrganizedRoundTripKeepsTheGridAndTheViewpoint) {
     EXPECT_EQ(f.info.dropped_invalid, 2u);
     ASSERT_EQ(f.cloud.size(), 10u);
     for (int i = 0, j = 0; i < 12; ++i)
-      if (i != 1 && i != 6) EXPECT_EQ(f.cloud.positions.row(j++), grid.row(i)) << "pixel " << i;
+      if (i != 1 && i != 6) {
+        EXPECT_EQ(f.cloud.positions.row(j++), grid.row(i)) << "pixel " << i;
+      }
     ASSERT_TRUE(f.cloud.viewpoint);
     EXPECT_EQ(*f.cloud.viewpoint, origin);
     ASSERT_TRUE(f.info.viewpoint_orientation);
