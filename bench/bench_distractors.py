@@ -20,7 +20,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED = os.path.normpath(os.path.join(REPO, "..", "shared", "data"))
-CLI = os.path.join(REPO, "build", "native", "infermod")
+CLI = os.environ.get("INFERMOD_CLI") or os.path.join(REPO, "build", "native", "infermod")
 WORK = os.path.join(REPO, "bench", "out", "distractors")
 TEMPLATES = ["CrackerBox", "MustardBottle", "TomatoSoupCan", "GelatinBox", "PottedMeatCan"]
 YCB_DISTRACTORS = ["PowerDrill", "Banana"]

@@ -133,7 +133,7 @@ def tile_stats(P, mask, tile=8):
             n = vt[2]
             sigma_n = float(np.std((q - c) @ n))
             cos = abs(n @ (c / np.linalg.norm(c)))
-            z = np.unique(np.round(q[:, 2], 7))
+            z = np.unique(np.round(q[:, 2], 5))  # 0.01 mm: below any layer, above float noise
             step = float(np.min(np.diff(z))) if len(z) > 1 else float("nan")
             out.append((float(c[2]), sigma_n / max(cos, 0.2), step))
     return np.array(out)

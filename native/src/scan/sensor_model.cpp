@@ -48,12 +48,14 @@ SensorModel default_sensor_model(Sensor sensor) {
       // 640x480 with f = 580 px: 57.8 x 45 degrees (Microsoft quotes 57 x 43).
       c.width = 640, c.height = 480, c.horizontal_fov_degrees = 2 * std::atan(320.0 / 580.0) * 180 / kPi;
       c.min_range = 0.5, c.max_range = 4.0, c.projector_baseline = 0.075;
+      c.flying_fraction = 0.6;  // matched to PCL's Kinect frame (BENCHMARKS.md, issue 18)
       break;
     case Sensor::RealSense:
       // D435 depth at 848x480, 87 degrees horizontal (f about 447 px); 0.2 m is its minimum range there.
       c.width = 848, c.height = 480, c.horizontal_fov_degrees = 87;
       c.min_range = 0.2, c.max_range = 6.0, c.projector_baseline = 0.05;
       c.support_radius = 2;
+      c.flying_fraction = 0.8;  // matched to the tabletop frames (BENCHMARKS.md, issue 18)
       break;
     case Sensor::Laser:
       // A Minolta Vivid 910-like triangulation scanner with its middle lens.

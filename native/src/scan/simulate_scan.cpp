@@ -115,8 +115,13 @@ void scan_with_sensor(const ScanOptions& o, const RayCaster& caster, const std::
       Eigen::Vector3f nk = hits.normal.row(k).transpose();
       if (nk.dot(d) > 0) nk = -nk;
       normal.row(k) = nk.transpose();
-      im.depth[k] = hits.distance(k) * d.dot(forward);
-      im.cos_incidence[k] = std::abs(nk.dot(d));
+      // Lateral noise shows at edges (Nguyen et al. measure it there); on a smooth surface the
+      // nominal ray's depth stands, so the jittered hit's plane is followed back to it rather
+      // than adding a slope-dependent depth error on top of the measured axial sigma.
+      const Eigen::Vector3f q = nominal.row(k).transpose();
+      const float along = nk.dot(q);
+      im.depth[k] = lateral > 0 && std::abs(along) > 1e-3f ? nk.dot(p - eye) / along : hits.distance(k) * d.dot(forward);
+      im.cos_incidence[k] = std::abs(nk.dot(q.normalized()));
       const auto it = std::upper_bound(first_face.begin(), first_face.end(), static_cast<Eigen::Index>(hits.face(k)));
       const auto obj = static_cast<std::int32_t>(it - first_face.begin()) - 1;
       instance[k] = obj < static_cast<std::int32_t>(objects) ? obj : -1;

@@ -31,7 +31,7 @@ struct SensorCamera {
   double projector_baseline = 0.075;   ///< projector or second camera offset along the image x axis (m); a point it cannot see returns nothing
   double max_incidence_degrees = 75;   ///< no return where the ray meets the surface farther than this from its normal
   double edge_jump = 0.02;             ///< a depth step between neighbor pixels larger than this fraction of the depth is a depth edge
-  double flying_fraction = 0.3;        ///< fraction of the pixels beside a depth edge that return a depth between the two layers
+  double flying_fraction = 0.3;        ///< probability that a pixel beside a depth edge returns a depth between the two layers
   int support_radius = 3;              ///< half width of the matching window (px): a return needs its own surface in the window
   double support_fraction = 0.35;      ///< fraction of the window that must lie on the pixel's surface (drops thin parts)
   double dropout = 0.0;                ///< random fraction of the remaining returns lost
