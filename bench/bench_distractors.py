@@ -138,30 +138,6 @@ def make_scene(work):
     return scene, paths
 
 
-def center_of(pose, verts):
-    m = np.asarray(pose, dtype=np.float64).reshape(4, 4)
-    c = 0.5 * (verts.min(axis=0) + verts.max(axis=0))
-    return m[:3, :3] @ c + m[:3, 3]
-
-
-def read_obj_vertices(path):
-    return np.array([[float(x) for x in l.split()[1:4]] for l in open(path) if l.startswith("v ")])
-
-
-def finds_on_distractors(scene_path, result_path, paths):
-    """How many found objects sit on a distractor: their center within half its diameter of it."""
-    s, r = json.load(open(scene_path)), json.load(open(result_path))
-    verts = {n: read_obj_vertices(p) for n, p in paths.items()}
-    distractor = {t["name"] for t in s["templates"] if t.get("distractor")}
-    centers = [(center_of(o["pose"], verts[o["template"]]),
-                np.linalg.norm(np.ptp(verts[o["template"]], axis=0))) for o in s["objects"] if o["template"] in distractor]
-    count = 0
-    for o in r["objects"]:
-        c = center_of(o["pose"], verts[o["template"]])
-        count += any(np.linalg.norm(c - dc) < 0.5 * d for dc, d in centers)
-    return count
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sensors", nargs="+", default=["ideal", "kinect", "realsense", "laser"])
@@ -188,15 +164,16 @@ def main():
         ev_path = os.path.join(out, "eval.json")
         call([CLI, "eval", "--truth", scene, "--result", os.path.join(out, "RESULT.json"), "--json", ev_path])
         ev = json.load(open(ev_path))
-        on_d = finds_on_distractors(scene, os.path.join(out, "RESULT.json"), paths)
+        on_d = sum(1 for o in json.load(open(scene))["objects"] if o["template"] not in TEMPLATES)
         rows.append((sensor, info["points"], ev, on_d, secs))
         print(sensor, info["points"], "points", "F1 %.2f" % ev["f1"], "%.0f s" % secs, flush=True)
-    print("\n| sensor | points | true objects | found | correct | precision | recall | F1 | finds on distractors | seconds |")
+    print("\n| sensor | points | true objects (+ distractors) | found | correct | spurious | precision | recall | F1 | seconds |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    for sensor, pts, ev, on_d, secs in rows:
-        print("| %s | %d | %d | %d | %d | %.2f | %.2f | %.2f | %d | %.0f |" % (
-            sensor, pts, ev["true_objects"], ev["found_objects"], ev["correct"], ev["precision"], ev["recall"], ev["f1"], on_d, secs))
-    json.dump([{"sensor": s, "points": p, "eval": e, "finds_on_distractors": d, "seconds": t} for s, p, e, d, t in rows],
+    for sensor, pts, ev, n_d, secs in rows:
+        print("| %s | %d | %d (+%d) | %d | %d | %d | %.2f | %.2f | %.2f | %.0f |" % (
+            sensor, pts, ev["true_objects"], n_d, ev["found_objects"], ev["correct"], ev["spurious"], ev["precision"], ev["recall"],
+            ev["f1"], secs))
+    json.dump([{"sensor": s, "points": p, "eval": e, "distractor_objects": d, "seconds": t} for s, p, e, d, t in rows],
               open(os.path.join(WORK, "summary.json"), "w"), indent=1)
 
 

@@ -243,48 +243,49 @@ ScanResult simulate_scan(const std::vector<Mesh>& objects, const ScanOptions& o,
   if (o.sensor.kind != Sensor::Ideal) {
     scan_with_sensor(o, caster, first_face, objects.size(), targets, result, pos, nrm, progress);
   } else {
-  // Cast every view; hits keep view-major, pixel order so the result is deterministic.
-  const int r = o.resolution;
-  for (std::size_t v = 0; v < result.viewpoints.size(); ++v) {
-    progress.step(0.8 * v / result.viewpoints.size(), "scan: casting rays");
-    const Eigen::Vector3f eye = result.viewpoints[v];
-    INFERMOD_CHECK(eye.allFinite() && targets[v].allFinite(), "scan: viewpoint " << v << " is not finite");
-    const Eigen::Vector3f forward = (targets[v] - eye).normalized();
-    INFERMOD_CHECK((targets[v] - eye).norm() > 0, "scan: viewpoint " << v << " coincides with its target");
-    Eigen::Vector3f up = std::abs(forward.z()) > 0.99f ? Eigen::Vector3f::UnitY() : Eigen::Vector3f::UnitZ();
-    const Eigen::Vector3f right = forward.cross(up).normalized();
-    up = right.cross(forward);
-    double half = o.field_of_view_degrees * kPi / 360;
-    if (half == 0) {
-      const double dist = (center - eye).norm();
-      half = dist > radius ? 1.05 * std::asin(radius / dist) : 1.2;
-    }
-    const float extent = static_cast<float>(std::tan(half));
-    Points origins(static_cast<Eigen::Index>(r) * r, 3), directions(static_cast<Eigen::Index>(r) * r, 3);
-    for (int iy = 0; iy < r; ++iy)
-      for (int ix = 0; ix < r; ++ix) {
-        const float u = ((ix + 0.5f) / r * 2 - 1) * extent, w = (1 - (iy + 0.5f) / r * 2) * extent;
-        const Eigen::Index k = static_cast<Eigen::Index>(iy) * r + ix;
-        origins.row(k) = eye.transpose();
-        directions.row(k) = (forward + u * right + w * up).normalized().transpose();
+    // Cast every view; hits keep view-major, pixel order so the result is deterministic.
+    const int r = o.resolution;
+    for (std::size_t v = 0; v < result.viewpoints.size(); ++v) {
+      progress.step(0.8 * v / result.viewpoints.size(), "scan: casting rays");
+      const Eigen::Vector3f eye = result.viewpoints[v];
+      INFERMOD_CHECK(eye.allFinite() && targets[v].allFinite(), "scan: viewpoint " << v << " is not finite");
+      const Eigen::Vector3f forward = (targets[v] - eye).normalized();
+      INFERMOD_CHECK((targets[v] - eye).norm() > 0, "scan: viewpoint " << v << " coincides with its target");
+      Eigen::Vector3f up = std::abs(forward.z()) > 0.99f ? Eigen::Vector3f::UnitY() : Eigen::Vector3f::UnitZ();
+      const Eigen::Vector3f right = forward.cross(up).normalized();
+      up = right.cross(forward);
+      double half = o.field_of_view_degrees * kPi / 360;
+      if (half == 0) {
+        const double dist = (center - eye).norm();
+        half = dist > radius ? 1.05 * std::asin(radius / dist) : 1.2;
       }
-    const RayHits hits = caster.cast_all(origins, directions);
-    result.rays += static_cast<std::size_t>(r) * r;
-    for (Eigen::Index k = 0; k < hits.face.rows(); ++k) {
-      if (hits.face(k) < 0) continue;
-      const Eigen::Vector3f d = directions.row(k).transpose();
-      pos.push_back(eye + hits.distance(k) * d);
-      Eigen::Vector3f n = hits.normal.row(k).transpose();
-      if (n.dot(d) > 0) n = -n;
-      nrm.push_back(n);
-      const auto it = std::upper_bound(first_face.begin(), first_face.end(), static_cast<Eigen::Index>(hits.face(k)));
-      const auto obj = static_cast<std::int32_t>(it - first_face.begin()) - 1;
-      result.instance.push_back(obj < static_cast<std::int32_t>(objects.size()) ? obj : -1);
-      result.view.push_back(static_cast<std::int32_t>(v));
+      const float extent = static_cast<float>(std::tan(half));
+      Points origins(static_cast<Eigen::Index>(r) * r, 3), directions(static_cast<Eigen::Index>(r) * r, 3);
+      for (int iy = 0; iy < r; ++iy)
+        for (int ix = 0; ix < r; ++ix) {
+          const float u = ((ix + 0.5f) / r * 2 - 1) * extent, w = (1 - (iy + 0.5f) / r * 2) * extent;
+          const Eigen::Index k = static_cast<Eigen::Index>(iy) * r + ix;
+          origins.row(k) = eye.transpose();
+          directions.row(k) = (forward + u * right + w * up).normalized().transpose();
+        }
+      const RayHits hits = caster.cast_all(origins, directions);
+      result.rays += static_cast<std::size_t>(r) * r;
+      for (Eigen::Index k = 0; k < hits.face.rows(); ++k) {
+        if (hits.face(k) < 0) continue;
+        const Eigen::Vector3f d = directions.row(k).transpose();
+        pos.push_back(eye + hits.distance(k) * d);
+        Eigen::Vector3f n = hits.normal.row(k).transpose();
+        if (n.dot(d) > 0) n = -n;
+        nrm.push_back(n);
+        const auto it = std::upper_bound(first_face.begin(), first_face.end(), static_cast<Eigen::Index>(hits.face(k)));
+        const auto obj = static_cast<std::int32_t>(it - first_face.begin()) - 1;
+        result.instance.push_back(obj < static_cast<std::int32_t>(objects.size()) ? obj : -1);
+        result.view.push_back(static_cast<std::int32_t>(v));
+      }
     }
-  }
-  result.hits = pos.size();
-  INFERMOD_CHECK(!pos.empty(), "scan: no ray hit anything (" << result.rays << " rays); check the viewpoints and targets");
+    result.hits = pos.size();
+    INFERMOD_CHECK(!pos.empty(),
+                   "scan: no ray hit anything (" << result.rays << " rays); check the viewpoints and targets");
   }
 
   // Noise, then thinning, each from its own seeded stream.
