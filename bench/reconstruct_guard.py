@@ -6,6 +6,7 @@ and compared object by object with another's run (or with a recorded one).
     .venv/bin/python bench/reconstruct_guard.py run --cli OLD --out old.json
     .venv/bin/python bench/reconstruct_guard.py run --cli build/native/infermod --out new.json
     .venv/bin/python bench/reconstruct_guard.py compare old.json new.json   # exit 1 when anything moved
+    .venv/bin/python bench/reconstruct_guard.py eval new.json --metric both  # F1 under add-s and strict
 
 `scenes` makes every cloud with one binary (--cli), so both runs read the same bytes. `run`
 reconstructs each cloud without solids (the poses do not depend on them) and records, per
@@ -165,9 +166,11 @@ def run(cli, out_path, other=None, keys=None):
     json.dump(run_scenes(cli, keys or scene_keys(), other=other), open(out_path, "w"), indent=1)
 
 
-def evaluate_record(cli, record, work=WORK):
-    """F1 and correct/found of every scene with a truth, scored by `infermod eval` on the
-    record's objects (ADD-S below 10% of the diameter)."""
+def evaluate_record(cli, record, work=WORK, metric="strict"):
+    """F1 and correct/found of every scene with a truth, scored by `infermod eval --metric
+    metric` on the record's objects (strict: ADD over the template's symmetries below 10% of the
+    diameter; add-s: closest-point ADD-S, the figures before issue 18), with BOP's AR of MSSD and
+    the templates of the true objects that were not correct."""
     out = {}
     for key, entry in record["scenes"].items():
         scene = json.load(open(os.path.join(work, key + ".json")))
@@ -177,10 +180,29 @@ def evaluate_record(cli, record, work=WORK):
         os.makedirs(folder, exist_ok=True)
         result = os.path.join(folder, "RESULT.json")
         json.dump({"format": "infermod-result", "version": 1, "objects": entry["objects"]}, open(result, "w"))
-        call([cli, "eval", "--truth", scene["truth"], "--result", result, "--json", os.path.join(folder, "eval.json")])
-        ev = json.load(open(os.path.join(folder, "eval.json")))
-        out[key] = {"f1": ev["f1"], "correct": ev["correct"], "found": len(entry["objects"]), "truth": len(ev["truth_objects"])}
+        report = os.path.join(folder, "eval_%s.json" % metric)
+        call([cli, "eval", "--truth", scene["truth"], "--result", result, "--metric", metric, "--json", report])
+        ev = json.load(open(report))
+        out[key] = {"f1": ev["f1"], "correct": ev["correct"], "found": len(entry["objects"]), "truth": len(ev["truth_objects"]),
+                    "ar": ev.get("average_recall_mssd"),
+                    "not_correct": [t["template"] for t in ev["truth_objects"] if t["outcome"] != "correct"],
+                    "truth_objects": ev["truth_objects"]}
     return out
+
+
+def metric_table(cli, record, work=WORK):
+    """Markdown: per scene F1 and correct under add-s (the old figures) and strict, AR MSSD, and
+    the true objects strict scoring no longer calls correct (with their ADD as % of the diameter)."""
+    old, new = evaluate_record(cli, record, work, "add-s"), evaluate_record(cli, record, work, "strict")
+    rows = ["| scene | objects | found | F1 add-s | correct add-s | F1 strict | correct strict | AR MSSD | correct under add-s only (ADD % of diameter) |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for key in old:
+        a, b = old[key], new[key]
+        lost = ["%s (%.0f)" % (ta["template"], 100 * tb["add"]) for ta, tb in zip(a["truth_objects"], b["truth_objects"])
+                if ta["outcome"] == "correct" and tb["outcome"] != "correct"]
+        rows.append("| %s | %d | %d | %.3f | %d | %.3f | %d | %.3f | %s |" % (
+            key, a["truth"], a["found"], a["f1"], a["correct"], b["f1"], b["correct"], b["ar"], ", ".join(lost) or "-"))
+    return "\n".join(rows)
 
 
 def pose_shift(a, b):
@@ -258,6 +280,8 @@ def main():
     e.add_argument("record")
     e.add_argument("--cli", default=os.path.join(REPO, "build", "native", "infermod"))
     e.add_argument("--work", default=WORK)
+    e.add_argument("--metric", choices=["strict", "add-s", "both"], default="strict",
+                   help="both: a markdown table of the two side by side")
     c = sub.add_parser("compare")
     c.add_argument("a")
     c.add_argument("b")
@@ -267,9 +291,12 @@ def main():
         make_scenes(args.cli, sizes=not args.no_sizes)
     elif args.cmd == "report":
         print(timing_report(json.load(open(args.before)), json.load(open(args.after))))
+    elif args.cmd == "eval" and args.metric == "both":
+        print(metric_table(args.cli, json.load(open(args.record)), args.work))
     elif args.cmd == "eval":
-        for key, v in evaluate_record(args.cli, json.load(open(args.record)), args.work).items():
-            print("%-5s F1 %.3f  %d correct of %d found, %d objects" % (key, v["f1"], v["correct"], v["found"], v["truth"]))
+        for key, v in evaluate_record(args.cli, json.load(open(args.record)), args.work, args.metric).items():
+            print("%-5s F1 %.3f  %d correct of %d found, %d objects, AR MSSD %.3f" % (
+                key, v["f1"], v["correct"], v["found"], v["truth"], v["ar"]))
     elif args.cmd == "run":
         run(args.cli, args.out, args.other, args.scenes)
     else:

@@ -296,6 +296,7 @@ class Priors:
     delta_clamped: bool = False  #: delta was larger than the template and was reduced to the diagonal
     options: dict = field(default_factory=dict)  #: the parameters as given (core names)
     timings: dict = field(default_factory=dict)  #: wall seconds per stage and "total"
+    symmetries: dict = field(default_factory=dict)  #: the template's symmetries, as detect_symmetries returns them
 
     def __len__(self) -> int:
         return int(self.samples.shape[0])
@@ -382,7 +383,40 @@ def read_prior_library(path: str) -> dict:
     return {name: Priors(**d) for name, d in native().read_prior_library(str(path)).items()}
 
 
-__all__ += ["sample_surface"]
+__all__ += ["sample_surface", "detect_symmetries", "evaluate"]
+
+
+def detect_symmetries(vertices, faces, mean_tolerance: float = 0.0, tail_tolerance: float = 0.0, seed: int = 1) -> dict:
+    """The rotations about its center that map a template mesh onto itself (the core's
+    detect_symmetries): candidate axes from the surface's principal axes and dominant face
+    normals, turns by 360/k degrees (k = 2..12), continuous axes, half turns perpendicular to
+    the main axis, closed under composition. A tolerance of 0 takes the core's default
+    (docs/symmetry.md says how it was chosen).
+
+    Returns a dict: ``rotations`` (K, 3, 3) float64 about ``center``, identity first (with a
+    continuous axis, the flips only); ``continuous`` and ``axis``; ``spherical`` (every rotation);
+    ``extent`` (the length the tolerances refer to); ``tests`` (every rotation tried with its mean
+    and 90th-percentile distance as fractions of the extent)."""
+    v = _points(vertices, "vertices")
+    f = _faces(faces, "faces", len(v))
+    return native().detect_symmetries(v, f, float(mean_tolerance), float(tail_tolerance), int(seed))
+
+
+def evaluate(truth: str, result: str, metric: str = "strict", threshold: float = 0.1) -> dict:
+    """Scores RESULT.json (path result) against SCENE.json (path truth) as ``infermod eval``
+    does for recognition. metric "strict" (default) calls a found object correct when its ADD,
+    minimized over the template's symmetries, is below threshold x the true object's diameter
+    (plain ADD for a template without symmetry); "add-s" is the closest-point ADD-S of the
+    figures before issue 18, which forgives turns about the center.
+
+    Returns a dict: ``correct``, ``precision``, ``recall``, ``f1``, error counts,
+    ``average_recall_mssd`` (BOP's AR of MSSD over thresholds 0.05..0.5 of the diameter) and
+    ``recall_mssd`` (per threshold), ``truth_objects`` (outcome, ``add_s``, ``add``, ``mssd`` as
+    fractions of the diameter, rotation and translation error) and ``symmetries`` per template.
+    Raises ValueError for an unknown metric, InfermodError for unreadable files."""
+    if metric not in ("strict", "add-s"):
+        raise ValueError("metric must be 'strict' or 'add-s', got %r" % (metric,))
+    return native().evaluate(str(truth), str(result), metric, float(threshold))
 
 
 def sample_surface(vertices, faces, count: int = 0, spacing: float = 0.0, iterations: int = 20, seed: int = 1):

@@ -1,5 +1,5 @@
-// `infermod eval --truth SCENE.json --result RESULT.json [--json OUT.json]`: recognition and
-// reconstruction metrics against ground truth (docs/formats.md).
+// `infermod eval --truth SCENE.json --result RESULT.json [--metric strict|add-s] [--json OUT.json]`:
+// recognition and reconstruction metrics against ground truth (docs/formats.md).
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,9 +16,30 @@ namespace infermod::cli {
 namespace {
 
 struct EvalArgs {
-  std::string truth, result, json;
+  std::string truth, result, json, metric = "strict";
   EvaluationOptions options;
 };
+
+// "identity", "4 rotations", "continuous about (x, y, z) + 1 flip", "spherical".
+std::string describe(const Symmetries& s) {
+  if (s.spherical) return "spherical";
+  char buf[160];
+  if (s.continuous) {
+    std::snprintf(buf, sizeof buf, "continuous about (%.3f, %.3f, %.3f)%s", s.axis.x(), s.axis.y(), s.axis.z(),
+                  s.discrete.size() > 1 ? " + a flip" : "");
+    return buf;
+  }
+  if (s.discrete.size() <= 1) return "none";
+  std::snprintf(buf, sizeof buf, "%zu rotations", s.discrete.size());
+  return buf;
+}
+
+nlohmann::json symmetry_json(const Symmetries& s) {
+  nlohmann::json j = {{"rotations", s.discrete.size()}, {"continuous", s.continuous}, {"spherical", s.spherical},
+                      {"axis", {s.axis.x(), s.axis.y(), s.axis.z()}}, {"center", {s.center.x(), s.center.y(), s.center.z()}},
+                      {"summary", describe(s)}};
+  return j;
+}
 
 nlohmann::json topology_json(const MeshTopology& t) {
   return {{"vertices", t.vertices}, {"faces", t.faces}, {"edges", t.edges}, {"boundary_edges", t.boundary_edges},
@@ -32,12 +53,18 @@ int run_eval(const EvalArgs& a) {
   const Scene truth = read_scene(a.truth);
   const RecognitionResult result = read_result(a.result);
   TerminalProgress progress;
-  const EvaluationReport r = evaluate_result(truth, scene_base_dir(a.truth), result, scene_base_dir(a.result), a.options, progress);
+  EvalArgs args = a;
+  args.options.match.metric = parse_pose_metric(a.metric);
+  const EvaluationReport r = evaluate_result(truth, scene_base_dir(a.truth), result, scene_base_dir(a.result), args.options, progress);
   const MatchResult& m = r.match;
   std::printf("objects     %zu true, %zu found%s%s\n", truth.objects.size(), result.objects.size(),
               result.method.empty() ? "" : "  by ", result.method.c_str());
-  std::printf("correct     %d (ADD-S < %g x diameter)  precision %.3f  recall %.3f  F1 %.3f\n", m.correct,
-              a.options.match.threshold, m.precision, m.recall, m.f1);
+  const bool strict = args.options.match.metric == PoseMetric::Strict;
+  std::printf("correct     %d (%s < %g x diameter)  precision %.3f  recall %.3f  F1 %.3f\n", m.correct,
+              strict ? "ADD over the symmetries" : "closest-point ADD-S", a.options.match.threshold, m.precision,
+              m.recall, m.f1);
+  std::printf("AR MSSD     %.3f (BOP average recall, thresholds 0.05..0.5 x diameter)\n", m.average_recall);
+  for (const auto& [name, sym] : m.symmetries) std::printf("symmetry    %-20s %s\n", name.c_str(), describe(sym).c_str());
   std::printf("errors      %d wrong template, %d wrong orientation, %d missed; %d duplicates, %d spurious\n",
               m.wrong_template, m.wrong_orientation, m.missed, m.duplicates, m.spurious);
   if (m.correct)
@@ -66,6 +93,11 @@ int run_eval(const EvalArgs& a) {
     j["method"] = result.method;
     if (result.seconds) j["method_seconds"] = *result.seconds;
     j["threshold"] = a.options.match.threshold;
+    j["metric"] = to_string(args.options.match.metric);
+    j["average_recall_mssd"] = m.average_recall;
+    j["recall_mssd"] = m.recall_mssd;
+    j["symmetries"] = nlohmann::json::object();
+    for (const auto& [name, sym] : m.symmetries) j["symmetries"][name] = symmetry_json(sym);
     j["true_objects"] = truth.objects.size();
     j["found_objects"] = result.objects.size();
     j["correct"] = m.correct;
@@ -82,11 +114,12 @@ int run_eval(const EvalArgs& a) {
     for (std::size_t i = 0; i < m.truth.size(); ++i) {
       const auto& tm = m.truth[i];
       j["truth_objects"].push_back({{"template", truth.objects[i].template_name}, {"outcome", to_string(tm.outcome)},
-                                    {"found", tm.found}, {"add_s", tm.add_s}, {"rotation_error_deg", tm.rotation_error_deg},
+                                    {"found", tm.found}, {"add_s", tm.add_s}, {"add", tm.add}, {"mssd", tm.mssd}, {"rotation_error_deg", tm.rotation_error_deg},
                                     {"translation_error", tm.translation_error}, {"diameter", tm.diameter}});
     }
     j["found"] = nlohmann::json::array();
-    for (const auto& fm : m.found) j["found"].push_back({{"outcome", to_string(fm.outcome)}, {"truth", fm.truth}, {"add_s", fm.add_s}});
+    for (const auto& fm : m.found) j["found"].push_back({{"outcome", to_string(fm.outcome)}, {"truth", fm.truth}, {"add_s", fm.add_s},
+                                                  {"add", fm.add}, {"mssd", fm.mssd}});
     j["meshes"] = nlohmann::json::array();
     for (const auto& om : r.meshes)
       j["meshes"].push_back({{"found", om.found}, {"truth", om.truth}, {"topology", topology_json(om.topology)},
@@ -116,7 +149,11 @@ Verb add_eval_verb(CLI::App& app) {
   sub->add_option("--truth", a->truth, "Ground truth SCENE.json")->required()->check(CLI::ExistingFile);
   sub->add_option("--result", a->result, "RESULT.json to evaluate")->required()->check(CLI::ExistingFile);
   sub->add_option("--json", a->json, "Write every metric as JSON");
-  sub->add_option("--threshold", a->options.match.threshold, "Correct when ADD-S < threshold x diameter")
+  sub->add_option("--metric", a->metric,
+                  "Pose error deciding correct: strict (ADD, minimized over the template's symmetries) or add-s "
+                  "(closest-point ADD-S, the lenient metric of the figures before issue 18)")
+      ->capture_default_str()->check(CLI::IsMember({"strict", "add-s"}));
+  sub->add_option("--threshold", a->options.match.threshold, "Correct when the metric's error < threshold x diameter")
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--samples", a->options.chamfer_samples, "Samples per surface for Chamfer distances")
       ->capture_default_str()->check(CLI::Range(10, 10000000));

@@ -8,6 +8,7 @@
 
 #include "infermod/base/progress.h"
 #include "infermod/geometry/point_cloud.h"
+#include "infermod/priors/symmetry_detection.h"
 
 namespace infermod::python {
 
@@ -20,6 +21,10 @@ void bind_surface(py::module_& m);
 void bind_priors(py::module_& m);
 void bind_reconstruct(py::module_& m);
 void bind_generate(py::module_& m);
+void bind_eval(py::module_& m);
+
+/// rotations (K, 3, 3), continuous, spherical, axis, center, extent (bind_priors.cpp).
+py::dict symmetries_to_dict(const Symmetries& s);
 
 /// Copies an (N, 3) float32 C-contiguous array into Points; name is used in the error message.
 Points points_from_array(const py::array& a, const char* name);

@@ -1,5 +1,6 @@
 // Template analysis (Algorithm 1) and the prior library cache. The typed Python face, with the
-// docstrings, is addon/core/__init__.py (analyze, analyze_cached, read_prior_library).
+// docstrings, is addon/core/__init__.py (analyze, analyze_cached, read_prior_library,
+// detect_symmetries).
 #include <pybind11/stl.h>
 
 #include <cstring>
@@ -33,6 +34,14 @@ py::array vector_array(const Eigen::VectorXd& v) { return copy_array(v.data(), {
 
 template <typename T>
 py::array std_array(const std::vector<T>& v) { return copy_array(v.data(), {static_cast<py::ssize_t>(v.size())}); }
+
+py::array rotations_array(const std::vector<Eigen::Matrix3d>& rs) {
+  std::vector<double> flat;
+  for (const auto& r : rs)
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) flat.push_back(r(i, j));
+  return copy_array(flat.data(), {static_cast<py::ssize_t>(rs.size()), 3, 3});
+}
 
 /// The option fields by name: one table serves defaults, parsing and the result's echo.
 template <typename Fn>
@@ -132,12 +141,33 @@ py::dict priors_to_dict(const TemplatePriors& p) {
   py::dict timings;
   timings["prepare"] = t.prepare, timings["sampling"] = t.sampling, timings["patches"] = t.patches;
   timings["subsampling"] = t.subsampling, timings["signatures"] = t.signatures, timings["features"] = t.features;
-  timings["occlusion"] = t.occlusion, timings["graph"] = t.graph, timings["total"] = t.total;
+  timings["occlusion"] = t.occlusion, timings["graph"] = t.graph, timings["symmetry"] = t.symmetry;
+  timings["total"] = t.total;
   d["timings"] = timings;
+  d["symmetries"] = symmetries_to_dict(p.symmetries);
   return d;
 }
 
 }  // namespace
+
+py::dict symmetries_to_dict(const Symmetries& s) {
+  py::dict d;
+  d["rotations"] = rotations_array(s.discrete);
+  d["continuous"] = s.continuous;
+  d["spherical"] = s.spherical;
+  d["axis"] = copy_array(s.axis.data(), {3});
+  d["center"] = copy_array(s.center.data(), {3});
+  d["extent"] = s.extent;
+  py::list tests;
+  for (const auto& t : s.tests) {
+    py::dict e;
+    e["axis"] = copy_array(t.axis.data(), {3});
+    e["angle_deg"] = t.angle_deg, e["mean"] = t.mean, e["tail"] = t.tail, e["passed"] = t.passed;
+    tests.append(e);
+  }
+  d["tests"] = tests;
+  return d;
+}
 
 void bind_priors(py::module_& m) {
   m.def("sample_surface", [](const py::array& vertices, const py::array& faces, std::int32_t count, double spacing,
@@ -193,6 +223,23 @@ void bind_priors(py::module_& m) {
     return py::make_tuple(priors_to_dict(p), reused, problem);
   }, py::arg("path"), py::arg("name"), py::arg("vertices"), py::arg("faces"), py::arg("params") = py::dict(),
      py::arg("progress") = py::none());
+
+  m.def("detect_symmetries", [](const py::array& vertices, const py::array& faces, double mean_tolerance,
+                                double tail_tolerance, std::uint64_t seed) {
+    const Points v = points_from_array(vertices, "vertices");
+    const Faces f = faces_from_array(faces, "faces");
+    SymmetryOptions o;
+    if (mean_tolerance > 0) o.mean_tolerance = mean_tolerance;
+    if (tail_tolerance > 0) o.tail_tolerance = tail_tolerance;
+    o.seed = seed;
+    Symmetries s;
+    {
+      py::gil_scoped_release nogil;
+      s = detect_symmetries(v, f, o);
+    }
+    return symmetries_to_dict(s);
+  }, py::arg("vertices"), py::arg("faces"), py::arg("mean_tolerance") = 0.0, py::arg("tail_tolerance") = 0.0,
+     py::arg("seed") = SymmetryOptions{}.seed);
 
   m.def("read_prior_library", [](const std::string& path) {
     PriorLibrary lib;

@@ -16,4 +16,5 @@ PYBIND11_MODULE(_infermod, m) {
   infermod::python::bind_priors(m);
   infermod::python::bind_reconstruct(m);
   infermod::python::bind_generate(m);
+  infermod::python::bind_eval(m);
 }

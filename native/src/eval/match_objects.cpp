@@ -10,6 +10,7 @@
 
 #include "eval/detail/surface_points.h"
 #include "infermod/base/error.h"
+#include "infermod/eval/pose_error.h"
 #include "infermod/spatial/kd_tree.h"
 
 namespace infermod {
@@ -33,6 +34,14 @@ const char* to_string(FoundOutcome o) {
     case FoundOutcome::Spurious: return "spurious";
   }
   return "?";
+}
+
+const char* to_string(PoseMetric m) { return m == PoseMetric::Strict ? "strict" : "add-s"; }
+
+PoseMetric parse_pose_metric(const std::string& name) {
+  if (name == "strict") return PoseMetric::Strict;
+  if (name == "add-s") return PoseMetric::AddS;
+  throw Error("pose metric \"" + name + "\" is unknown: use strict (ADD over the template's symmetries) or add-s");
 }
 
 int TemplateSet::index(const std::string& name) const {
@@ -71,8 +80,14 @@ namespace {
 
 struct TemplateGeometry {
   Points model, reference;   // samples in template coordinates
+  PointsD model_d, vertices; // the model samples and the mesh vertices in double, for ADD and MSSD
   Eigen::Vector3d center;    // bounding-box center
   double diameter = 0;
+  Symmetries symmetries;
+};
+
+struct PairError {
+  double add_s = -1, add = -1, mssd = -1;  // lengths
 };
 
 struct PosedTruth {
@@ -128,6 +143,9 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
       const Eigen::Vector3d hi = m.vertices.colwise().maxCoeff().transpose().cast<double>();
       g->center = 0.5 * (lo + hi);
       g->diameter = mesh_diameter(m);
+      g->model_d = g->model.cast<double>();
+      g->vertices = m.vertices.cast<double>();
+      g->symmetries = detect_symmetries(m.vertices, m.faces, o.symmetry);
       geo[t] = std::move(g);
     }
     return t;
@@ -153,7 +171,26 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     fc[i] = posed_point(found[i].pose, geo[ft[i]]->center);
   }
 
+  const PoseErrorOptions pe{o.angle_steps};
+  std::map<std::pair<std::size_t, std::size_t>, PairError> cache;
+  const auto errors = [&](std::size_t i, std::size_t j) -> const PairError& {
+    auto it = cache.find({i, j});
+    if (it != cache.end()) return it->second;
+    const TemplateGeometry& g = *geo[ft[i]];
+    PairError e;
+    e.add_s = add_s(g.model, found[i].pose, *tr[j].tree);
+    if (ft[i] == tr[j].tmpl) {  // corresponding points only exist for the same template
+      e.add = symmetric_add(g.model_d, found[i].pose, truth[j].pose, g.symmetries, pe);
+      e.mssd = mssd(g.vertices, found[i].pose, truth[j].pose, g.symmetries, pe);
+    }
+    return cache.emplace(std::make_pair(i, j), e).first->second;
+  };
+  const auto metric_error = [&](const PairError& e) { return o.metric == PoseMetric::Strict ? e.add : e.add_s; };
+  const auto fraction = [](double v, double d) { return v < 0 ? -1.0 : v / d; };
+
   MatchResult r;
+  for (std::size_t t = 0; t < geo.size(); ++t)
+    if (geo[t]) r.symmetries[templates.names[t]] = geo[t]->symmetries;
   r.truth.resize(truth.size());
   r.found.resize(found.size());
   for (std::size_t j = 0; j < truth.size(); ++j) r.truth[j].diameter = tr[j].diameter;
@@ -164,11 +201,13 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     const double sa = found[a].score.value_or(-HUGE_VAL), sb = found[b].score.value_or(-HUGE_VAL);
     return sa > sb;
   });
-  const auto record = [&](std::size_t j, std::size_t i, double adds, TruthOutcome outcome) {
+  const auto record = [&](std::size_t j, std::size_t i, const PairError& e, TruthOutcome outcome) {
     TruthMatch& m = r.truth[j];
     m.outcome = outcome;
     m.found = static_cast<int>(i);
-    m.add_s = adds / tr[j].diameter;
+    m.add_s = fraction(e.add_s, tr[j].diameter);
+    m.add = fraction(e.add, tr[j].diameter);
+    m.mssd = fraction(e.mssd, tr[j].diameter);
     m.rotation_error_deg = rotation_angle_deg(fp[i].rotation, tr[j].parts.rotation);
     m.translation_error = (fc[i] - tr[j].center).norm();
   };
@@ -177,17 +216,19 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
   std::vector<char> explained(truth.size(), 0);
   for (std::size_t i : order) {
     int best = -1;
-    double best_adds = HUGE_VAL;
+    double best_err = HUGE_VAL;
     for (std::size_t j = 0; j < truth.size(); ++j) {
       if (explained[j] || tr[j].tmpl != ft[i]) continue;
-      if ((fc[i] - tr[j].center).norm() > 2 * tr[j].diameter) continue;  // ADD-S could not be below threshold
-      const double d = add_s(geo[ft[i]]->model, found[i].pose, *tr[j].tree);
-      if (d < best_adds) best_adds = d, best = static_cast<int>(j);
+      if ((fc[i] - tr[j].center).norm() > 2 * tr[j].diameter) continue;  // no error could be below threshold
+      const double d = metric_error(errors(i, j));
+      if (d < best_err) best_err = d, best = static_cast<int>(j);
     }
-    if (best >= 0 && best_adds < o.threshold * tr[best].diameter) {
+    if (best >= 0 && best_err < o.threshold * tr[best].diameter) {
       explained[best] = 1;
-      record(best, i, best_adds, TruthOutcome::Correct);
-      r.found[i] = {FoundOutcome::Correct, best, best_adds / tr[best].diameter};
+      const PairError& e = errors(i, best);
+      record(best, i, e, TruthOutcome::Correct);
+      const double d = tr[best].diameter;
+      r.found[i] = {FoundOutcome::Correct, best, fraction(e.add_s, d), fraction(e.add, d), fraction(e.mssd, d)};
     }
   }
   // Pass 2: the remaining found objects explain the true object they sit at, as errors.
@@ -200,18 +241,39 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
       if (d < nd) nd = d, near = static_cast<int>(j);
     }
     if (near < 0 || nd >= o.location) {
-      r.found[i] = {FoundOutcome::Spurious, -1, -1};
+      r.found[i] = {FoundOutcome::Spurious, -1, -1, -1, -1};
       continue;
     }
-    const double adds = add_s(geo[ft[i]]->model, found[i].pose, *tr[near].tree);
+    const PairError& e = errors(i, static_cast<std::size_t>(near));
+    const double d = tr[near].diameter;
     const bool same = ft[i] == tr[near].tmpl;
     if (explained[near]) {
-      r.found[i] = {FoundOutcome::Duplicate, near, adds / tr[near].diameter};
+      r.found[i] = {FoundOutcome::Duplicate, near, fraction(e.add_s, d), fraction(e.add, d), fraction(e.mssd, d)};
       continue;
     }
     explained[near] = 1;
-    record(near, i, adds, same ? TruthOutcome::WrongOrientation : TruthOutcome::WrongTemplate);
-    r.found[i] = {same ? FoundOutcome::WrongOrientation : FoundOutcome::WrongTemplate, near, adds / tr[near].diameter};
+    record(near, i, e, same ? TruthOutcome::WrongOrientation : TruthOutcome::WrongTemplate);
+    r.found[i] = {same ? FoundOutcome::WrongOrientation : FoundOutcome::WrongTemplate, near, fraction(e.add_s, d),
+                  fraction(e.add, d), fraction(e.mssd, d)};
+  }
+
+  // BOP's average recall of MSSD: a matching of its own per threshold, blind to the metric above.
+  for (int k = 0; k < kRecallThresholds; ++k) {
+    const double tau = 0.05 * (k + 1);
+    std::vector<char> taken(truth.size(), 0);
+    int matched = 0;
+    for (std::size_t i : order) {
+      int best = -1;
+      double best_err = HUGE_VAL;
+      for (std::size_t j = 0; j < truth.size(); ++j) {
+        if (taken[j] || tr[j].tmpl != ft[i] || (fc[i] - tr[j].center).norm() > 2 * tr[j].diameter) continue;
+        const double e = errors(i, j).mssd / tr[j].diameter;
+        if (e < tau && e < best_err) best_err = e, best = static_cast<int>(j);
+      }
+      if (best >= 0) taken[best] = 1, ++matched;
+    }
+    r.recall_mssd[k] = truth.empty() ? 0 : static_cast<double>(matched) / truth.size();
+    r.average_recall += r.recall_mssd[k] / kRecallThresholds;
   }
 
   double rot = 0, trans = 0;

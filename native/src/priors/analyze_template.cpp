@@ -187,6 +187,11 @@ TemplatePriors analyze_template(const Points& vertices, const Faces& faces, cons
   progress.step(0.95, "neighbor graph");
   out.graph = build_neighbor_graph(out.samples, out.frames, out.delta, options.max_ring);
   out.timings.graph = clock.lap();
+
+  // Not in Algorithm 1: the symmetries under which poses of this template are equal (issue 18).
+  progress.step(0.97, "symmetries");
+  out.symmetries = detect_symmetries(vertices, faces);
+  out.timings.symmetry = clock.lap();
   out.timings.total = total.lap();
   progress.step(1.0, "template analyzed");
   return out;

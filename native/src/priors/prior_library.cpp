@@ -57,8 +57,14 @@ std::string encode(const TemplatePriors& p) {
   w.put<std::uint64_t>(g.relative.size());
   for (const auto& m : g.relative) put_fixed(w, m);
   w.put_vector(g.ring_offsets), w.put_vector(g.ring_nodes), w.put_vector(g.ring_distance);
+  const Symmetries& s = p.symmetries;
+  put_fixed(w, s.center), put_fixed(w, s.axis), w.put(s.extent);
+  w.put<std::uint8_t>(s.continuous), w.put<std::uint8_t>(s.spherical);
+  w.put<std::uint64_t>(s.discrete.size());
+  for (const auto& m : s.discrete) put_fixed(w, m);
   const AnalysisTimings& t = p.timings;
-  for (double v : {t.prepare, t.sampling, t.patches, t.subsampling, t.signatures, t.features, t.occlusion, t.graph, t.total})
+  for (double v : {t.prepare, t.sampling, t.patches, t.subsampling, t.signatures, t.features, t.occlusion, t.graph,
+                   t.symmetry, t.total})
     w.put(v);
   return w.bytes();
 }
@@ -90,8 +96,16 @@ TemplatePriors decode(detail::Reader& r, const std::string& what) {
   for (auto& m : g.relative) get_fixed(r, m);
   g.ring_offsets = r.get_vector<std::int64_t>(), g.ring_nodes = r.get_vector<std::int32_t>();
   g.ring_distance = r.get_vector<std::uint8_t>();
+  Symmetries& s = p.symmetries;
+  get_fixed(r, s.center), get_fixed(r, s.axis), s.extent = r.get<double>();
+  s.continuous = r.get<std::uint8_t>() != 0, s.spherical = r.get<std::uint8_t>() != 0;
+  const auto ns = r.get<std::uint64_t>();
+  INFERMOD_CHECK(ns >= 1 && ns <= r.remaining() / (9 * sizeof(double)), what << ": truncated or empty (symmetries)");
+  s.discrete.resize(static_cast<std::size_t>(ns));
+  for (auto& m : s.discrete) get_fixed(r, m);
   AnalysisTimings& t = p.timings;
-  for (double* v : {&t.prepare, &t.sampling, &t.patches, &t.subsampling, &t.signatures, &t.features, &t.occlusion, &t.graph, &t.total})
+  for (double* v : {&t.prepare, &t.sampling, &t.patches, &t.subsampling, &t.signatures, &t.features, &t.occlusion, &t.graph,
+                    &t.symmetry, &t.total})
     *v = r.get<double>();
   // Consistency of the arrays with each other (a checksum collision or a bug must not yield
   // priors whose indices run off their arrays).

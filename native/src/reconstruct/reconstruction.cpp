@@ -50,6 +50,7 @@ TemplateSummary summary_of(const TemplateModel& m, const std::string& source, co
   t.priors = m.priors.size();
   t.priors_reused = m.priors_reused, t.winding_flipped = m.winding_flipped, t.holes_filled = m.holes_filled;
   t.delta = m.priors.delta, t.diameter = m.diameter, t.analysis_seconds = m.analysis_seconds;
+  t.symmetries = m.priors.symmetries;
   return t;
 }
 

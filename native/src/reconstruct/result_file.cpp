@@ -1,5 +1,6 @@
 #include "infermod/reconstruct/result_file.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "infermod/io/ply.h"
@@ -25,7 +26,19 @@ ResultFields object_details(const ReconstructedObject& o) {
   return d;
 }
 
+// "none", "4 rotations", "continuous" (about symmetry_axis, with "+ flip" when it has one) or
+// "spherical": the symmetry set in words; the rotations themselves stay in the prior library.
+std::string symmetry_summary(const Symmetries& s) {
+  if (s.spherical) return "spherical";
+  if (s.continuous) return s.discrete.size() > 1 ? "continuous + flip" : "continuous";
+  if (s.discrete.size() <= 1) return "none";
+  return std::to_string(s.discrete.size()) + " rotations";
+}
+
 ResultFields template_details(const TemplateSummary& t) {
+  const Symmetries& s = t.symmetries;
+  char axis[96];
+  std::snprintf(axis, sizeof axis, "%.6g %.6g %.6g", s.axis.x(), s.axis.y(), s.axis.z());
   return {{"tol_root", t.start.root},
           {"tol_ring", t.start.ring},
           {"calibrated_tol_root", t.calibrated_tol_root},
@@ -34,7 +47,10 @@ ResultFields template_details(const TemplateSummary& t) {
           {"calibration_matches", std::int64_t{t.calibration_matches}},
           {"priors", std::int64_t{t.priors}},
           {"delta", t.delta},
-          {"diameter", t.diameter}};
+          {"diameter", t.diameter},
+          {"symmetry", symmetry_summary(s)},
+          {"symmetry_rotations", static_cast<std::int64_t>(s.discrete.size())},
+          {"symmetry_axis", std::string(axis)}};
 }
 
 ResultFields option_fields(const ReconstructResult& r) {

@@ -48,6 +48,8 @@ TEST(Match, IdentityPoseIsPerfect) {
   EXPECT_NEAR(r.mean_translation_error, 0.0, 1e-9);
   for (const auto& m : r.truth) {
     EXPECT_LT(m.add_s, 0.01);  // only the sampling of the reference surface
+    EXPECT_LT(m.add, 1e-9);    // corresponding points coincide
+    EXPECT_LT(m.mssd, 1e-9);
     EXPECT_GT(m.diameter, 0.0);
   }
   EXPECT_NEAR(r.truth[1].diameter, 1.5 * std::hypot(0.6, 0.6), 1e-3);  // scale times the can's diameter
@@ -64,24 +66,120 @@ TEST(Match, TwentyDegreesOffIsWrongOrientation) {
   EXPECT_EQ(r.truth[2].outcome, TruthOutcome::WrongOrientation);
   EXPECT_EQ(r.found[2].outcome, FoundOutcome::WrongOrientation);
   EXPECT_GT(r.truth[2].add_s, 0.1);
+  EXPECT_GT(r.truth[2].add, r.truth[2].add_s);  // corresponding points are never nearer than closest ones
   EXPECT_NEAR(r.truth[2].rotation_error_deg, 20.0, 1e-6);
   EXPECT_EQ(r.wrong_orientation, 1);
   EXPECT_EQ(r.correct, 2);
   EXPECT_NEAR(r.precision, 2.0 / 3.0, 1e-12);
 }
 
-TEST(Match, TwentyDegreesAboutTheCenterOfACompactBoxPassesTheBopThreshold) {
-  // Pins the documented leniency of closest-point ADD-S at 10% of the diameter.
+TEST(Match, TwentyDegreesAboutTheCenterOfACompactBoxPassesClosestPointAddS) {
+  // Pins the leniency of closest-point ADD-S at 10% of the diameter (the metric before issue 18,
+  // still selectable): a turn of 20 degrees about the center of a compact box passes.
   MatchFixture f;
   const auto truth = f.truth();
   auto found = MatchFixture::found_from(truth);
   found[0].pose.topLeftCorner<3, 3>() = rot(20, {0, 0, 1}) * found[0].pose.topLeftCorner<3, 3>();
-  const MatchResult r = match_objects(truth, found, f.t);
+  MatchOptions adds;
+  adds.metric = PoseMetric::AddS;
+  const MatchResult r = match_objects(truth, found, f.t, adds);
   EXPECT_EQ(r.truth[0].outcome, TruthOutcome::Correct);
   EXPECT_NEAR(r.truth[0].rotation_error_deg, 20.0, 1e-6);
   // Standing the box on its end (90 degrees about its short axis) is not.
   found[0].pose.topLeftCorner<3, 3>() = truth[0].pose.topLeftCorner<3, 3>() * rot(90, {0, 1, 0});
-  EXPECT_EQ(match_objects(truth, found, f.t).truth[0].outcome, TruthOutcome::WrongOrientation);
+  EXPECT_EQ(match_objects(truth, found, f.t, adds).truth[0].outcome, TruthOutcome::WrongOrientation);
+}
+
+// A compact template without symmetry, turned by 45 degrees about its center.
+struct BumpedFixture {
+  TemplateSet t;
+  std::vector<SceneObject> truth;
+  BumpedFixture() {
+    t.names = {"bumped"};
+    t.meshes = {test::bumped_box_mesh()};
+    truth = {{"bumped", compose_pose(1.0, rot(30, {1, 2, 3}), {0, 0, 0.5})}};
+  }
+  // The true pose followed by a turn of deg about axis (scene frame) through the template's
+  // bounding-box center.
+  std::vector<FoundObject> turned(double deg, const Eigen::Vector3d& axis) const {
+    const Eigen::Vector3d lo = t.meshes[0].vertices.colwise().minCoeff().transpose().cast<double>();
+    const Eigen::Vector3d hi = t.meshes[0].vertices.colwise().maxCoeff().transpose().cast<double>();
+    const Eigen::Vector3d c = truth[0].pose.topLeftCorner<3, 3>() * (0.5 * (lo + hi)) + truth[0].pose.topRightCorner<3, 1>();
+    Pose turn = Pose::Identity();
+    turn.topLeftCorner<3, 3>() = rot(deg, axis);
+    turn.topRightCorner<3, 1>() = c - rot(deg, axis) * c;
+    return {{"bumped", turn * truth[0].pose, "", 1.0}};
+  }
+};
+
+TEST(Match, AsymmetricTemplateTurnedFortyFiveDegreesIsWrongUnderTheStrictMetric) {
+  BumpedFixture f;
+  const auto found = f.turned(45, {0, 0, 1});
+  const MatchResult strict = match_objects(f.truth, found, f.t);
+  EXPECT_TRUE(strict.symmetries.at("bumped").none());
+  EXPECT_EQ(strict.truth[0].outcome, TruthOutcome::WrongOrientation);
+  EXPECT_GT(strict.truth[0].add, 0.1);
+  EXPECT_EQ(strict.f1, 0.0);
+  // Closest-point ADD-S calls the same pose correct: the leniency issue 18 is about.
+  MatchOptions adds;
+  adds.metric = PoseMetric::AddS;
+  const MatchResult lenient = match_objects(f.truth, found, f.t, adds);
+  EXPECT_EQ(lenient.truth[0].outcome, TruthOutcome::Correct);
+  EXPECT_LT(lenient.truth[0].add_s, 0.1);
+  EXPECT_NEAR(lenient.truth[0].add, strict.truth[0].add, 1e-12);  // both metrics are reported either way
+}
+
+TEST(Match, BoxHalfTurnAboutASymmetryAxisIsCorrectQuarterTurnAboutItsLongAxisIsNot) {
+  MatchFixture f;
+  const auto truth = f.truth();
+  auto found = MatchFixture::found_from(truth);
+  // The box template [-0.5, 0.5] x [-0.3, 0.3] x [-0.15, 0.15] is centered at its origin.
+  found[0].pose.topLeftCorner<3, 3>() = truth[0].pose.topLeftCorner<3, 3>() * rot(180, {1, 0, 0});
+  MatchResult r = match_objects(truth, found, f.t);
+  EXPECT_EQ(r.symmetries.at("box").discrete.size(), 4u);
+  EXPECT_EQ(r.truth[0].outcome, TruthOutcome::Correct);
+  EXPECT_LT(r.truth[0].add, 0.01);
+  EXPECT_LT(r.truth[0].mssd, 0.01);
+  EXPECT_NEAR(r.truth[0].rotation_error_deg, 180.0, 1e-4);  // not symmetry-aware
+  // A quarter turn about x swaps the 0.6 and 0.3 sides.
+  found[0].pose.topLeftCorner<3, 3>() = truth[0].pose.topLeftCorner<3, 3>() * rot(90, {1, 0, 0});
+  r = match_objects(truth, found, f.t);
+  EXPECT_EQ(r.truth[0].outcome, TruthOutcome::WrongOrientation);
+  EXPECT_GT(r.truth[0].add, 0.1);
+}
+
+TEST(Match, AverageRecallOfMssdByHand) {
+  // Two true bumped boxes; the found ones are the true poses shifted by 0.17 and 0.42 of the
+  // diameter. A shift moves every vertex by its length, so MSSD is the shift (no symmetry can
+  // undo it): the first passes the thresholds 0.20 .. 0.50 (7 of 10), the second 0.45 and 0.50
+  // (2 of 10). AR = (7 + 2) / 2 / 10 = 0.45.
+  BumpedFixture f;
+  f.truth.push_back({"bumped", compose_pose(1.0, rot(-70, {0, 1, 1}), {3, 0, 0.5})});
+  const double d = mesh_diameter(f.t.meshes[0]);
+  std::vector<FoundObject> found;
+  const Eigen::Vector3d dir = Eigen::Vector3d(1, 2, 2) / 3;
+  for (std::size_t j = 0; j < 2; ++j) {
+    Pose p = f.truth[j].pose;
+    p.topRightCorner<3, 1>() += (j == 0 ? 0.17 : 0.42) * d * dir;
+    found.push_back({"bumped", p, "", 1.0 - 0.1 * j});
+  }
+  const MatchResult r = match_objects(f.truth, found, f.t);
+  EXPECT_NEAR(r.truth[0].mssd, 0.17, 1e-6);
+  EXPECT_NEAR(r.truth[1].mssd, 0.42, 1e-6);
+  const double expected[kRecallThresholds] = {0, 0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1, 1};
+  for (int k = 0; k < kRecallThresholds; ++k) EXPECT_DOUBLE_EQ(r.recall_mssd[k], expected[k]) << k;
+  EXPECT_NEAR(r.average_recall, 0.45, 1e-12);
+  EXPECT_EQ(r.correct, 0);  // ADD = 0.17 and 0.42 of the diameter: neither is below 0.1
+}
+
+TEST(Match, UnknownMetricNameIsAnError) {
+  EXPECT_EQ(parse_pose_metric("add-s"), PoseMetric::AddS);
+  try {
+    parse_pose_metric("adds");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("strict"), std::string::npos);
+  }
 }
 
 TEST(Match, SwappedTemplateIsWrongTemplate) {
@@ -104,8 +202,16 @@ TEST(Match, CylinderRotatedAboutItsAxisIsCorrect) {
   found[1].pose.topLeftCorner<3, 3>() = truth[1].pose.topLeftCorner<3, 3>() * rot(73, {0, 0, 1});
   const MatchResult r = match_objects(truth, found, f.t);
   EXPECT_EQ(r.truth[1].outcome, TruthOutcome::Correct);
+  EXPECT_TRUE(r.symmetries.at("can").continuous);
   EXPECT_LT(r.truth[1].add_s, 0.02);
+  EXPECT_LT(r.truth[1].add, 0.005);   // the continuous axis forgives the turn (the mesh has 64 sides)
+  EXPECT_LT(r.truth[1].mssd, 0.01);
   EXPECT_NEAR(r.truth[1].rotation_error_deg, 73.0, 1e-6);  // not symmetry-aware, reported as is
+  // Any angle: a turn of 173.5 degrees and one of 11 as well.
+  for (double deg : {173.5, 11.0}) {
+    found[1].pose.topLeftCorner<3, 3>() = truth[1].pose.topLeftCorner<3, 3>() * rot(deg, {0, 0, 1});
+    EXPECT_EQ(match_objects(truth, found, f.t).truth[1].outcome, TruthOutcome::Correct) << deg;
+  }
 }
 
 TEST(Match, MissedDuplicateAndSpurious) {

@@ -56,6 +56,13 @@ TEST(PriorLibrary, RoundTripKeepsEverything) {
   EXPECT_EQ(d.frames[3].matrix(), c.frames[3].matrix());
   EXPECT_EQ(d.graph.relative.back(), c.graph.relative.back());
   EXPECT_EQ(d.options.delta, 0.4);
+  // The symmetries travel with the priors (format version 3): the cube's 24 rotations, the ball.
+  ASSERT_EQ(c.symmetries.discrete.size(), 24u);
+  ASSERT_EQ(d.symmetries.discrete.size(), c.symmetries.discrete.size());
+  EXPECT_EQ(d.symmetries.discrete[5], c.symmetries.discrete[5]);
+  EXPECT_EQ(d.symmetries.center, c.symmetries.center);
+  EXPECT_TRUE(back.get("sphere").symmetries.spherical);
+  EXPECT_FALSE(d.symmetries.continuous);
   EXPECT_EQ(back.key("cube"), template_key(cube.vertices, cube.faces, tiny_options()));
   EXPECT_THROW(back.get("torus"), Error);
 }

@@ -44,4 +44,18 @@ inline Mesh cylinder_mesh(float r, float h, int n = 64) {
   return m;
 }
 
+/// A box [-0.5, 0.5] x [-0.4, 0.4] x [-0.3, 0.3] with a small box standing on its top near one
+/// corner: no rotation but the identity maps it onto itself, yet it is compact (a stand-in for
+/// the bunny or a notched box).
+inline Mesh bumped_box_mesh() {
+  const Mesh a = box_mesh(Eigen::Vector3f(-0.5f, -0.4f, -0.3f), Eigen::Vector3f(0.5f, 0.4f, 0.3f));
+  const Mesh b = box_mesh(Eigen::Vector3f(0.15f, 0.1f, 0.3f), Eigen::Vector3f(0.45f, 0.35f, 0.5f));
+  Mesh m;
+  m.vertices.resize(16, 3);
+  m.vertices << a.vertices, b.vertices;
+  m.faces.resize(24, 3);
+  m.faces << a.faces, (b.faces.array() + 8).matrix();
+  return m;
+}
+
 }  // namespace infermod::test

@@ -9,6 +9,7 @@
 #include "infermod/base/progress.h"
 #include "infermod/priors/canonical_frame.h"
 #include "infermod/priors/neighbor_graph.h"
+#include "infermod/priors/symmetry_detection.h"
 
 namespace infermod {
 
@@ -41,6 +42,7 @@ struct AnalysisTimings {
   double features = 0.0;    ///< feature-density weights (Eq. 3.5)
   double occlusion = 0.0;   ///< ambient-occlusion weights (Eq. 3.6)
   double graph = 0.0;       ///< BuildNeighborGraph
+  double symmetry = 0.0;    ///< detect_symmetries (not part of Algorithm 1)
   double total = 0.0;
 };
 
@@ -71,6 +73,7 @@ struct TemplatePriors {
   Eigen::VectorXd feature_weights;     ///< w_feat, Eq. 3.5
   Eigen::VectorXd occlusion_weights;   ///< w_occl, Eq. 3.6
   NeighborGraph graph;
+  Symmetries symmetries;               ///< rotations mapping the template onto itself (detect_symmetries, default options; tests not kept)
   AnalysisTimings timings;
 
   std::int32_t size() const { return static_cast<std::int32_t>(samples.rows()); }
@@ -82,7 +85,7 @@ void validate_analysis_options(const TemplateAnalysisOptions& options);
 /// Runs Algorithm 1 on one template: uniform samples (App. A), and per sample its patch
 /// (Eq. 3.1), sub-samples inside the support sphere, canonical frame, moment signature
 /// (Eqs. 3.2-3.3), feature-density weight (Eq. 3.5) and ambient-occlusion weight (Eq. 3.6); then
-/// the neighbor graph. Work is spread over threads (TBB); the result depends only on the inputs
+/// the neighbor graph; then the template's symmetries (detect_symmetries). Work is spread over threads (TBB); the result depends only on the inputs
 /// and options.seed, never on the thread count. Progress is reported per stage.
 /// Degenerate input: zero-area faces are ignored (never sampled, never in a patch); vertices at
 /// identical positions are welded for adjacency; samples do not walk across non-manifold edges

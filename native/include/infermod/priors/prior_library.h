@@ -17,7 +17,7 @@ std::uint64_t template_key(const Points& vertices, const Faces& faces, const Tem
 class PriorLibrary {
  public:
   /// Version of the file layout; files of another version are stale (rejected by load).
-  static constexpr std::uint32_t kFormatVersion = 2;  // 2: sub-sample normals
+  static constexpr std::uint32_t kFormatVersion = 3;  // 2: sub-sample normals; 3: symmetries
 
   /// Stores priors under name with its cache key, replacing an entry of the same name.
   void add(const std::string& name, std::uint64_t key, TemplatePriors priors);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "infermod/eval/result_json.h"
+#include "infermod/priors/symmetry_detection.h"
 #include "infermod/recognize/hypothesis_search.h"
 #include "infermod/reconstruct/reconstructed_object.h"
 
@@ -51,6 +52,7 @@ struct TemplateSummary {
   bool winding_flipped = false;       ///< its faces were wound inward
   int holes_filled = 0;
   double delta = 0.0, diameter = 0.0, analysis_seconds = 0.0;
+  Symmetries symmetries;              ///< of its priors (detect_symmetries)
 };
 
 struct ReconstructResult {

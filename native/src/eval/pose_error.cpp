@@ -1,0 +1,88 @@
+#include "infermod/eval/pose_error.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "infermod/base/error.h"
+
+namespace infermod {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// found(c + S y) - truth(c + y) = (A_f S - A_t) y + (found(c) - truth(c)) with A the linear part
+// of a pose and y = x - c: one 3x3 product per symmetry, then a pass over the points.
+struct Difference {
+  Eigen::Matrix3d af, at;
+  Eigen::Vector3d offset;
+  PointsD y;
+  bool max = false;
+
+  double operator()(const Eigen::Matrix3d& s) const {
+    const Eigen::Matrix3d m = af * s - at;
+    double acc = 0;
+    for (Eigen::Index i = 0; i < y.rows(); ++i) {
+      const double d = (m * y.row(i).transpose() + offset).norm();
+      acc = max ? std::max(acc, d) : acc + d;
+    }
+    return max ? acc : acc / static_cast<double>(y.rows());
+  }
+};
+
+double minimize(const Difference& f, const Symmetries& s, const Pose& found, const Pose& truth, const PoseErrorOptions& o) {
+  INFERMOD_CHECK(o.angle_steps >= 8, "pose error: angle_steps must be >= 8, got " << o.angle_steps);
+  if (s.spherical) {
+    // Every rotation is a symmetry: the one aligning the orientations.
+    const PoseParts pf = decompose_pose(found, "found pose"), pt = decompose_pose(truth, "true pose");
+    return std::min(f(Eigen::Matrix3d::Identity()), f(pf.rotation.transpose() * pt.rotation));
+  }
+  double best = HUGE_VAL;
+  for (const auto& d : s.discrete.empty() ? std::vector<Eigen::Matrix3d>{Eigen::Matrix3d::Identity()} : s.discrete) {
+    if (!s.continuous) {
+      best = std::min(best, f(d));
+      continue;
+    }
+    const auto at = [&](double a) { return f(d * Eigen::AngleAxisd(a, s.axis).toRotationMatrix()); };
+    const double step = 2 * kPi / o.angle_steps;
+    int arg = 0;
+    double low = HUGE_VAL;
+    for (int i = 0; i < o.angle_steps; ++i) {
+      const double e = at(i * step);
+      if (e < low) low = e, arg = i;
+    }
+    // The error is smooth in the angle; golden-section search within one step of the best sample.
+    double lo = (arg - 1) * step, hi = (arg + 1) * step;
+    const double g = (std::sqrt(5.0) - 1) / 2;
+    double a = hi - g * (hi - lo), b = lo + g * (hi - lo), fa = at(a), fb = at(b);
+    for (int it = 0; it < 40; ++it) {
+      if (fa < fb) hi = b, b = a, fb = fa, a = hi - g * (hi - lo), fa = at(a);
+      else lo = a, a = b, fa = fb, b = lo + g * (hi - lo), fb = at(b);
+    }
+    best = std::min({best, low, fa, fb});
+  }
+  return best;
+}
+
+Difference difference(const PointsD& points, const Pose& found, const Pose& truth, const Symmetries& s, bool max) {
+  INFERMOD_CHECK(points.rows() > 0, "pose error: no model points");
+  Difference f;
+  f.af = found.topLeftCorner<3, 3>();
+  f.at = truth.topLeftCorner<3, 3>();
+  f.offset = (f.af * s.center + found.topRightCorner<3, 1>()) - (f.at * s.center + truth.topRightCorner<3, 1>());
+  f.y = points.rowwise() - s.center.transpose();
+  f.max = max;
+  return f;
+}
+
+}  // namespace
+
+double symmetric_add(const PointsD& points, const Pose& found, const Pose& truth, const Symmetries& s,
+                     const PoseErrorOptions& o) {
+  return minimize(difference(points, found, truth, s, false), s, found, truth, o);
+}
+
+double mssd(const PointsD& vertices, const Pose& found, const Pose& truth, const Symmetries& s, const PoseErrorOptions& o) {
+  return minimize(difference(vertices, found, truth, s, true), s, found, truth, o);
+}
+
+}  // namespace infermod
