@@ -52,7 +52,7 @@ class SurfaceMatch {
     t.angle_deg = angle_deg;
     const Eigen::Matrix3d r = turn(t.axis, angle_deg * kPi / 180.0);
     // A quick look at a tenth of the samples rejects most non-symmetries at a tenth of the cost.
-    const Eigen::Index n = samples_.rows(), probe = std::max<Eigen::Index>(50, n / 10);
+    const Eigen::Index n = samples_.rows(), probe = probe_count();
     std::vector<double> quick = distances(r, 0, probe);
     if (mean_of(quick) > 3 * mean_tol_ * extent_) {
       t.mean = mean_of(quick) / extent_;
@@ -67,6 +67,12 @@ class SurfaceMatch {
     return t;
   }
 
+  // The mean distance over the first tenth of the samples: enough to rank candidates in a search.
+  double probe(const Eigen::Vector3d& axis, double angle_deg) const {
+    const std::vector<double> d = distances(turn(axis.normalized(), angle_deg * kPi / 180.0), 0, probe_count());
+    return mean_of(d) / extent_;
+  }
+
   bool passes(const Eigen::Matrix3d& r, std::vector<SymmetryTest>& log) const {
     const Eigen::AngleAxisd aa(r);
     log.push_back(test(aa.axis(), aa.angle() * 180.0 / kPi));
@@ -74,6 +80,8 @@ class SurfaceMatch {
   }
 
  private:
+  Eigen::Index probe_count() const { return std::max<Eigen::Index>(50, samples_.rows() / 10); }
+
   std::vector<double> distances(const Eigen::Matrix3d& r, Eigen::Index begin, Eigen::Index end) const {
     std::vector<double> d(static_cast<std::size_t>(end - begin));
     tbb::parallel_for(begin, end, [&](Eigen::Index i) {
@@ -159,16 +167,21 @@ std::vector<Eigen::Vector3d> perpendicular_flips(const SurfaceMatch& match, cons
   }
   const int sweep = 72;
   std::vector<double> score(sweep);
-  for (int i = 0; i < sweep; ++i) score[i] = match.test(dir(180.0 * i / sweep), 180).mean;
+  for (int i = 0; i < sweep; ++i) score[i] = match.probe(dir(180.0 * i / sweep), 180);
+  std::vector<int> minima;
   for (int i = 0; i < sweep; ++i)
-    if (score[i] <= score[(i + 1) % sweep] && score[i] <= score[(i + sweep - 1) % sweep]) starts.push_back(180.0 * i / sweep);
+    if (score[i] <= score[(i + 1) % sweep] && score[i] <= score[(i + sweep - 1) % sweep]) minima.push_back(i);
+  // Only the deepest few minima are refined: a box has two flips across its main axis, a
+  // square's four (the hints from the candidate axes carry the rest).
+  std::sort(minima.begin(), minima.end(), [&](int a, int b) { return score[a] < score[b]; });
+  for (std::size_t k = 0; k < minima.size() && k < 4; ++k) starts.push_back(180.0 * minima[k] / sweep);
   std::vector<Eigen::Vector3d> found;
   for (double s : starts) {
     double lo = s - 2.5, hi = s + 2.5;  // the sweep's step
     const double g = (std::sqrt(5.0) - 1) / 2;
-    for (int it = 0; it < 14; ++it) {
+    for (int it = 0; it < 12; ++it) {
       const double a = hi - g * (hi - lo), b = lo + g * (hi - lo);
-      if (match.test(dir(a), 180).mean < match.test(dir(b), 180).mean) hi = b; else lo = a;
+      if (match.probe(dir(a), 180) < match.probe(dir(b), 180)) hi = b; else lo = a;
     }
     const Eigen::Vector3d d = dir(0.5 * (lo + hi));
     log.push_back(match.test(d, 180));

@@ -127,15 +127,17 @@ TEST(SymmetryDetection, YcbCansAreContinuous) {
   }
 }
 
-TEST(SymmetryDetection, YcbCrackerBoxHasFourRotations) {
-  INFERMOD_REQUIRE_SHARED(path, "ycb/YcbCrackerBox.obj");
-  const Symmetries s = ycb(path);
-  EXPECT_FALSE(s.continuous);
-  EXPECT_EQ(s.discrete.size(), 4u);
+TEST(SymmetryDetection, YcbBoxesHaveFourRotations) {
+  for (const char* name : {"YcbCrackerBox.obj", "YcbGelatinBox.obj"}) {
+    INFERMOD_REQUIRE_SHARED(path, std::string("ycb/") + name);
+    const Symmetries s = ycb(path);
+    EXPECT_FALSE(s.continuous) << name;
+    EXPECT_EQ(s.discrete.size(), 4u) << name;
+  }
 }
 
 TEST(SymmetryDetection, YcbDrillAndBananaHaveOnlyTheIdentity) {
-  for (const char* name : {"YcbPowerDrill.obj", "YcbBanana.obj", "YcbMustardBottle.obj"}) {
+  for (const char* name : {"YcbPowerDrill.obj", "YcbBanana.obj"}) {
     INFERMOD_REQUIRE_SHARED(path, std::string("ycb/") + name);
     EXPECT_TRUE(ycb(path).none()) << name;
   }

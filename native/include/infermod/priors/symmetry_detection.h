@@ -15,8 +15,8 @@ namespace infermod {
 struct SymmetryOptions {
   int samples = 2000;              ///< surface samples moved by each tested rotation; >= 100
   int reference_samples = 20000;   ///< samples whose faces stand for the surface in the closest-point search; >= 1000
-  double mean_tolerance = 0.01;    ///< a symmetry moves the surface by a mean distance below this fraction of the extent (docs/symmetry.md)
-  double tail_tolerance = 0.03;    ///< ... and its 90th-percentile distance below this fraction of the extent
+  double mean_tolerance = 0.008;   ///< a symmetry moves the surface by a mean distance below this fraction of the extent (docs/symmetry.md)
+  double tail_tolerance = 0.02;    ///< ... and its 90th-percentile distance below this fraction of the extent
   int max_order = 12;              ///< rotations by 2 pi / k are tried for k = 2 .. max_order; >= 2
   std::uint64_t seed = 1;          ///< seeds the surface samples
 };
