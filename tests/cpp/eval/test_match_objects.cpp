@@ -166,7 +166,7 @@ TEST(Match, AverageRecallOfMssdByHand) {
   const MatchResult r = match_objects(f.truth, found, f.t);
   EXPECT_NEAR(r.truth[0].mssd, 0.17, 1e-6);
   EXPECT_NEAR(r.truth[1].mssd, 0.42, 1e-6);
-  const double expected[kRecallThresholds] = {0, 0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 1, 1};
+  const double expected[kRecallThresholds] = {0, 0, 0, 0.5, 0.5, 0.5, 0.5, 0.5, 1, 1};
   for (int k = 0; k < kRecallThresholds; ++k) EXPECT_DOUBLE_EQ(r.recall_mssd[k], expected[k]) << k;
   EXPECT_NEAR(r.average_recall, 0.45, 1e-12);
   EXPECT_EQ(r.correct, 0);  // ADD = 0.17 and 0.42 of the diameter: neither is below 0.1
