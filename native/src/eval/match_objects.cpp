@@ -273,8 +273,9 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
       if (best >= 0) taken[best] = 1, ++matched;
     }
     r.recall_mssd[k] = truth.empty() ? 0 : static_cast<double>(matched) / truth.size();
-    r.average_recall += r.recall_mssd[k] / kRecallThresholds;
   }
+  // Summed first: ten additions of tenths would leave 1.0 at 0.9999999999999999.
+  r.average_recall = std::accumulate(r.recall_mssd.begin(), r.recall_mssd.end(), 0.0) / kRecallThresholds;
 
   double rot = 0, trans = 0;
   for (const auto& m : r.truth) {

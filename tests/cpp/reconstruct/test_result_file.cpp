@@ -66,10 +66,13 @@ ReconstructResult hand_made_result() {
   t.priors = 150;
   t.delta = 0.0125;
   t.diameter = 0.25;
+  t.symmetries.discrete.assign(4, Eigen::Matrix3d::Identity());  // a box's four (the values do not matter here)
   r.templates.push_back(t);
   t.name = "can";
   t.source = "meshes/can.ply";
   t.priors = 90;
+  t.symmetries.discrete.resize(2);
+  t.symmetries.continuous = true;
   r.templates.push_back(t);
 
   r.leftover = {1, 2, 3};
@@ -135,6 +138,9 @@ TEST(ResultFile, WrittenRunReadsBackAsItWasFilledIn) {
   expect_field(back.templates[0].details, "calibrated_tol_ring", 0.41);
   expect_field(back.templates[0].details, "calibration_matches", std::int64_t{12});
   expect_field(back.templates[1].details, "priors", std::int64_t{90});
+  expect_field(back.templates[0].details, "symmetry", std::string("4 rotations"));
+  expect_field(back.templates[0].details, "symmetry_rotations", std::int64_t{4});
+  expect_field(back.templates[1].details, "symmetry", std::string("continuous + flip"));
 
   ASSERT_EQ(back.objects.size(), 2u);
   for (std::size_t i = 0; i < 2; ++i) {
