@@ -5,7 +5,8 @@ rotation moved the surface: the measurement behind SymmetryOptions' tolerances (
 
 For every mesh: what was found, the passing rotation that moved the surface most (the margin
 below the tolerances) and the failing rotation that moved it least (the margin above them), as
-fractions of the extent (twice the largest vertex distance from the center).
+fractions of the extent (twice the largest vertex distance from the center); turns by 5 degrees,
+which only the continuous test tries and which pass on any mesh, are left out.
 """
 from __future__ import annotations
 
@@ -45,7 +46,8 @@ def main():
         t = time.perf_counter()
         s = core.detect_symmetries(v, f)
         secs = time.perf_counter() - t
-        tests = s["tests"]
+        # Turns by 5 degrees (only part of the continuous test) move any surface little: left out.
+        tests = [x for x in s["tests"] if abs(x["angle_deg"] - 5.0) > 1e-6]
         passed = [x for x in tests if x["passed"]]
         failed = [x for x in tests if not x["passed"]]
         wp = max(passed, key=lambda x: x["mean"]) if passed else None
