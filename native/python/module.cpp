@@ -17,4 +17,5 @@ PYBIND11_MODULE(_infermod, m) {
   infermod::python::bind_reconstruct(m);
   infermod::python::bind_generate(m);
   infermod::python::bind_scan(m);
+  infermod::python::bind_eval(m);
 }

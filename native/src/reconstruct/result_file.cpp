@@ -1,5 +1,6 @@
 #include "infermod/reconstruct/result_file.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "infermod/io/ply.h"
@@ -25,7 +26,19 @@ ResultFields object_details(const ReconstructedObject& o) {
   return d;
 }
 
+// "none", "4 rotations", "continuous" (about symmetry_axis, with "+ flip" when it has one) or
+// "spherical": the symmetry set in words; the rotations themselves stay in the prior library.
+std::string symmetry_summary(const Symmetries& s) {
+  if (s.spherical) return "spherical";
+  if (s.continuous) return s.discrete.size() > 1 ? "continuous + flip" : "continuous";
+  if (s.discrete.size() <= 1) return "none";
+  return std::to_string(s.discrete.size()) + " rotations";
+}
+
 ResultFields template_details(const TemplateSummary& t) {
+  const Symmetries& s = t.symmetries;
+  char axis[96];
+  std::snprintf(axis, sizeof axis, "%.6g %.6g %.6g", s.axis.x(), s.axis.y(), s.axis.z());
   return {{"tol_root", t.start.root},
           {"tol_ring", t.start.ring},
           {"calibrated_tol_root", t.calibrated_tol_root},
@@ -37,7 +50,10 @@ ResultFields template_details(const TemplateSummary& t) {
           {"diameter", t.diameter},
           {"unit_scale", t.unit_scale},
           {"units", t.units},
-          {"from_points", static_cast<std::int64_t>(t.from_points)}};
+          {"from_points", static_cast<std::int64_t>(t.from_points)},
+          {"symmetry", symmetry_summary(s)},
+          {"symmetry_rotations", static_cast<std::int64_t>(s.discrete.size())},
+          {"symmetry_axis", std::string(axis)}};
 }
 
 std::string joined(const std::vector<std::string>& lines) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "infermod/eval/result_json.h"
+#include "infermod/priors/symmetry_detection.h"
 #include "infermod/recognize/hypothesis_search.h"
 #include "infermod/reconstruct/reconstructed_object.h"
 
@@ -56,6 +57,7 @@ struct TemplateSummary {
   std::string units;                  ///< how that was decided: "given", "same" or "size"
   std::size_t from_points = 0;        ///< > 0: a point-cloud template of this many points, meshed
   std::shared_ptr<const Mesh> point_mesh;  ///< that mesh, in the file's units (for RESULT.json and eval)
+  Symmetries symmetries;              ///< of its priors (detect_symmetries)
 };
 
 struct ReconstructResult {
