@@ -162,10 +162,14 @@ def score(exe, truth_scene, result, folder, truth_objects, add_points):
     for j, t in enumerate(ev["truth_objects"]):
         if t["outcome"] != "correct":
             continue
+        if "add" in t:  # eval's own ADD, minimized over the template's symmetries
+            adds.append(t["add"])
+            continue
         name, _, truth_pose = truth_objects[j]
         fp = np.asarray(found[t["found"]]["pose"], dtype=np.float64).reshape(4, 4)
         adds.append(rc.add_error(add_points[name], truth_pose, fp) / t["diameter"])
     return {"true": ev["true_objects"], "found": ev["found_objects"], "correct": ev["correct"], "recall": ev["recall"],
+            "ar_mssd": ev.get("average_recall_mssd"),
             "precision": ev["precision"], "add": adds, "spurious": ev["spurious"], "duplicates": ev["duplicates"],
             "wrong_template": ev["errors"]["wrong_template"], "wrong_orientation": ev["errors"]["wrong_orientation"]}
 
@@ -256,20 +260,21 @@ def fmt_row(case, rec):
     if s:
         add = ("%.3f" % np.mean(s["add"]) + (" (max %.3f)" % max(s["add"]) if len(s["add"]) > 1 else "")) if s["add"] else "-"
         errs = ", ".join("%d %s" % (s[k], k.replace("_", " ")) for k in ("wrong_template", "wrong_orientation", "duplicates", "spurious") if s[k])
-        return "| %s | %s | %d/%d | %d | %.2f | %.2f | %s | %s | %s | %s | %s |" % (
-            case, LABELS[rec["method"]], s["correct"], s["true"], s["found"], s["recall"], s["precision"], add, wall, cpu,
+        ar = "%.2f" % s["ar_mssd"] if s.get("ar_mssd") is not None else "-"
+        return "| %s | %s | %d/%d | %d | %.2f | %.2f | %s | %s | %s | %s | %s | %s |" % (
+            case, LABELS[rec["method"]], s["correct"], s["true"], s["found"], s["recall"], s["precision"], ar, add, wall, cpu,
             rec["params"], errs or "")
     found = str(rec["found"]) if "found" in rec else "-"
-    return "| %s | %s | - | %s | - | - | - | %s | %s | %s | %s |" % (case, LABELS[rec["method"]], found, wall, cpu, rec["params"],
+    return "| %s | %s | - | %s | - | - | - | - | %s | %s | %s | %s |" % (case, LABELS[rec["method"]], found, wall, cpu, rec["params"],
                                                                     rec["why"].replace("|", "/"))
 
 
 def report(cases, args, load0, load1, started, seconds):
     L = [SECTION, "",
          "Real scans with reference poses, every method in the same run (bench/real_scans/, docs/real_scans.md). "
-         "Recall and precision from `infermod eval` (correct: ADD-S under 0.1 of the diameter); the pose error is ADD "
-         "(mean distance between the template's points placed by the found and the reference pose, not symmetry-aware) "
-         "over the diameter, averaged over the correct finds. Seconds: wall time of the method's processes (CPU "
+         "Recall and precision from `infermod eval` with its strict metric (correct: ADD under 0.1 of the diameter, "
+         "minimized over the template's own symmetries, docs/symmetry.md); the pose error is that ADD over the "
+         "diameter, averaged over the correct finds; AR is BOP's average recall of MSSD over thresholds 0.05-0.5. Seconds: wall time of the method's processes (CPU "
          "seconds beside it: the machine is shared), per-case timeout %d s. The peers are given the templates in the "
          "scene's units (the parasaurolophus scaled by its known 0.001) as point samples; infermod is given the "
          "files as they are, with no unit and no viewpoint beyond what the file records." % args.timeout, "",
@@ -283,8 +288,8 @@ def report(cases, args, load0, load1, started, seconds):
     if args.note:
         L += [args.note, ""]
     L += [
-         "| case | method | correct | found | recall | precision | ADD / diameter | wall s | CPU s | parameters | notes |",
-         "|---|---|---|---|---|---|---|---|---|---|---|"]
+         "| case | method | correct | found | recall | precision | AR (MSSD) | ADD / diameter | wall s | CPU s | parameters | notes |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cases:
         for rec in c["rows"]:
             L.append(fmt_row(c["name"], rec))
