@@ -277,7 +277,7 @@ def test_failures_leave_the_scene_unchanged(addon, setup):
     # step mode needs a window
     bpy.context.view_layer.objects.active = cloud
     assert "Step Mode needs Blender's window" in failing(collection=coll.name, step=True)
-    # a template in the wrong units: the core's error, reported once
+    # a template no unit makes fit: the core's error, reported once
     big = bpy.data.objects[list(scene.BOXES)[0]]
-    big.data.transform(Matrix.Scale(1000.0, 4))
-    assert "more than 100 times larger than the cloud" in failing(collection=coll.name)
+    big.data.transform(Matrix.Scale(1e7, 4))
+    assert "no common unit makes it fit" in failing(collection=coll.name)
