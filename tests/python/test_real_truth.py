@@ -8,7 +8,6 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.spatial import cKDTree
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(REPO, "bench", "real_scans"))
@@ -41,7 +40,25 @@ def uwa(shared_root, template):
     fields = rc.read_ply_vertices(path, "x y z nx ny nz")
     p = fields[:, :3] @ pose[:3, :3].T + pose[:3, 3]
     lo, hi = p.min(axis=0) - 0.02, p.max(axis=0) + 0.02
-    return cKDTree(scene[np.all((scene > lo) & (scene < hi), axis=1)]), fields[:, :3], fields[:, 3:], pose
+    return NearestPoints(scene[np.all((scene > lo) & (scene < hi), axis=1)]), fields[:, :3], fields[:, 3:], pose
+
+
+class NearestPoints:
+    """Exact nearest-point distances by brute force in small chunks (numpy only: the test
+    environment has no scipy)."""
+
+    def __init__(self, points):
+        self.points = np.asarray(points, np.float64)
+        self.squared = np.einsum("ij,ij->i", self.points, self.points)
+
+    def query(self, queries, chunk=32):
+        q = np.asarray(queries, np.float64)
+        out = np.empty(len(q))
+        for i in range(0, len(q), chunk):
+            b = q[i:i + chunk]
+            d2 = self.squared[None, :] - 2.0 * b @ self.points.T + np.einsum("ij,ij->i", b, b)[:, None]
+            out[i:i + chunk] = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
+        return out, None
 
 
 def front_distances(shared_data, template, shift=(0.0, 0.0, 0.0)):
@@ -103,6 +120,7 @@ def test_a_missing_reference_is_reported_not_raised():
 
 
 def test_case_list_is_valid_and_names_existing_shared_files(shared_data):
+    shared_data("MANIFEST.md")
     for c in rc.load_cases():
         assert os.path.exists(rc.repo_path(c["scene"])), c["scene"]
         for t in c["templates"]:
