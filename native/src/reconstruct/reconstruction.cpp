@@ -1,7 +1,6 @@
 #include "infermod/reconstruct/reconstruction.h"
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -9,7 +8,9 @@
 
 #include "infermod/base/error.h"
 #include "infermod/cloud/estimate_oriented_normals.h"
+#include "infermod/geometry/bounds.h"
 #include "infermod/io/read_file.h"
+#include "io/detail/file_bytes.h"
 #include "infermod/priors/prior_library.h"
 #include "infermod/reconstruct/option_table.h"
 #include "infermod/reconstruct/point_template.h"
@@ -41,8 +42,6 @@ void check_input(const ReconstructionInput& in) {
   }
 }
 
-double diagonal_of(const Points& p) { return (p.colwise().maxCoeff() - p.colwise().minCoeff()).cast<double>().norm(); }
-
 TemplateSummary summary_of(const TemplateModel& m, const std::string& source, const Tolerances& start) {
   TemplateSummary t;
   t.name = m.name;
@@ -73,9 +72,7 @@ TemplateInput read_template(const std::string& name, const std::string& path, co
   t.name = name;
   t.source = std::filesystem::absolute(path).string();
   t.units = units;
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == ".obj") {
+  if (detail::lower_extension(path) == "obj") {
     t.mesh = read_mesh(path);
     return t;
   }
@@ -144,7 +141,7 @@ struct Reconstruction::State {
 
   /// Point-cloud templates meshed, every template brought to the cloud's units.
   void condition_templates(double density, Progress& progress) {
-    const double extent = diagonal_of(input.cloud.positions);
+    const double extent = bounding_box(input.cloud.positions).diagonal();
     const double spacing = density > 0.0 ? 1.0 / std::sqrt(density) : 0.0;
     for (TemplateInput& t : input.templates) {
       std::size_t points = 0;
@@ -161,7 +158,7 @@ struct Reconstruction::State {
         notes.push_back("template " + t.name + ": a point cloud of " + std::to_string(points) + " points, meshed (" +
                         std::to_string(t.mesh.faces.rows()) + " faces)");
       }
-      const double d = diagonal_of(t.mesh.vertices);
+      const double d = bounding_box(t.mesh.vertices).diagonal();
       const TemplateUnits u = t.units == "auto" ? template_units_from_size(t.name, d, extent, spacing) : parse_template_units(t.units);
       INFERMOD_CHECK(u.source != UnitSource::Given || d * u.scale <= 100.0 * extent,
                      "template " << t.name << " with units " << t.units << " is " << d * u.scale << " across, more than 100 times the cloud's extent "
