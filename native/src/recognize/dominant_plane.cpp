@@ -17,17 +17,25 @@ bool inlier(const PointCloud& c, std::int32_t i, const Eigen::Vector3d& n, doubl
   return !c.has_normals() || std::abs(c.normals.row(i).cast<double>().dot(n.transpose())) >= cos_n;
 }
 
-/// spread_sigmas robust sigmas of the distances of the points near the plane (within
-/// max_distance_factor x distance, normals agreeing), capped there.
-double widened_distance(const PointCloud& c, const Eigen::Vector3d& n, double d, const DominantPlaneOptions& o, double cos_n) {
-  if (o.spread_sigmas <= 0.0 || o.max_distance_factor <= 1.0) return o.distance;
-  const double reach = o.max_distance_factor * o.distance;
+/// Robust sigma of the distances of the points within reach of the plane (normals agreeing);
+/// 0 with fewer than 10 of them.
+double plane_spread(const PointCloud& c, const Eigen::Vector3d& n, double d, double reach, double cos_n) {
   std::vector<double> dist;
   for (std::int32_t i = 0; i < static_cast<std::int32_t>(c.size()); ++i)
     if (inlier(c, i, n, d, reach, cos_n)) dist.push_back(std::abs(n.dot(c.positions.row(i).cast<double>().transpose()) + d));
-  if (dist.size() < 10) return o.distance;
+  if (dist.size() < 10) return 0.0;
   std::nth_element(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(dist.size() / 2), dist.end());
-  return std::min(reach, std::max(o.distance, o.spread_sigmas * 1.4826 * dist[dist.size() / 2]));
+  return 1.4826 * dist[dist.size() / 2];
+}
+
+/// spread_sigmas robust sigmas of the points near the plane (within max_distance_factor x
+/// distance), capped there.
+double widened_distance(const PointCloud& c, const Eigen::Vector3d& n, double d, const DominantPlaneOptions& o, double cos_n) {
+  if (o.spread_sigmas <= 0.0 || o.max_distance_factor <= 1.0) return o.distance;
+  const double reach = o.max_distance_factor * o.distance;
+  const double spread = plane_spread(c, n, d, reach, cos_n);
+  if (spread <= 0.0) return o.distance;
+  return std::min(reach, std::max(o.distance, o.spread_sigmas * spread));
 }
 
 }  // namespace
@@ -84,6 +92,7 @@ DominantPlane find_dominant_plane(const PointCloud& cloud, const DominantPlaneOp
   }
   out.normal = best_n;
   out.offset = best_d;
+  out.spread = plane_spread(cloud, best_n, best_d, std::max(1.0, o.max_distance_factor) * o.distance, cos_n);
   return out;
 }
 

@@ -79,6 +79,18 @@ void condition(PreparedCloud& p, const std::vector<TemplateModel>& models, const
   p.least_test_distance = o.noise_distance_sigmas * p.noise_allowed;
 }
 
+/// The points whose normal makes more than max_degrees with the ray from the viewpoint.
+Indices oblique_points(const PointCloud& cloud, const Eigen::Vector3f& viewpoint, double max_degrees) {
+  const float least_cos = static_cast<float>(std::cos(max_degrees * kPi / 180.0));
+  Indices out;
+  for (Eigen::Index i = 0; i < cloud.positions.rows(); ++i) {
+    const Eigen::Vector3f ray = cloud.positions.row(i).transpose() - viewpoint;
+    const float length = ray.norm();
+    if (length > 0.0f && std::abs(cloud.normals.row(i).dot(ray.transpose())) < least_cos * length) out.push_back(static_cast<std::int32_t>(i));
+  }
+  return out;
+}
+
 void remove_ground(PreparedCloud& p, std::size_t input_points, double min_delta, const PrepareStageOptions& o, std::uint64_t seed) {
   if (o.ground == GroundRemoval::Off || input_points < kMinPointsToMeasure) return;
   DominantPlaneOptions dp;
@@ -90,6 +102,7 @@ void remove_ground(PreparedCloud& p, std::size_t input_points, double min_delta,
     return;
   orient_to_objects(plane, p.cloud);
   p.ground = plane.inliers;
+  p.ground_spread = plane.spread;
   p.ground_plane = std::move(plane);
 }
 
@@ -231,6 +244,7 @@ PreparedCloud prepare_cloud(const PointCloud& input, const std::vector<TemplateM
     p.visibility = std::make_unique<VisibilityMap>(p.cloud.positions, *viewpoint, p.density, o.visibility);
     if (p.visibility->empty()) p.visibility.reset();
   }
+  if (p.visibility && o.max_incidence_degrees < 90.0) p.oblique = oblique_points(p.cloud, *viewpoint, o.max_incidence_degrees);
   return p;
 }
 

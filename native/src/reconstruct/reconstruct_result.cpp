@@ -23,6 +23,7 @@ ResultFields stat_fields(const ReconstructStats& s) {
           {"recognition_points", count(s.recognition_points)},
           {"noise", s.noise},
           {"noise_allowed", s.noise_allowed},
+          {"ground_spread", s.ground_spread},
           {"viewpoint", s.viewpoint},
           {"sparse_normals", s.sparse_normals},
           {"normals_estimated", s.normals_estimated},

@@ -232,6 +232,7 @@ SceneLoop::SceneLoop(const PointCloud& cloud, const std::vector<TemplateModel>& 
   State& s = *state_;
   const PreparedCloud& p = s.prepared;
   s.octree.remove(p.ground);
+  s.octree.remove(p.oblique);
   INFERMOD_CHECK(s.octree.active_count() > 0, "reconstruct: the floor plane holds every point of the cloud ("
                                                   << p.thinning.to_input(p.ground).size()
                                                   << "); none is left to recognize objects in (--ground off keeps the plane)");
@@ -242,6 +243,7 @@ SceneLoop::SceneLoop(const PointCloud& cloud, const std::vector<TemplateModel>& 
   s.stats.recognition_points = p.cloud.size();
   s.stats.noise = p.noise;
   s.stats.noise_allowed = p.noise_allowed;
+  s.stats.ground_spread = p.ground_spread;
   s.stats.sparse_normals = p.sparse_normals;
   s.stats.viewpoint = p.visibility != nullptr;
   s.stats.ground_points = p.thinning.to_input(p.ground).size();

@@ -145,6 +145,11 @@ TEST(DominantPlane, WidensToARoughFloor) {
   EXPECT_GT(widened.inliers.size(), static_cast<std::size_t>(0.97 * floor));
   for (const auto i : widened.inliers) EXPECT_LT(i, floor);
   EXPECT_GT(std::abs(widened.normal.z()), 0.999);
+  // The spread is the floor's own sigma, with the clutter above it left out; a flat floor has none.
+  EXPECT_NEAR(widened.spread, 0.004, 0.0004);
+  EXPECT_LT(find_dominant_plane(c, o).spread, 0.0045);
+  for (int i = 0; i < floor; ++i) c.positions(i, 2) = 0.0f;
+  EXPECT_LT(find_dominant_plane(c, o).spread, 1e-6);
 }
 
 TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {

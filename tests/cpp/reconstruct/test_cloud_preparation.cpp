@@ -218,5 +218,36 @@ TEST(CloudPreparation, FloorIsRemovedWhenItHoldsEnoughOfTheCloud) {
   }
 }
 
+TEST(CloudPreparation, ObliquePointsOfASingleViewAreTheOnesSeenAlongTheirSurface) {
+  // A floor 1 m under the scanner, seen from straight above, and a streak of points along one
+  // ray whose normals lie across it (as a depth camera's mixed pixels at an edge): only the
+  // streak is oblique, and only with a viewpoint.
+  const std::vector<TemplateModel> models{box_model()};
+  const test::OrientedPoints floor = floor_grid(0.4, 0.005, -1.0);
+  const int streak = 40;
+  PointCloud input;
+  input.positions.resize(floor.positions.rows() + streak, 3);
+  input.normals.resize(input.positions.rows(), 3);
+  input.positions.topRows(floor.positions.rows()) = floor.positions.cast<float>();
+  input.normals.topRows(floor.positions.rows()) = floor.normals.cast<float>();
+  const Eigen::Vector3f ray = Eigen::Vector3f(0.1f, 0.05f, -1.0f).normalized();
+  Indices expected;
+  for (int k = 0; k < streak; ++k) {
+    const Eigen::Index i = floor.positions.rows() + k;
+    input.positions.row(i) = (0.6f + 0.005f * static_cast<float>(k)) * ray.transpose();
+    input.normals.row(i) = ray.cross(Eigen::Vector3f::UnitX()).normalized().transpose();
+    expected.push_back(static_cast<std::int32_t>(i));
+  }
+  PrepareStageOptions o;
+  o.noise = 0.0;
+  o.max_patch_points = 0.0;
+  o.ground = GroundRemoval::Off;
+  EXPECT_TRUE(prepare_cloud(input, models, o, 1).oblique.empty());
+  input.viewpoint = Eigen::Vector3f::Zero();
+  EXPECT_EQ(prepare_cloud(input, models, o, 1).oblique, expected);
+  o.max_incidence_degrees = 90.0;
+  EXPECT_TRUE(prepare_cloud(input, models, o, 1).oblique.empty());
+}
+
 }  // namespace
 }  // namespace infermod

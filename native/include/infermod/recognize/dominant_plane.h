@@ -26,6 +26,10 @@ struct DominantPlane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit
   double offset = 0.0;                ///< plane: normal . x + offset = 0
   Indices inliers;                    ///< over the whole cloud, increasing
+  /// Robust sigma (1.4826 x the median distance) of the points near the final plane (within
+  /// max_distance_factor x distance, normals agreeing): how far a real table departs from one
+  /// rigid plane; 0 with fewer than 10 such points.
+  double spread = 0.0;
 };
 
 /// The plane with the most inliers, refitted by least squares to them. Deterministic for a seed.

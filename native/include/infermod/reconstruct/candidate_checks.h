@@ -17,6 +17,7 @@ struct VerifyStageOptions {
   double min_purity = 0.75;            ///< share of the points in its box near its surface it must explain
   double max_violation_ratio = 0.15;   ///< observed points deep inside it, at most this many per explained point
   double fit_distance_fraction = 0.25; ///< a point is explained within this fraction of delta of the posed surface
+  double fit_ground_sigmas = 3.0;      ///< ... or within this many of the removed floor's spread sigmas, if farther; 0 = not
   double inside_depth_fraction = 0.5;  ///< a point deeper inside than this fraction of delta is a violation
   double purity_shell_fraction = 1.0;  ///< purity counts the box's points within this fraction of delta of the surface, or inside; 0 = the whole box
   double min_visible_coverage = 0.6;   ///< single view: or cover this share of what its scanner could see of it ...

@@ -26,6 +26,7 @@ struct PrepareStageOptions {
   std::optional<Eigen::Vector3f> viewpoint;  ///< scanner position of a single-view cloud; none = the cloud's own (PCD VIEWPOINT)
   bool use_viewpoint = true;                 ///< judge a single view by what its scanner could see (false: as several views)
   VisibilityMapOptions visibility;           ///< the depth map of that one view
+  double max_incidence_degrees = 80.0;       ///< single view: points seen more obliquely (mixed pixels at depth edges) are not recognized from; 90 = all
   double max_patch_points = 6.0;             ///< thin a denser cloud to about this many points per support disc of the smallest template; 0 = every point
   double thin_above = 1.5;                   ///< ... when it is more than this many times denser than that
   double noise = -1.0;                       ///< sigma of the position noise (length); < 0 = measured, 0 = none
@@ -73,6 +74,14 @@ struct PreparedCloud {
   bool sparse_normals = false;             ///< the normals were estimated again for a sparse cloud
   Indices ground;                          ///< cloud indices of the removed plane
   std::optional<DominantPlane> ground_plane;  ///< when removed; its normal points to the objects' side
+  /// The removed plane's spread (DominantPlane::spread), 0 without one: the error a rigid fit
+  /// meets at object scale (a depth camera's smooth ripple, a warped board), which the local
+  /// noise estimate does not see.
+  double ground_spread = 0.0;
+  /// Single view: points whose normal is more than max_incidence_degrees off their view ray.
+  /// A depth camera's mixed pixels between an edge and the background form such streaks along
+  /// the rays; they stay observations (the visibility map has them) but seed and explain nothing.
+  Indices oblique;
   std::unique_ptr<VisibilityMap> visibility;  ///< a single view with a known scanner position only
   double seconds = 0.0, ground_seconds = 0.0;
 

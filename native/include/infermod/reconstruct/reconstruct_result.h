@@ -28,6 +28,7 @@ struct ReconstructStats {
   std::size_t recognition_points = 0;  ///< points recognition ran on (fewer than the input's when thinned)
   double noise = 0.0;                  ///< sigma of the position noise, measured or given
   double noise_allowed = 0.0;          ///< the sigma the distance tests allowed for
+  double ground_spread = 0.0;          ///< robust sigma of the removed floor about its plane; 0 without one
   bool viewpoint = false;              ///< a single view was judged from its scanner position
   bool sparse_normals = false;         ///< the normals were estimated again for a sparse cloud
   bool normals_estimated = false;      ///< the cloud had no normals: they were estimated
