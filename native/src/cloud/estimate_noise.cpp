@@ -15,6 +15,12 @@
 namespace infermod {
 namespace {
 
+/// Points a ball keeps, the nearest: the radius doubles until the noise fits in it, and on a
+/// cloud that is no surface (random points in a volume) the last ball held 53,000 points per
+/// sample. The densest harness scene (s60, 640,000 points) holds at most 1,832 in a 4 cm ball and
+/// 6,909 in 8 cm (docs/robustness.md), so surfaces are measured as before.
+constexpr int kMaxBallPoints = 8192;
+
 // Standard deviation of the neighbors along their least principal axis, or -1 for too few.
 double normal_spread(const Points& positions, const Indices& neighbors, std::int32_t min_neighbors) {
   if (static_cast<std::int32_t>(neighbors.size()) < min_neighbors) return -1.0;
@@ -48,7 +54,7 @@ NoiseEstimate estimate_noise(const Points& positions, const NoiseEstimationOptio
   for (int round = 0;; ++round) {
     std::vector<double> spread(sample.size());
     tbb::parallel_for(std::size_t{0}, sample.size(), [&](std::size_t k) {
-      spread[k] = normal_spread(positions, tree.radius(positions.row(sample[k]).transpose(), static_cast<float>(est.radius)),
+      spread[k] = normal_spread(positions, tree.radius(positions.row(sample[k]).transpose(), static_cast<float>(est.radius), kMaxBallPoints),
                                 o.min_neighbors);
     });
     spread.erase(std::remove_if(spread.begin(), spread.end(), [](double s) { return s < 0.0; }), spread.end());

@@ -11,10 +11,11 @@
 
 namespace infermod {
 
-Points project_to_local_planes(const Points& positions, const Points& normals, double radius) {
+Points project_to_local_planes(const Points& positions, const Points& normals, double radius, int max_neighbors) {
   detail::check_normals_match(positions, normals, "project_to_local_planes");
   detail::check_finite_positions(positions, "project_to_local_planes");
   INFERMOD_CHECK(radius > 0.0 && std::isfinite(radius), "project_to_local_planes: radius must be > 0, got " << radius);
+  INFERMOD_CHECK(max_neighbors >= 1, "project_to_local_planes: max_neighbors must be >= 1, got " << max_neighbors);
   Points out = positions;
   if (positions.rows() == 0) return out;
   const KdTree tree(positions);
@@ -22,7 +23,7 @@ Points project_to_local_planes(const Points& positions, const Points& normals, d
     for (Eigen::Index i = r.begin(); i != r.end(); ++i) {
       const Eigen::Vector3d p = positions.row(i).transpose().cast<double>();
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      const Indices nb = tree.radius(positions.row(i).transpose(), static_cast<float>(radius));  // holds i itself
+      const Indices nb = tree.radius(positions.row(i).transpose(), static_cast<float>(radius), max_neighbors);  // holds i itself
       for (const std::int32_t j : nb) mean += positions.row(j).transpose().cast<double>();
       mean /= static_cast<double>(nb.size());
       const Eigen::Vector3d n = normals.row(i).transpose().cast<double>();

@@ -61,6 +61,48 @@ class InclusiveRadiusResult {
   std::vector<std::pair<std::uint32_t, float>>& found_;
 };
 
+// The max_count nearest within a radius, kept in a max-heap keyed by (distance, caller index):
+// a replacement costs log(max_count) where nanoflann's KNNResultSet shifts up to max_count
+// entries, and the key makes which of equally distant points stay independent of the tree layout.
+class CappedRadiusResult {
+ public:
+  CappedRadiusResult(float squared_radius, std::size_t cap, const Indices& original,
+                     std::vector<std::pair<float, std::int32_t>>& heap)
+      : squared_radius_(squared_radius),
+        bound_(std::nextafter(squared_radius, std::numeric_limits<float>::infinity())),
+        cap_(cap),
+        original_(original),
+        heap_(heap) {
+    heap_.clear();
+  }
+  std::size_t size() const { return heap_.size(); }
+  bool full() const { return heap_.size() == cap_; }
+  bool addPoint(float dist, std::uint32_t index) {
+    if (dist > squared_radius_) return true;
+    const std::pair<float, std::int32_t> entry(dist, original_[index]);
+    if (heap_.size() < cap_) {
+      heap_.push_back(entry);
+      std::push_heap(heap_.begin(), heap_.end());
+    } else if (entry < heap_.front()) {
+      std::pop_heap(heap_.begin(), heap_.end());
+      heap_.back() = entry;
+      std::push_heap(heap_.begin(), heap_.end());
+    }
+    return true;
+  }
+  // Once full, only points at most as far as the farthest kept one can still enter (ties by index).
+  float worstDist() const {
+    return full() ? std::nextafter(heap_.front().first, std::numeric_limits<float>::infinity()) : bound_;
+  }
+
+ private:
+  float squared_radius_;
+  float bound_;
+  std::size_t cap_;
+  const Indices& original_;
+  std::vector<std::pair<float, std::int32_t>>& heap_;
+};
+
 }  // namespace
 
 struct KdTree::Impl {
@@ -155,6 +197,21 @@ Indices KdTree::radius(const Eigen::Vector3f& query, float radius) const {
   });
   Indices out(found.size());
   for (std::size_t i = 0; i < found.size(); ++i) out[i] = static_cast<std::int32_t>(found[i].first);
+  return out;
+}
+
+Indices KdTree::radius(const Eigen::Vector3f& query, float radius, int max_count) const {
+  INFERMOD_CHECK(max_count >= 1, "KdTree::radius: max_count must be >= 1, got " << max_count);
+  INFERMOD_CHECK(std::isfinite(radius) && radius >= 0.0f,
+                 "KdTree::radius: radius must be finite and >= 0, got " << radius);
+  INFERMOD_CHECK(query.allFinite(), "KdTree::radius: the query point is not finite");
+  std::vector<std::pair<float, std::int32_t>> heap;
+  heap.reserve(static_cast<std::size_t>(std::min<std::size_t>(static_cast<std::size_t>(max_count), size())));
+  CappedRadiusResult result(radius * radius, static_cast<std::size_t>(max_count), impl_->original, heap);
+  impl_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams());
+  std::sort_heap(heap.begin(), heap.end());
+  Indices out(heap.size());
+  for (std::size_t i = 0; i < heap.size(); ++i) out[i] = heap[i].second;
   return out;
 }
 

@@ -143,3 +143,51 @@ TEST(KdTree, BadArgumentsThrowAndMoveKeepsTheTree) {
   EXPECT_EQ(b.size(), 10u);
   EXPECT_EQ(b.knn(p.row(4).transpose(), 1), (Indices{4}));
 }
+
+TEST(KdTree, CappedRadiusIsTheNearestWithinTheRadius) {
+  const Points p = random_points(3000, 11);
+  const KdTree tree(p);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  int capped = 0, uncapped = 0;
+  for (int q = 0; q < 200; ++q) {
+    const Eigen::Vector3f query(u(rng), u(rng), u(rng));
+    const float radius = 0.05f + 0.1f * u(rng);
+    const int cap = 1 + q % 60;
+    // Brute force in float, as the tree measures: the points within the radius, nearest first,
+    // ties by index, cut at the cap.
+    std::vector<std::pair<float, int>> within;
+    for (int i = 0; i < p.rows(); ++i) {
+      const float d2 = (p.row(i).transpose() - query).squaredNorm();
+      if (d2 <= radius * radius) within.emplace_back(d2, i);
+    }
+    std::sort(within.begin(), within.end());
+    const std::size_t expected = std::min<std::size_t>(within.size(), static_cast<std::size_t>(cap));
+    const Indices got = tree.radius(query, radius, cap);
+    ASSERT_EQ(got.size(), expected) << "query " << q;
+    for (std::size_t j = 0; j < expected; ++j) ASSERT_EQ(got[j], within[j].second) << "query " << q << " rank " << j;
+    // Under the cap it is exactly the uncapped list, order included.
+    if (within.size() <= static_cast<std::size_t>(cap)) {
+      EXPECT_EQ(got, tree.radius(query, radius));
+      ++uncapped;
+    } else {
+      ++capped;
+    }
+  }
+  EXPECT_GT(capped, 50);
+  EXPECT_GT(uncapped, 10);
+  EXPECT_THROW(tree.radius(Eigen::Vector3f::Zero(), 0.1f, 0), Error);
+}
+
+TEST(KdTree, CappedRadiusKeepsTheLowestIndicesAmongEquallyDistantPoints) {
+  // 40 copies of one point at the query's distance 0.5, two nearer ones: a cap of 10 keeps the
+  // two nearer, then the 8 lowest-numbered copies, whatever the tree's layout.
+  Points p(42, 3);
+  for (int i = 0; i < 40; ++i) p.row(i) << 0.5f, 0.0f, 0.0f;
+  p.row(40) << 0.1f, 0.0f, 0.0f;
+  p.row(41) << 0.0f, 0.2f, 0.0f;
+  const KdTree tree(p);
+  const Indices got = tree.radius(Eigen::Vector3f::Zero(), 1.0f, 10);
+  const Indices expected{40, 41, 0, 1, 2, 3, 4, 5, 6, 7};
+  EXPECT_EQ(got, expected);
+}

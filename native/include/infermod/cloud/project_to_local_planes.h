@@ -7,8 +7,10 @@
 namespace infermod {
 
 /// Positions projected onto their local planes: for point i, with n_i its unit normal and m_i
-/// the mean of the points within radius, p_i - ((p_i - m_i) . n_i) n_i. Threaded,
-/// deterministic. Throws Error for mismatched sizes, non-finite input or radius <= 0.
-Points project_to_local_planes(const Points& positions, const Points& normals, double radius);
+/// the mean of the points within radius (at most max_neighbors of them, the nearest, so that a
+/// noise-wide radius on a cloud denser than a surface stays bounded work), p_i - ((p_i - m_i) . n_i) n_i.
+/// Threaded, deterministic. Throws Error for mismatched sizes, non-finite input, radius <= 0 or
+/// max_neighbors < 1.
+Points project_to_local_planes(const Points& positions, const Points& normals, double radius, int max_neighbors = 1024);
 
 }  // namespace infermod

@@ -33,6 +33,11 @@ class KdTree {
 
   /// All points within radius of query (inclusive), nearest first.
   Indices radius(const Eigen::Vector3f& query, float radius) const;
+  /// The up to max_count points within radius of query (inclusive), nearest first, ties by
+  /// index: the same list as radius() when that holds at most max_count points. Work grows with
+  /// max_count rather than with the points in the ball, so a radius taken from a measured
+  /// quantity (noise) stays bounded on clouds denser than it assumed. Throws Error when max_count < 1.
+  Indices radius(const Eigen::Vector3f& query, float radius, int max_count) const;
 
   /// k nearest neighbors of every point of the set itself (each row starts with the point),
   /// computed in parallel. k is clamped to size(). Throws Error when k < 1.
