@@ -47,7 +47,7 @@ import traceback
 import bpy
 
 from .. import core
-from .errors import user_error_types
+from .errors import error_text, user_error_types
 
 #: Seconds of main-thread work per timer event before the UI gets its turn.
 SLICE = 0.05
@@ -339,8 +339,8 @@ class JobOperator:
         if _is_cancel(e):
             return self._cancelled()
         if isinstance(e, self.user_errors()):
-            self.report({'ERROR'}, str(e))
+            self.report({'ERROR'}, error_text(e))
         else:
             traceback.print_exception(type(e), e, e.__traceback__)
-            self.report({'ERROR'}, "%s failed, scene unchanged: %s" % (self.bl_label, e))
+            self.report({'ERROR'}, "%s failed, scene unchanged: %s" % (self.bl_label, error_text(e)))
         return {'CANCELLED'}

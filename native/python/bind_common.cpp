@@ -1,8 +1,10 @@
 #include "bind_common.h"
 
+#include <cstdint>
 #include <cstring>
 
 #include "infermod/base/error.h"
+#include "infermod/base/printable_text.h"
 
 namespace infermod::python {
 
@@ -13,9 +15,11 @@ void bind_errors(py::module_& m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const Cancelled& e) {
-      PyErr_SetString(cancelled.ptr(), e.what());
+      PyErr_SetString(cancelled.ptr(), utf8_safe(e.what()).c_str());
     } catch (const Error& e) {
-      PyErr_SetString(error.ptr(), e.what());
+      // PyErr_SetString decodes the message as UTF-8 and, failing, leaves it empty: a message
+      // quoting a file's raw bytes must still arrive (the readers escape them; this is the backstop).
+      PyErr_SetString(error.ptr(), utf8_safe(e.what()).c_str());
     }
   });
 }
@@ -35,6 +39,28 @@ Faces faces_from_array(const py::array& a, const std::string& name) {
   INFERMOD_CHECK(a.flags() & py::array::c_style, name << " must be C-contiguous");
   Faces out(a.shape(0), 3);
   if (a.shape(0) > 0) std::memcpy(out.data(), a.data(), static_cast<std::size_t>(a.shape(0)) * 3 * sizeof(std::int32_t));
+  return out;
+}
+
+std::int32_t int32_from(const py::handle& h, const std::string& what) {
+  PyObject* index = PyNumber_Index(h.ptr());  // ints and numpy integers; floats and strings fail
+  if (index == nullptr) {
+    PyErr_Clear();
+    INFERMOD_CHECK(false, what << " must be an integer, got " << utf8_safe(std::string(py::str(py::type::of(h).attr("__name__")))));
+  }
+  const py::object owned = py::reinterpret_steal<py::object>(index);
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(owned.ptr(), &overflow);
+  INFERMOD_CHECK(overflow == 0 && v >= INT32_MIN && v <= INT32_MAX,
+                 what << " is " << utf8_safe(std::string(py::str(h))).substr(0, 40) << ", outside the 32-bit range of an index");
+  return static_cast<std::int32_t>(v);
+}
+
+std::vector<std::int32_t> int32_list_from(const py::handle& h, const std::string& what) {
+  INFERMOD_CHECK(py::isinstance<py::sequence>(h) && !py::isinstance<py::str>(h), what << " must be a list of integers");
+  std::vector<std::int32_t> out;
+  const py::sequence s = py::reinterpret_borrow<py::sequence>(h);
+  for (std::size_t i = 0; i < s.size(); ++i) out.push_back(int32_from(s[i], what + "[" + std::to_string(i) + "]"));
   return out;
 }
 

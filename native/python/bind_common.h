@@ -5,6 +5,7 @@
 #include <pybind11/pybind11.h>
 
 #include <string>
+#include <vector>
 
 #include "infermod/base/progress.h"
 #include "infermod/geometry/point_cloud.h"
@@ -31,6 +32,12 @@ py::dict symmetries_to_dict(const Symmetries& s);
 Points points_from_array(const py::array& a, const char* name);
 /// #F by 3 int32, C-contiguous triangle indices; Error naming the argument otherwise.
 Faces faces_from_array(const py::array& a, const std::string& name);
+/// A Python int (or numpy integer) as int32; Error naming what for anything else or a value out
+/// of range (pybind11's own conversion raises a TypeError listing signatures instead).
+std::int32_t int32_from(const py::handle& h, const std::string& what);
+/// A sequence of ints as int32 values, each checked as int32_from does.
+std::vector<std::int32_t> int32_list_from(const py::handle& h, const std::string& what);
+
 /// Moves m into a new numpy array without copying its data.
 py::array array_from_points(Points&& m);
 py::array array_from_faces(Faces&& m);

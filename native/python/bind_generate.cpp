@@ -87,17 +87,28 @@ void bind_generate(py::module_& m) {
   }, py::arg("vertices"), py::arg("axis") = -1);
 
   const GenerateOptions d;
-  m.def("generate_object", [](const py::array& vertices, const py::array& faces, int axis, std::vector<std::int32_t> repeat,
-                              std::vector<std::pair<std::string, std::vector<std::vector<std::int32_t>>>> interchange,
+  m.def("generate_object", [](const py::array& vertices, const py::array& faces, const py::object& axis, const py::object& repeat,
+                              const py::object& interchange,
                               const py::array& curve_points, std::vector<double> tilt, double node_spacing,
                               double sample_spacing, int relax_iterations, int support_required, double strip_width,
                               float voxel_size, std::uint64_t seed, bool build_mesh, py::object progress) {
     const Points v = points_from_array(vertices, "vertices");
     const Faces f = faces_from_array(faces, "faces");
+    // Ids are checked here, not by pybind11's conversion: 2**40 must be an InfermodError naming it.
     Annotations a;
-    a.axis = axis;
-    a.repeat = std::move(repeat);
-    for (auto& [name, parts] : interchange) a.interchange.push_back({name, parts});
+    a.axis = int32_from(axis, "axis");
+    a.repeat = int32_list_from(repeat, "annotations repeat");
+    INFERMOD_CHECK(py::isinstance<py::sequence>(interchange), "annotations interchange must be a list of (name, parts)");
+    for (const py::handle set : interchange) {
+      const py::tuple t = set.cast<py::tuple>();
+      INFERMOD_CHECK(t.size() == 2, "annotations interchange: each set must be (name, parts)");
+      const std::string name = t[0].cast<std::string>();
+      std::vector<std::vector<std::int32_t>> parts;
+      const py::object listed = t[1];
+      INFERMOD_CHECK(py::isinstance<py::sequence>(listed), "interchange set " << name << ": parts must be a list of id lists");
+      for (const py::handle part : listed) parts.push_back(int32_list_from(part, "interchange set " + name + " part"));
+      a.interchange.push_back({name, parts});
+    }
     const Parameterization curve = make_parameterization(points_d_from_array(curve_points, "curve points"), tilt);
     GenerateOptions o;
     o.node_spacing = node_spacing;
@@ -159,9 +170,8 @@ void bind_generate(py::module_& m) {
     out["cross_section_radius"] = r.cross_section_radius;
     out["axis"] = r.axis;
     return out;
-  }, py::arg("vertices"), py::arg("faces"), py::arg("axis") = -1, py::arg("repeat") = std::vector<std::int32_t>{},
-     py::arg("interchange") = std::vector<std::pair<std::string, std::vector<std::vector<std::int32_t>>>>{},
-     py::arg("curve_points"), py::arg("tilt") = std::vector<double>{}, py::arg("node_spacing") = d.node_spacing,
+  }, py::arg("vertices"), py::arg("faces"), py::arg("axis") = -1, py::arg("repeat") = py::list(),
+     py::arg("interchange") = py::list(), py::arg("curve_points"), py::arg("tilt") = std::vector<double>{}, py::arg("node_spacing") = d.node_spacing,
      py::arg("sample_spacing") = d.sample_spacing, py::arg("relax_iterations") = d.relax_iterations,
      py::arg("support_required") = d.support_required, py::arg("strip_width") = d.strip_width,
      py::arg("voxel_size") = d.mesh.grid.voxel_size, py::arg("seed") = d.seed, py::arg("build_mesh") = d.build_mesh,

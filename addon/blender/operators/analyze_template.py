@@ -15,7 +15,7 @@ from bpy.props import BoolProperty, FloatProperty, IntProperty
 
 from ... import core
 from ..cloud_object import create_cloud_object
-from ..errors import user_error_types
+from ..errors import error_text, user_error_types
 from ..mesh_data import mesh_arrays
 from ..prior_cache import cache_path
 
@@ -79,7 +79,7 @@ class INFERMOD_OT_analyze_template(bpy.types.Operator):
             else:
                 priors, reused = core.analyze(v, f, params, progress), False
         except user_error_types() as e:
-            self.report({'ERROR'}, str(e))
+            self.report({'ERROR'}, error_text(e))
             return {'CANCELLED'}
         finally:
             wm.progress_end()

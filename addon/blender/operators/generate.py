@@ -14,7 +14,7 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from ... import core
-from ..errors import user_error_types
+from ..errors import error_text, user_error_types
 from ..mesh_data import mesh_arrays, new_mesh
 from ..modal_job import JobOperator, in_thread
 
@@ -172,7 +172,7 @@ class INFERMOD_OT_make_curve(bpy.types.Operator):
                     (3 * step * max(1.0, (self.vertices / 2) ** 0.5)) if self.three_d else 0.0,)
                 pts = core.random_walk(self.vertices, self.vertices, box, step, 2 * step / 3, 100.0, 200, self.seed)
         except user_error_types() as e:
-            self.report({'ERROR'}, str(e))
+            self.report({'ERROR'}, error_text(e))
             return {'CANCELLED'}
         data = bpy.data.curves.new("infer curve", type='CURVE')
         data.dimensions = '3D'

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "infermod/base/error.h"
+#include "infermod/base/printable_text.h"
 #include "io/detail/file_bytes.h"
 #include "io/detail/text_scan.h"
 
@@ -53,7 +54,7 @@ class ObjParser {
   [[noreturn]] void expected(const char* p, const char* end, const char* what) const {
     const auto token = detail::next_token(p, end);
     INFERMOD_CHECK(false, where() << "expected " << what << ", found "
-                                  << (token.empty() ? std::string("the end of the line") : "\"" + std::string(token) + "\""));
+                                  << (token.empty() ? std::string("the end of the line") : "\"" + printable(token) + "\""));
     std::abort();  // unreachable: the check above always throws
   }
 

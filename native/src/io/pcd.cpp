@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <cstring>
 #include <limits>
 #include <string_view>
 
 #include "infermod/base/error.h"
+#include "infermod/base/printable_text.h"
 #include "io/detail/file_bytes.h"
 
 namespace infermod {
@@ -55,7 +57,7 @@ std::size_t parse_count(const std::string& path, std::size_t line, std::string_v
   std::uint64_t v = 0;
   const auto r = std::from_chars(word.data(), word.data() + word.size(), v);
   INFERMOD_CHECK(r.ec == std::errc() && r.ptr == word.data() + word.size(),
-                 path << ": line " << line << ": " << key << " expects a non-negative integer, found '" << word << "'");
+                 path << ": line " << line << ": " << key << " expects a non-negative integer, found '" << printable(word) << "'");
   return static_cast<std::size_t>(v);
 }
 
@@ -63,7 +65,7 @@ float parse_header_float(const std::string& path, std::size_t line, std::string_
   float v = 0;
   const auto r = std::from_chars(word.data(), word.data() + word.size(), v);
   INFERMOD_CHECK(r.ec == std::errc() && r.ptr == word.data() + word.size() && std::isfinite(v),
-                 path << ": line " << line << ": VIEWPOINT expects 7 numbers, found '" << word << "'");
+                 path << ": line " << line << ": VIEWPOINT expects 7 numbers, found '" << printable(word) << "'");
   return v;
 }
 
@@ -71,9 +73,9 @@ void check_field_types(const std::string& path, const PcdHeader& h) {
   for (const auto& f : h.fields) {
     const bool ok = f.type == 'F' ? (f.size == 4 || f.size == 8)
                                   : (f.type == 'I' || f.type == 'U') && (f.size == 1 || f.size == 2 || f.size == 4 || f.size == 8);
-    INFERMOD_CHECK(ok, path << ": field '" << f.name << "' has TYPE " << f.type << " SIZE " << f.size
+    INFERMOD_CHECK(ok, path << ": field '" << printable(f.name) << "' has TYPE " << f.type << " SIZE " << f.size
                             << "; expected TYPE F with SIZE 4 or 8, or TYPE I/U with SIZE 1, 2, 4 or 8");
-    INFERMOD_CHECK(f.count >= 1, path << ": field '" << f.name << "' has COUNT 0");
+    INFERMOD_CHECK(f.count >= 1, path << ": field '" << printable(f.name) << "' has COUNT 0");
   }
 }
 
@@ -97,7 +99,12 @@ PcdHeader parse_header(const std::string& path, const std::string& bytes) {
     if (key == "VERSION") {
     } else if (key == "FIELDS" || key == "COLUMNS") {  // COLUMNS: the v0.5 spelling
       INFERMOD_CHECK(n > 0, path << ": line " << line_no << ": FIELDS lists no fields");
-      for (std::size_t i = 1; i <= n; ++i) h.fields.push_back({std::string(words[i]), 0, 'F', 1});
+      for (std::size_t i = 1; i <= n; ++i) {
+        // Field names reach Python as str: bytes that are not UTF-8 would not decode there.
+        INFERMOD_CHECK(is_valid_utf8(words[i]) && printable(words[i], 0) == words[i],
+                       path << ": line " << line_no << ": field name '" << printable(words[i]) << "' is not plain text");
+        h.fields.push_back({std::string(words[i]), 0, 'F', 1});
+      }
       have_fields = true;
     } else if (key == "SIZE") {
       for (std::size_t i = 1; i <= n; ++i) sizes.push_back(parse_count(path, line_no, key, words[i]));
@@ -105,7 +112,7 @@ PcdHeader parse_header(const std::string& path, const std::string& bytes) {
     } else if (key == "TYPE") {
       for (std::size_t i = 1; i <= n; ++i) {
         INFERMOD_CHECK(words[i] == "F" || words[i] == "I" || words[i] == "U",
-                       path << ": line " << line_no << ": TYPE expects F, I or U, found '" << words[i] << "'");
+                       path << ": line " << line_no << ": TYPE expects F, I or U, found '" << printable(words[i]) << "'");
         types.push_back(words[i][0]);
       }
       have_type = true;
@@ -449,6 +456,9 @@ bool parse_ascii_number(std::string_view w, float& v) {
     double d = 0;
     const auto rd = std::from_chars(b, end, d);
     if (rd.ptr != end) return false;
+    // Beyond even double from_chars leaves d untouched (0); strtod gives inf there, which the
+    // caller reports, instead of a silent 0 (1e400). An underflow becomes 0, as it should.
+    if (rd.ec == std::errc::result_out_of_range) d = std::strtod(std::string(b, end).c_str(), nullptr);
     v = static_cast<float>(d);
     return true;
   }
@@ -496,11 +506,15 @@ void read_ascii(const std::string& path, const std::string& bytes, const PcdHead
       if (t == static_cast<int>(Target::Rgb)) {
         std::uint32_t packed = 0;
         INFERMOD_CHECK(parse_ascii_rgb(words[c], packed),
-                       path << ": line " << line_no << ": expected a packed color in column " << c + 1 << ", found '" << words[c] << "'");
+                       path << ": line " << line_no << ": expected a packed color in column " << c + 1 << ", found '" << printable(words[c]) << "'");
         unpack_rgb(packed, rgb);
       } else {
         INFERMOD_CHECK(parse_ascii_number(words[c], v[t]),
-                       path << ": line " << line_no << ": expected a number in column " << c + 1 << ", found '" << words[c] << "'");
+                       path << ": line " << line_no << ": expected a number in column " << c + 1 << ", found '" << printable(words[c]) << "'");
+        // A literal inf is the point check's to report; a number too large for a float is an error here.
+        INFERMOD_CHECK(!std::isinf(v[t]) || words[c].find_first_of("iI") != std::string_view::npos,
+                       path << ": line " << line_no << ": column " << c + 1 << " is " << printable(words[c])
+                            << ", beyond the range of a 32-bit float");
       }
     }
     sink.add(v, layout.normals, layout.colors ? rgb : nullptr, [&] { return "line " + std::to_string(line_no); });

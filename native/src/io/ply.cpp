@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "infermod/base/error.h"
+#include "infermod/base/printable_text.h"
 #include "io/detail/file_bytes.h"
 #include "io/detail/ply_header.h"
 #include "io/detail/text_scan.h"
@@ -486,7 +487,7 @@ class AsciiReader {
     INFERMOD_CHECK(!token.empty(), where() << element_->singular() << " " << k_ << " has too few values: expected "
                                            << expected << " for property " << prop.name);
     INFERMOD_CHECK(false, where() << "expected " << expected << " for property " << prop.name << " of "
-                                  << element_->singular() << " " << k_ << ", found \"" << token << "\"");
+                                  << element_->singular() << " " << k_ << ", found \"" << printable(token) << "\"");
     std::abort();  // unreachable: the check above always throws
   }
 

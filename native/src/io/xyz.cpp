@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <string_view>
 
 #include "infermod/base/error.h"
+#include "infermod/base/printable_text.h"
 #include "io/detail/file_bytes.h"
 
 namespace infermod {
@@ -36,6 +38,9 @@ bool parse_float(std::string_view w, float& v) {
   if (r.ec == std::errc::result_out_of_range) {  // denormal or beyond float: parse wide, then narrow
     double d = 0;
     r = std::from_chars(b, end, d);
+    // Beyond even double from_chars leaves d untouched (0); strtod gives inf there, which the
+    // finite check then reports, instead of a silent 0 (1e400). An underflow becomes 0, as it should.
+    if (r.ec == std::errc::result_out_of_range) d = std::strtod(std::string(b, end).c_str(), nullptr);
     v = static_cast<float>(d);
   }
   return r.ptr == end && b < end && (r.ec == std::errc() || r.ec == std::errc::result_out_of_range);
@@ -87,7 +92,12 @@ Table read_table(const std::string& path, const std::string& bytes, Preamble& pr
         continue;
       }
       if (std::none_of(tokens.begin(), tokens.end(), is_number) && pre.header.empty()) {
-        for (const auto& tok : tokens) pre.header.emplace_back(tok);
+        for (const auto& tok : tokens) {
+          // Column names reach Python as str: bytes that are not UTF-8 would not decode there.
+          INFERMOD_CHECK(is_valid_utf8(tok) && printable(tok, 0) == tok,
+                         path << ": line " << line_no << ": expected numbers or column names, found '" << printable(tok) << "'");
+          pre.header.emplace_back(tok);
+        }
         pre.header_line = line_no;
         continue;
       }
@@ -105,9 +115,9 @@ Table read_table(const std::string& path, const std::string& bytes, Preamble& pr
     for (std::size_t c = 0; c < tokens.size(); ++c) {
       float v = 0;
       INFERMOD_CHECK(parse_float(tokens[c], v),
-                     path << ": line " << line_no << ": expected a number in column " << c + 1 << ", found '" << tokens[c] << "'");
-      INFERMOD_CHECK(std::isfinite(v), path << ": line " << line_no << ": column " << c + 1 << " is " << tokens[c]
-                                            << "; expected a finite number");
+                     path << ": line " << line_no << ": expected a number in column " << c + 1 << ", found '" << printable(tokens[c]) << "'");
+      INFERMOD_CHECK(std::isfinite(v), path << ": line " << line_no << ": column " << c + 1 << " is " << printable(tokens[c])
+                                            << "; expected a finite number within the range of a 32-bit float");
       t.values.push_back(v);
     }
     t.lines.push_back(line_no);

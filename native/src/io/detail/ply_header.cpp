@@ -3,6 +3,7 @@
 #include <charconv>
 
 #include "infermod/base/error.h"
+#include "infermod/base/printable_text.h"
 #include "io/detail/text_scan.h"
 
 namespace infermod::detail {
@@ -85,7 +86,7 @@ class HeaderParser {
     } else if (keyword == "property") {
       parse_property();
     } else {
-      INFERMOD_CHECK(false, where() << "unexpected header line starting with \"" << keyword
+      INFERMOD_CHECK(false, where() << "unexpected header line starting with \"" << printable(keyword)
                                     << "\"; expected format, element, property, comment, obj_info or end_header");
     }
   }
@@ -101,25 +102,32 @@ class HeaderParser {
     } else if (name == "binary_big_endian") {
       header_.encoding = PlyEncoding::BinaryBigEndian;
     } else {
-      INFERMOD_CHECK(false, where() << "unknown format \"" << name
+      INFERMOD_CHECK(false, where() << "unknown format \"" << printable(name)
                                     << "\"; expected ascii, binary_little_endian or binary_big_endian");
     }
     // Only version 1.0 exists; "1" is accepted as the same thing.
-    INFERMOD_CHECK(tokens_[2] == "1.0" || tokens_[2] == "1", where() << "unsupported PLY version \"" << tokens_[2] << "\"; expected 1.0");
+    INFERMOD_CHECK(tokens_[2] == "1.0" || tokens_[2] == "1", where() << "unsupported PLY version \"" << printable(tokens_[2]) << "\"; expected 1.0");
     have_format_ = true;
+  }
+
+  // Names reach Python as str (the cloud's fields): bytes that are not UTF-8 would not decode there.
+  void check_name(std::string_view name, const char* what) const {
+    INFERMOD_CHECK(is_valid_utf8(name) && printable(name, 0) == name,
+                   where() << what << " name \"" << printable(name) << "\" is not plain text");
   }
 
   void parse_element() {
     INFERMOD_CHECK(tokens_.size() == 3, where() << "expected \"element <name> <count>\"");
     PlyElement element;
+    check_name(tokens_[1], "element");
     element.name = std::string(tokens_[1]);
     element.line = line_;
     const auto count = tokens_[2];
-    INFERMOD_CHECK(count[0] != '-', where() << "element " << element.name << " has a negative count (" << count << ")");
+    INFERMOD_CHECK(count[0] != '-', where() << "element " << element.name << " has a negative count (" << printable(count) << ")");
     const auto result = std::from_chars(count.data(), count.data() + count.size(), element.count);
     INFERMOD_CHECK(result.ec == std::errc() && result.ptr == count.data() + count.size(),
                    where() << "expected a whole number as the count of element " << element.name << ", found \""
-                           << count << "\"");
+                           << printable(count) << "\"");
     for (const auto& other : header_.elements)
       INFERMOD_CHECK(other.name != element.name, where() << "a second element called " << element.name);
     header_.elements.push_back(std::move(element));
@@ -128,7 +136,7 @@ class HeaderParser {
   PlyType property_type(std::string_view name) const {
     PlyType type;
     INFERMOD_CHECK(parse_ply_type(name, type),
-                   where() << "unknown property type \"" << name
+                   where() << "unknown property type \"" << printable(name)
                            << "\"; expected char, uchar, short, ushort, int, uint, float, double or int8 ... float64");
     return type;
   }
@@ -141,7 +149,7 @@ class HeaderParser {
       property.is_list = true;
       property.count_type = property_type(tokens_[2]);
       INFERMOD_CHECK(ply_type_is_integer(property.count_type),
-                     where() << "the count type of list " << tokens_[4] << " must be an integer type, not " << tokens_[2]);
+                     where() << "the count type of list " << printable(tokens_[4]) << " must be an integer type, not " << printable(tokens_[2]));
       property.type = property_type(tokens_[3]);
       property.name = std::string(tokens_[4]);
     } else {
@@ -149,6 +157,7 @@ class HeaderParser {
       property.type = property_type(tokens_[1]);
       property.name = std::string(tokens_[2]);
     }
+    check_name(property.name, "property");
     auto& element = header_.elements.back();
     INFERMOD_CHECK(element.find(property.name) < 0,
                    where() << "element " << element.name << " has a second property called " << property.name);
