@@ -38,6 +38,7 @@ class PreparedCloud:
     colors: Optional[np.ndarray]
     normals_source: str  #: "file", "estimated (viewpoint)", "estimated (propagation)" or "none"
     points_read: int  #: points in the file (after the reader dropped NaN points)
+    dropped_invalid: int  #: NaN points the reader dropped
     format: str  #: the reader's description, e.g. "pcd binary_compressed"
     seconds: float  #: wall time of the native work
     viewpoint: Optional[tuple] = None  #: the sensor position the file records (PCD VIEWPOINT), if any
@@ -143,6 +144,7 @@ def prepare_cloud(path: str, opts: ImportOptions, progress: Optional[ProgressSin
         return None if a is None else np.ascontiguousarray(a, dtype=np.float32)
 
     return PreparedCloud(positions=contiguous(p), normals=contiguous(n), colors=contiguous(c),
-                         normals_source=source, points_read=points_read, format=cloud.format,
+                         normals_source=source, points_read=points_read,
+                         dropped_invalid=int(cloud.dropped_invalid), format=cloud.format,
                          seconds=time.perf_counter() - t0,
                          viewpoint=None if cloud.viewpoint is None else tuple(float(x) for x in cloud.viewpoint))

@@ -73,7 +73,7 @@ class Cloud:
     fields: Sequence[str] = field(default_factory=list)
     width: int = 0  #: organized clouds: columns
     height: int = 0  #: organized clouds: rows
-    dropped_invalid: int = 0  #: NaN points dropped (missing pixels of an organized cloud)
+    dropped_invalid: int = 0  #: NaN points a PCD reader dropped (missing pixels of an organized cloud, or of any)
 
     def __len__(self) -> int:
         return int(self.positions.shape[0])

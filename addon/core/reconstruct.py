@@ -264,6 +264,16 @@ def _options(options) -> dict:
     return options.to_dict()
 
 
+def _time_limit(seconds) -> float:
+    try:
+        t = float(seconds)
+    except (TypeError, ValueError):
+        raise ValueError("time_limit must be a number of seconds (0 = none), got %r" % (seconds,)) from None
+    if not (t >= 0.0 and t != float("inf")):
+        raise ValueError("time_limit must be a number of seconds >= 0 (0 = none), got %r" % (seconds,))
+    return t
+
+
 def _result(d: dict, objects, run) -> ReconstructResult:
     return ReconstructResult(objects=objects, leftover=d["leftover"], ground=d["ground"], templates=d["templates"],
                              stats=d["stats"], timings=d["timings"], cloud_density=d["cloud_density"],
@@ -272,7 +282,7 @@ def _result(d: dict, objects, run) -> ReconstructResult:
 
 
 def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
-                normals=None, prior_cache: str = "", units="auto") -> ReconstructResult:
+                normals=None, prior_cache: str = "", units="auto", time_limit: float = 0.0) -> ReconstructResult:
     """Recognizes the templates in the cloud and keeps every object found (the automatic mode).
 
     cloud: a file path (read by the core, as the CLI reads it), a Cloud, or (N, 3) positions;
@@ -283,7 +293,10 @@ def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallb
     their size against the cloud's, reported in notes), "m", "cm", "mm", "in", "ft" or a factor,
     or a dict {name: units}; poses map a template as given into the cloud. options:
     ReconstructOptions (or a dict of option keys). prior_cache: a prior library file;
-    templates analyzed before with the same parameters are not analyzed again.
+    templates analyzed before with the same parameters are not analyzed again. time_limit:
+    seconds the setup and the search may take (0 = none); at the limit the search stops, the
+    objects found so far are kept and their solids built, notes say so and
+    stats["stop_reason"] is "time limit reached" (running out during the setup is an InfermodError).
 
     The order is the core's: normals, prior analysis (Algorithm 1), density and noise,
     calibration on synthetic scans of each template, the scene loop, the solids. Raises
@@ -291,7 +304,7 @@ def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallb
     template list, a template no common unit makes fit the cloud, or bad options;
     Cancelled when progress returns False or raises."""
     run = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates, units), _options(options),
-                                 str(prior_cache or ""), progress)
+                                 str(prior_cache or ""), progress, _time_limit(time_limit))
     d = run.run_all(progress)
     return _result(d, [FoundObject._from_native(o) for o in d["objects"]], run)
 
@@ -311,9 +324,9 @@ class Reconstructor:
     releases the GIL)."""
 
     def __init__(self, cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
-                 normals=None, prior_cache: str = "", units="auto"):
+                 normals=None, prior_cache: str = "", units="auto", time_limit: float = 0.0):
         self._native = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates, units), _options(options),
-                                              str(prior_cache or ""), progress)
+                                              str(prior_cache or ""), progress, _time_limit(time_limit))
         self._kept = []
 
     def next(self, progress: Optional[ProgressCallback] = None) -> Optional[FoundObject]:

@@ -6,8 +6,8 @@
 
 namespace infermod::cli {
 
-/// A one-line progress display on stderr, redrawn at most ten times a second; silent when
-/// stderr is not a terminal, so logs stay clean.
+/// A one-line progress display on stderr, redrawn at most ten times a second; when stderr is
+/// not a terminal (a pipe, a log file), a plain line at most every 2 seconds, flushed.
 class TerminalProgress : public Progress {
  public:
   TerminalProgress();

@@ -11,6 +11,7 @@
 #include "infermod/io/read_file.h"
 #include "infermod/priors/prior_library.h"
 #include "terminal_progress.h"
+#include "thread_option.h"
 #include "verbs.h"
 
 namespace infermod::cli {
@@ -100,6 +101,7 @@ Verb add_analyze_verb(CLI::App& app) {
   auto args = std::make_shared<AnalyzeArgs>();
   auto& o = args->options;
   auto* sub = app.add_subcommand("analyze", "Analyze a template mesh into priors (samples, patches, signatures, weights, graph)");
+  add_threads_option(sub);
   sub->add_option("template", args->in, "Template mesh (.ply or .obj)")->required();
   sub->add_option("--out", args->out, "Prior library to write (added to it when it exists)")->required();
   sub->add_option("--json", args->json, "Also write counts, timings and weight statistics as JSON");

@@ -12,6 +12,7 @@
 #include "infermod/io/ply.h"
 #include "infermod/io/read_file.h"
 #include "terminal_progress.h"
+#include "thread_option.h"
 #include "verbs.h"
 
 namespace infermod::cli {
@@ -153,6 +154,7 @@ int run_generate(const GenerateArgs& a) {
 Verb add_generate_verb(CLI::App& app) {
   auto a = std::make_shared<GenerateArgs>();
   auto* sub = app.add_subcommand("generate", "New closed mesh from an annotated template along a curve (Ch. IV)");
+  add_threads_option(sub);
   sub->add_option("--template", a->templ, "Template mesh (.ply or .obj)")->required()->check(CLI::ExistingFile);
   sub->add_option("--annotations", a->annotations, "Annotation sidecar JSON (docs/formats.md)")->check(CLI::ExistingFile);
   sub->add_option("--curve", a->curve, "Curve JSON {\"points\": [[x,y,z],...], \"tilt\": [...]}")->check(CLI::ExistingFile);

@@ -27,8 +27,9 @@ nlohmann::json describe(const std::string& path, const CloudFile& f) {
   j["colors"] = f.cloud.has_colors();
   if (f.info.height > 1) {
     j["organized"] = {{"width", f.info.width}, {"height", f.info.height}};
-    j["dropped_invalid"] = f.info.dropped_invalid;
   }
+  // An unorganized cloud drops NaN points too: say so whenever it happened.
+  if (f.info.height > 1 || f.info.dropped_invalid > 0) j["dropped_invalid"] = f.info.dropped_invalid;
   if (f.cloud.viewpoint) j["viewpoint"] = {(*f.cloud.viewpoint)[0], (*f.cloud.viewpoint)[1], (*f.cloud.viewpoint)[2]};
   const auto box = bounding_box(f.cloud.positions);
   j["bounds"] = {{"min", {box.min[0], box.min[1], box.min[2]}}, {"max", {box.max[0], box.max[1], box.max[2]}}};
@@ -46,6 +47,8 @@ void print_text(const nlohmann::json& j) {
   if (j.contains("organized"))
     std::printf("organized: %zu x %zu, %zu invalid (NaN) points dropped\n", j["organized"]["width"].get<std::size_t>(),
                 j["organized"]["height"].get<std::size_t>(), j["dropped_invalid"].get<std::size_t>());
+  else if (j.contains("dropped_invalid"))
+    std::printf("dropped:  %zu invalid (NaN) points\n", j["dropped_invalid"].get<std::size_t>());
   std::printf("normals:  %s\ncolors:   %s\n", j["normals"].get<bool>() ? "yes" : "no", j["colors"].get<bool>() ? "yes" : "no");
   if (j.contains("viewpoint"))
     std::printf("viewpoint: %g %g %g\n", j["viewpoint"][0].get<double>(), j["viewpoint"][1].get<double>(),

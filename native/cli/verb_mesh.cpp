@@ -12,6 +12,7 @@
 #include "infermod/io/read_file.h"
 #include "infermod/surface/mesh_from_samples.h"
 #include "terminal_progress.h"
+#include "thread_option.h"
 #include "verbs.h"
 
 namespace infermod::cli {
@@ -76,6 +77,7 @@ int run_mesh(const MeshArgs& a) {
 Verb add_mesh_verb(CLI::App& app) {
   auto a = std::make_shared<MeshArgs>();
   auto* sub = app.add_subcommand("mesh", "Closed triangle mesh from oriented samples of a whole object (MLS + OpenVDB)");
+  add_threads_option(sub);
   sub->add_option("samples", a->in, "Samples with normals (.ply .pcd .xyz ...)")->required()->check(CLI::ExistingFile);
   sub->add_option("--out", a->out, "Output mesh (.ply or .obj)")->required();
   sub->add_option("--voxel", a->options.grid.voxel_size, "Voxel size (0 = 1.5 x sample spacing)")->capture_default_str()->check(CLI::NonNegativeNumber);

@@ -13,6 +13,7 @@
 #include "infermod/reconstruct/reconstruction.h"
 #include "infermod/reconstruct/result_file.h"
 #include "terminal_progress.h"
+#include "thread_option.h"
 #include "verbs.h"
 
 namespace infermod::cli {
@@ -23,6 +24,7 @@ struct ReconstructArgs {
   std::vector<std::string> templates, sets, units;
   std::vector<std::pair<std::string, std::string>> user;  // (table key, text) of the user flags given
   bool list_options = false;
+  double time_limit = 0.0;
 };
 
 /// The command-line spelling of a user option: --max-objects, or --no-solids for a flag that is
@@ -167,6 +169,7 @@ int run_reconstruct(const ReconstructArgs& a) {
   ReconstructionInput input = read_reconstruction_input(a.cloud, named_templates(a.templates));
   apply_units(a.units, input.templates);
   input.priors_cache = a.priors_cache;
+  input.time_limit = a.time_limit;
   std::printf("read        %9zu points  %7.3f s  (%s)\n", input.cloud.size(), total.seconds(), a.cloud.c_str());
   ReconstructResult r = reconstruct(std::move(input), options, progress);
   print_setup(r);
@@ -203,6 +206,7 @@ void add_user_flags(CLI::App* sub, const std::shared_ptr<ReconstructArgs>& a) {
 Verb add_reconstruct_verb(CLI::App& app) {
   auto a = std::make_shared<ReconstructArgs>();
   auto* sub = app.add_subcommand("reconstruct", "Recognize templates in a scene cloud; one closed mesh per object found");
+  add_threads_option(sub);
   sub->add_option("cloud", a->cloud, "Scene point cloud (.ply .pcd .xyz ...); normals are estimated when absent")->check(CLI::ExistingFile);
   sub->add_option("--template", a->templates,
                   "PATH or NAME=PATH of a template: a mesh (.obj .ply) or a point cloud of the object (.pcd .ply .xyz ...); repeat for several");
@@ -214,6 +218,10 @@ Verb add_reconstruct_verb(CLI::App& app) {
   sub->add_option("--priors-cache", a->priors_cache, "Prior library file: templates analyzed before are not analyzed again");
   std::string presets;
   for (const auto& p : preset_names()) presets += (presets.empty() ? "" : ", ") + p + ": " + preset_description(p);
+  sub->add_option("--time-limit", a->time_limit,
+                  "Seconds the setup and the search may take (0 = none); at the limit the search stops and the objects found so far "
+                  "are kept, their solids built, and a note says so")
+      ->type_name("SECONDS");
   sub->add_option("--preset", a->preset, "Starting options: " + presets)->capture_default_str();
   sub->add_option("--options", a->options_file, "JSON file of options: {\"stage\": {\"name\": value}} (after the preset)");
   sub->add_option("--set", a->sets, "STAGE.NAME=VALUE of any option (after --options); repeat for several; see --list-options");

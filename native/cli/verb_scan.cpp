@@ -12,6 +12,7 @@
 #include "infermod/scan/scene_json.h"
 #include "infermod/scan/simulate_scan.h"
 #include "terminal_progress.h"
+#include "thread_option.h"
 #include "verbs.h"
 
 namespace infermod::cli {
@@ -140,6 +141,7 @@ int run_scan(ScanArgs a) {
 Verb add_scan_verb(CLI::App& app) {
   auto a = std::make_shared<ScanArgs>();
   auto* sub = app.add_subcommand("scan", "Synthetic range scan of a SCENE.json (first hit, noise, thinning, labels)");
+  add_threads_option(sub);
   sub->add_option("scene", a->scene, "SCENE.json")->required()->check(CLI::ExistingFile);
   sub->add_option("--out", a->out, "Output cloud (.ply .pcd .xyz)")->required();
   auto* views = sub->add_option("--views", a->options.views, "Scanners on a ring around and above the scene")

@@ -132,11 +132,12 @@ void read_templates(const py::list& templates, ReconstructionInput& in) {
 class Reconstructor {
  public:
   Reconstructor(const py::object& cloud, const py::list& templates, const py::dict& options, const std::string& prior_cache,
-                py::object progress) {
+                py::object progress, double time_limit) {
     ReconstructionInput in;
     read_cloud(cloud, in);
     read_templates(templates, in);
     in.priors_cache = prior_cache;
+    in.time_limit = time_limit;
     const ReconstructOptions o = options_from_dict(options);
     PyProgress prog(std::move(progress));
     py::gil_scoped_release nogil;
@@ -337,8 +338,9 @@ void bind_reconstruct(py::module_& m) {
   m.def("check_reconstruct_options", [](const py::dict& options) { check_options(options_from_dict(options)); });
 
   py::class_<Reconstructor>(m, "Reconstructor")
-      .def(py::init<const py::object&, const py::list&, const py::dict&, const std::string&, py::object>(), py::arg("cloud"),
-           py::arg("templates"), py::arg("options") = py::dict(), py::arg("prior_cache") = std::string(), py::arg("progress") = py::none())
+      .def(py::init<const py::object&, const py::list&, const py::dict&, const std::string&, py::object, double>(), py::arg("cloud"),
+           py::arg("templates"), py::arg("options") = py::dict(), py::arg("prior_cache") = std::string(), py::arg("progress") = py::none(),
+           py::arg("time_limit") = 0.0)
       .def("next", &Reconstructor::next, py::arg("progress") = py::none())
       .def("accept", &Reconstructor::accept, py::arg("handle"))
       .def("reject", &Reconstructor::reject, py::arg("handle"))

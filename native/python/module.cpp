@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 
 #include "bind_common.h"
+#include "infermod/base/thread_limit.h"
 
 namespace py = pybind11;
 
@@ -10,6 +11,10 @@ PYBIND11_MODULE(_infermod, m) {
   m.doc() = "infermod native core (private; use infermod.core)";
   m.attr("__version__") = INFERMOD_VERSION;
   infermod::python::bind_errors(m);
+  // INFERMOD_THREADS caps the core's threads for the process, as it does for the CLI. Never
+  // freed: TBB's own state may be gone when static destructors run at exit (0 = no cap).
+  static const infermod::ThreadLimit* const threads = new infermod::ThreadLimit(infermod::threads_from_environment());
+  (void)threads;
   infermod::python::bind_io(m);
   infermod::python::bind_cloud(m);
   infermod::python::bind_surface(m);

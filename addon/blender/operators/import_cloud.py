@@ -13,7 +13,7 @@ from bpy_extras.io_utils import ImportHelper
 
 from ..cloud_object import create_cloud_object
 from ..cloud_pipeline import ImportOptions, auto_point_radius, prepare_cloud
-from ..errors import user_error_types
+from ..errors import error_text, user_error_types
 
 FILE_FILTER = "*.ply;*.pcd;*.xyz;*.pts;*.txt;*.csv;*.asc"
 
@@ -75,11 +75,13 @@ class INFERMOD_OT_import_cloud(bpy.types.Operator, ImportHelper):
             name = os.path.splitext(os.path.basename(self.filepath))[0] or "Cloud"
             create_cloud_object(context, name, cloud.positions, cloud.normals, cloud.colors, radius, cloud.viewpoint)
         except user_error_types() as e:
-            self.report({'ERROR'}, str(e))
+            self.report({'ERROR'}, error_text(e))
             return {'CANCELLED'}
         finally:
             wm.progress_end()
         kept = "" if len(cloud) == cloud.points_read else " (of %d read)" % cloud.points_read
+        if cloud.dropped_invalid:
+            kept += "; %d invalid (NaN) points dropped" % cloud.dropped_invalid
         self.report({'INFO'}, "Imported %d points%s from %s in %.2f s; normals: %s"
                     % (len(cloud), kept, os.path.basename(self.filepath),
                        time.perf_counter() - t0, cloud.normals_source))

@@ -14,7 +14,7 @@ import time
 from functools import partial
 
 import bpy
-from bpy.props import StringProperty
+from bpy.props import FloatProperty, StringProperty
 
 from ... import core
 from .. import reconstruct_data as rs
@@ -40,6 +40,9 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
 
     collection: StringProperty(name="Templates", default="",
                                description="Collection whose mesh objects are the templates (empty: the Infer panel's Templates)")
+    time_limit: FloatProperty(name="Time Limit", default=0.0, min=0.0, soft_max=3600.0,
+                              description="Seconds the setup and the search may take (0 = no limit); at the limit the objects "
+                                          "found so far are kept and a note says the search stopped")
 
     _inputs = None
 
@@ -55,8 +58,8 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
         inputs = self._inputs = rs.gather(context, self._template_collection(context), self.units)
         options, prior_cache = self._options(), cache_path() if self.use_cache else ""
         if self.step:
-            return self._step_mode(context.scene, partial(_reconstructor, inputs, options, prior_cache))
-        return in_thread(partial(_reconstruct, inputs, options, prior_cache))
+            return self._step_mode(context.scene, partial(_reconstructor, inputs, options, prior_cache, self.time_limit))
+        return in_thread(partial(_reconstruct, inputs, options, prior_cache, self.time_limit))
 
     def job_done(self, context, result):
         global last_result, last_seconds
@@ -110,15 +113,15 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
 
 # --- the native calls: they run in the worker thread, so they take plain data (no bpy) ---------
 
-def _reconstruct(inputs, options, prior_cache, progress):
+def _reconstruct(inputs, options, prior_cache, time_limit, progress):
     return core.reconstruct(inputs.positions, inputs.templates, options, progress, normals=inputs.normals,
-                            prior_cache=prior_cache, units=inputs.units or "auto")
+                            prior_cache=prior_cache, units=inputs.units or "auto", time_limit=time_limit)
 
 
-def _reconstructor(inputs, options, prior_cache, progress):
+def _reconstructor(inputs, options, prior_cache, time_limit, progress):
     """Step mode's start: the analysis and calibration of reconstruct()."""
     return core.Reconstructor(inputs.positions, inputs.templates, options, progress, normals=inputs.normals,
-                              prior_cache=prior_cache, units=inputs.units or "auto")
+                              prior_cache=prior_cache, units=inputs.units or "auto", time_limit=time_limit)
 
 
 def _answer(rec, obj, accept, progress):

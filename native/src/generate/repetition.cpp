@@ -17,6 +17,10 @@ double RepetitionPlan::offset(AxisRegion region, std::int32_t rep) const {
   return 0.0;
 }
 
+namespace {
+constexpr double kMaxCurveTemplateRatio = 10000.0;
+}  // namespace
+
 RepetitionPlan plan_repetition(double L, double head, double repeat, double tail) {
   INFERMOD_CHECK(std::isfinite(L) && L > 0, "repetition: the curve has no length");
   INFERMOD_CHECK(head >= 0 && repeat >= 0 && tail >= 0 && head + repeat + tail > 0,
@@ -28,6 +32,12 @@ RepetitionPlan plan_repetition(double L, double head, double repeat, double tail
   const double template_length = head + repeat + tail;
   INFERMOD_CHECK(L >= template_length * (1 - 1e-9), "the curve (length " << L << ") is shorter than one template (length "
                                                        << template_length << " along its primary axis)");
+  // Far longer, the template would be stretched or repeated into a line of samples (a 1e30 curve
+  // failed deep in the meshing); a real chain of parts is far below this.
+  INFERMOD_CHECK(L <= kMaxCurveTemplateRatio * template_length,
+                 "the curve (length " << L << ") is " << L / template_length << " times as long as one template (length "
+                                      << template_length << " along its primary axis); at most " << kMaxCurveTemplateRatio
+                                      << " times is supported: shorten the curve or scale the template");
   if (repeat > 0) {
     p.count = std::max(1, static_cast<int>(std::floor((L - head - tail) / repeat + 0.5)));
     p.stretch = L / (head + p.count * repeat + tail);

@@ -1,14 +1,19 @@
 #include "infermod/reconstruct/reconstruction.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <set>
+#include <sstream>
 
+#include "infermod/base/deadline_progress.h"
 #include "infermod/base/error.h"
 #include "infermod/cloud/estimate_oriented_normals.h"
 #include "infermod/geometry/bounds.h"
+#include "infermod/geometry/remove_degenerate_faces.h"
 #include "infermod/io/read_file.h"
 #include "io/detail/file_bytes.h"
 #include "infermod/priors/prior_library.h"
@@ -26,6 +31,10 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 void check_input(const ReconstructionInput& in) {
   INFERMOD_CHECK(in.cloud.size() > 0, "reconstruct: the point cloud " << (in.cloud_source.empty() ? "" : in.cloud_source + " ") << "is empty");
   validate_point_cloud(in.cloud, "point cloud");
+  INFERMOD_CHECK(bounding_box(in.cloud.positions).diagonal() > 0.0,
+                 "reconstruct: the point cloud " << (in.cloud_source.empty() ? "" : in.cloud_source + " ")
+                     << (in.cloud.size() == 1 ? "has one point" : "has " + std::to_string(in.cloud.size()) + " points, all at the same place")
+                     << ": there is no surface in it to recognize objects on");
   INFERMOD_CHECK(!in.templates.empty(), "reconstruct: the template list is empty");
   std::set<std::string> names;
   for (const auto& t : in.templates) {
@@ -40,6 +49,30 @@ void check_input(const ReconstructionInput& in) {
     }
     validate_mesh(t.mesh, ("template " + t.name).c_str());
   }
+  // The same mesh under two names would compete with itself for every object, and which name
+  // an object gets would be a coin toss.
+  for (std::size_t a = 0; a < in.templates.size(); ++a)
+    for (std::size_t b = a + 1; b < in.templates.size(); ++b) {
+      const Mesh& x = in.templates[a].mesh;
+      const Mesh& y = in.templates[b].mesh;
+      INFERMOD_CHECK(!(x.vertices.rows() == y.vertices.rows() && x.faces.rows() == y.faces.rows() && x.vertices == y.vertices &&
+                       x.faces == y.faces && in.templates[a].units == in.templates[b].units),
+                     "reconstruct: templates " << in.templates[a].name << " and " << in.templates[b].name
+                                               << " are the same mesh; give each template once");
+    }
+}
+
+/// A template all in one plane (one triangle, a flat polygon) has no shape its patches could be
+/// told apart by; said before any analysis or calibration is paid for.
+void check_not_flat(const TemplateInput& t) {
+  const Eigen::RowVector3d mean = t.mesh.vertices.cast<double>().colwise().mean();
+  const Eigen::MatrixXd centered = t.mesh.vertices.cast<double>().rowwise() - mean;
+  const Eigen::Matrix3d scatter = centered.transpose() * centered;
+  const Eigen::Vector3d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter, Eigen::EigenvaluesOnly).eigenvalues();
+  // Relative to its largest spread, a plane's thickness is float rounding; a sheet of paper's is 1e-4.
+  INFERMOD_CHECK(spread[2] > 0.0 && std::sqrt(std::max(spread[0], 0.0)) > 1e-5 * std::sqrt(spread[2]),
+                 "template " << t.name << " is flat (its " << t.mesh.vertices.rows() << " vertices lie in one plane"
+                             << (t.mesh.faces.rows() == 1 ? ", one triangle" : "") << "): a flat template has no shape to recognize it by; give a solid object");
 }
 
 TemplateSummary summary_of(const TemplateModel& m, const std::string& source, const Tolerances& start) {
@@ -114,6 +147,9 @@ struct Reconstruction::State {
   ReconstructTimings setup;
   bool normals_estimated = false;
   std::string orientation;
+  double time_limit = 0.0;
+  Deadline deadline;
+  bool timed_out = false;
 
   void estimate_normals(Progress& progress) {
     if (input.cloud.has_normals()) return;
@@ -133,10 +169,23 @@ struct Reconstruction::State {
       TemplateInput& ti = input.templates[i];
       progress.step(0.3 * static_cast<double>(i) / static_cast<double>(input.templates.size()), "analyzing template " + ti.name);
       models.push_back(prepare_template(ti.name, ti.mesh, options.templates, cache.empty() ? nullptr : &library, progress, density));
+      INFERMOD_CHECK(models.back().priors.size() > 0, "template " << ti.name << ": its analysis (Algorithm 1) found no patches to recognize it by; "
+                                                                  << "it is too small or too plain for templates.* as set");
     }
     const bool analyzed_any = std::any_of(models.begin(), models.end(), [](const TemplateModel& m) { return !m.priors_reused; });
     if (!cache.empty() && analyzed_any) library.save(cache);
     setup.analysis = since(t);
+  }
+
+  /// Zero-area faces out (their vertices would stretch the box that sizes the template), with a note.
+  void drop_degenerate_faces(TemplateInput& t) {
+    DegenerateFaceRemoval clean = remove_degenerate_faces(t.mesh);
+    if (clean.faces_removed == 0) return;
+    INFERMOD_CHECK(clean.mesh.faces.rows() > 0,
+                   "template " << t.name << ": all " << t.mesh.faces.rows() << " of its faces have zero area; it has no surface to recognize");
+    notes.push_back("template " + t.name + ": " + std::to_string(clean.faces_removed) + " zero-area faces removed" +
+                    (clean.vertices_removed ? " with the " + std::to_string(clean.vertices_removed) + " vertices only they used" : ""));
+    t.mesh = std::move(clean.mesh);
   }
 
   /// Point-cloud templates meshed, every template brought to the cloud's units.
@@ -158,6 +207,8 @@ struct Reconstruction::State {
         notes.push_back("template " + t.name + ": a point cloud of " + std::to_string(points) + " points, meshed (" +
                         std::to_string(t.mesh.faces.rows()) + " faces)");
       }
+      if (points == 0) drop_degenerate_faces(t);
+      check_not_flat(t);
       const double d = bounding_box(t.mesh.vertices).diagonal();
       const TemplateUnits u = t.units == "auto" ? template_units_from_size(t.name, d, extent, spacing) : parse_template_units(t.units);
       INFERMOD_CHECK(u.source != UnitSource::Given || d * u.scale <= 100.0 * extent,
@@ -196,9 +247,24 @@ struct Reconstruction::State {
   }
 };
 
-Reconstruction::Reconstruction(ReconstructionInput input, const ReconstructOptions& options, Progress& progress)
+Reconstruction::Reconstruction(ReconstructionInput input, const ReconstructOptions& options, Progress& caller)
     : state_(std::make_unique<State>()) {
   const auto t0 = Clock::now();
+  State& s = *state_;
+  s.time_limit = input.time_limit;
+  s.deadline = deadline_after(input.time_limit);
+  DeadlineProgress progress(caller, s.deadline);
+  try {
+    setup(std::move(input), options, progress);
+  } catch (const Cancelled&) {
+    INFERMOD_CHECK(!progress.expired(), "reconstruct: the time limit of " << s.time_limit << " s ran out during the setup ("
+                                            << progress.last_message() << "), before the search began; allow more time or give a smaller cloud");
+    throw;
+  }
+  s.setup.total = since(t0);
+}
+
+void Reconstruction::setup(ReconstructionInput input, const ReconstructOptions& options, Progress& progress) {
   State& s = *state_;
   check_options(options);
   check_input(input);
@@ -224,14 +290,28 @@ Reconstruction::Reconstruction(ReconstructionInput input, const ReconstructOptio
   s.calibrate(density, progress);
   progress.step(0.6, "indexing the cloud");
   s.loop = std::make_unique<SceneLoop>(s.input.cloud, s.models, s.options, progress);
-  s.setup.total = since(t0);
 }
 
 Reconstruction::~Reconstruction() = default;
 
-std::optional<ReconstructedObject> Reconstruction::next(Progress& progress) {
-  std::optional<ReconstructedObject> o = state_->loop->next(progress);
-  if (o) o = state_->reported(std::move(*o));
+std::optional<ReconstructedObject> Reconstruction::next(Progress& caller) {
+  State& s = *state_;
+  if (s.timed_out) return std::nullopt;
+  DeadlineProgress progress(caller, s.deadline);
+  std::optional<ReconstructedObject> o;
+  try {
+    o = s.loop->next(progress);
+  } catch (const Cancelled&) {
+    if (!progress.expired()) throw;
+    // The loop stopped between two pieces of work; what it kept is whole, the rest is left unsearched.
+    s.timed_out = true;
+    std::ostringstream note;
+    note << "stopped at the time limit of " << s.time_limit << " s while " << progress.last_message() << ": " << s.loop->kept().size()
+         << " objects found so far are kept, the rest of the cloud was not searched to the end";
+    s.notes.push_back(note.str());
+    return std::nullopt;
+  }
+  if (o) o = s.reported(std::move(*o));
   return o;
 }
 void Reconstruction::accept(ReconstructedObject object) { state_->loop->accept(state_->internal(std::move(object))); }
@@ -266,6 +346,7 @@ ReconstructResult Reconstruction::result() const {
     t.from_points = s.from_points[i], t.point_mesh = s.point_meshes[i];
   }
   r.notes = s.notes;
+  if (s.timed_out) r.stats.stop_reason = "time limit reached";
   r.cloud_source = s.input.cloud_source;
   r.cache_problem = s.cache_problem;
   r.stats.normals_estimated = s.normals_estimated;

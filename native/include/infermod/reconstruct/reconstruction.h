@@ -31,6 +31,10 @@ struct ReconstructionInput {
   std::string cloud_source;      ///< the file it was read from, for the report ("" = given as arrays)
   std::vector<TemplateInput> templates;
   std::string priors_cache;      ///< prior library file: templates analyzed before are not analyzed again ("" = none)
+  /// Wall-clock seconds the setup and the search may take, counted from the Reconstruction's
+  /// construction (0 = no limit). An input of the run rather than a stage option: it bounds
+  /// the run on this machine and changes no result a run that ends in time gets.
+  double time_limit = 0.0;
 };
 
 /// A template read from a mesh file, or from a point-cloud file (.pcd, .xyz, a PLY without
@@ -53,9 +57,13 @@ class Reconstruction {
   /// Throws Error for an empty cloud, NaN values, no templates, a degenerate template, a
   /// point-cloud template too small to mesh, a template no common unit makes fit the cloud
   /// (checked before any analysis, template_units.h), or bad options; Cancelled via progress.
+  /// Throws Error when input.time_limit runs out during the setup, before the search began.
   Reconstruction(ReconstructionInput input, const ReconstructOptions& options, Progress& progress = no_progress());
   ~Reconstruction();
 
+  /// The next object, or none when the evidence has run out or input.time_limit has: the
+  /// search then stops where it is, keeps what was accepted, and result() says so (notes,
+  /// stats.stop_reason).
   std::optional<ReconstructedObject> next(Progress& progress = no_progress());
   void accept(ReconstructedObject object);
   void reject(const ReconstructedObject& object);
@@ -69,12 +77,14 @@ class Reconstruction {
   const ReconstructOptions& options() const;
 
  private:
+  void setup(ReconstructionInput input, const ReconstructOptions& options, Progress& progress);
   struct State;
   std::unique_ptr<State> state_;
 };
 
 /// The whole job, keeping every object found; the solids are built when options.solid.build
-/// (an object whose solid cannot be built says why in its solid_error).
+/// (an object whose solid cannot be built says why in its solid_error), also for the objects
+/// found before input.time_limit ran out.
 ReconstructResult reconstruct(ReconstructionInput input, const ReconstructOptions& options, Progress& progress = no_progress());
 
 }  // namespace infermod
