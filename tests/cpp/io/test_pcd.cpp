@@ -359,3 +359,24 @@ TEST(PcdWrite, OrganizedRoundTripKeepsTheGridAndTheViewpoint) {
                   "pixel 3");
   EXPECT_THROW(write_organized_pcd(test::temp_path("bad.pcd"), grid.topRows(11), 4, 3, origin, q), Error);
 }
+
+TEST(PcdErrors, NumbersBeyondFloatRangeAreErrorsNotZeros) {
+  const std::string head = std::string(kXyzHeader) + "DATA ascii\n";
+  EXPECT_CONTAINS(read_error(write_bytes("big.pcd", head + "1 2 3\n4 1e400 6\n")), "line 11: column 2 is 1e400, beyond the range of a 32-bit float");
+  EXPECT_CONTAINS(read_error(write_bytes("big2.pcd", head + "1 2 3\n4 -3e38 6e38\n")), "line 11: column 3 is 6e38");
+}
+
+TEST(PcdErrors, FieldNamesThatAreNotTextNameTheFile) {
+  const std::string header = "VERSION 0.7\nFIELDS x y z in\xFFtensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                             "POINTS 1\nDATA ascii\n1 2 3 4\n";
+  const std::string path = write_bytes("name.pcd", header);
+  const std::string e = read_error(path);
+  EXPECT_CONTAINS(e, path + ": line 2: field name 'in\\xFFtensity' is not plain text");
+}
+
+TEST(PcdRead, UnorganizedNaNPointsAreCounted) {
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n";
+  const CloudFile f = read_pcd(write_bytes("nan.pcd", head + "1 2 3\nnan nan nan\n4 5 6\n"));
+  EXPECT_EQ(f.cloud.size(), 2u);
+  EXPECT_EQ(f.info.dropped_invalid, 1u);
+}

@@ -126,3 +126,22 @@ TEST(XyzWrite, RoundTripsPositionsNormalsAndColors) {
   std::getline(in, line);
   EXPECT_EQ(line, "0.1 -2.5 1e-07");
 }
+
+TEST(XyzErrors, NumbersBeyondFloatRangeAreErrorsNotZeros) {
+  EXPECT_CONTAINS(read_error(write_text("big.xyz", "1 2 3\n4 1e400 6\n")), "line 2: column 2 is 1e400; expected a finite number");
+  EXPECT_CONTAINS(read_error(write_text("big.pts", "1\n1e39 2 3\n")), "column 1 is 1e39");
+  // An underflow is a rounding to 0, not a corruption: read.
+  const PointCloud c = read_xyz(write_text("tiny.xyz", "1e-400 2 3\n")).cloud;
+  EXPECT_EQ(c.positions(0, 0), 0.0f);
+}
+
+TEST(XyzErrors, QuotedTokensAreEscapedAndCut) {
+  const std::string bad = read_error(write_text("bytes.xyz", "1 2 3\n4 \xFF\xFE 6\n"));
+  EXPECT_CONTAINS(bad, "found '\\xFF\\xFE'");
+  const std::string token(100000, 'q');
+  const std::string cut = read_error(write_text("long.xyz", "1 2 3\n4 " + token + " 6\n"));
+  EXPECT_CONTAINS(cut, "found '" + std::string(80, 'q') + "...'");
+  EXPECT_LT(cut.size(), 400u);
+  // A header of names that are not text is refused, naming the file.
+  EXPECT_CONTAINS(read_error(write_text("head.xyz", "x y \xC3\x28\n1 2 3\n")), "head.xyz: line 1: expected numbers or column names, found '\\xC3('");
+}
