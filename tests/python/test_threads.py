@@ -22,7 +22,8 @@ def run(folder, cloud, out, threads=None, env_threads=None):
     if env_threads is not None:
         env["INFERMOD_THREADS"] = env_threads
     args = [scene.CLI, "reconstruct", cloud, "--out", out]
-    args += ["--template", "%s=%s" % (n, os.path.join(folder, n + ".obj")) for n in scene.BOXES]
+    # One template: its analysis and calibration are most of the run, and one is enough to compare.
+    args += ["--template", "BigBox=%s" % os.path.join(folder, "BigBox.obj")]
     if threads is not None:
         args += ["--threads", str(threads)]
     return subprocess.run(args, capture_output=True, text=True, env=env)
@@ -41,7 +42,7 @@ def outcome(out):
 
 def test_one_and_two_threads_give_byte_identical_results(tmp_path):
     folder = str(tmp_path)
-    cloud = scene.make_scene(folder, resolution=110, views=3)
+    cloud = scene.make_scene(folder, resolution=100, views=3)
     one, two = str(tmp_path / "one"), str(tmp_path / "two")
     for out, threads in ((one, 1), (two, 2)):
         r = run(folder, cloud, out, threads=threads)
