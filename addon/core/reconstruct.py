@@ -190,6 +190,13 @@ class ReconstructResult:
         return self._native.write(str(folder), str(report or ""))
 
 
+def default_prior_cache() -> str:
+    """The per-user prior library file that prior_cache="default" means:
+    $XDG_CACHE_HOME/infermod/template_priors.bin, else ~/.cache/infermod/template_priors.bin
+    ("" when neither folder is known: then no cache is used)."""
+    return native().default_prior_cache()
+
+
 def estimate_oriented_normals(positions, k: int = 16, progress: Optional[ProgressCallback] = None):
     """Unit normals for a cloud without them, by the core's one policy (the CLI's too): k-NN
     PCA, oriented by propagation. Returns (normals (N, 3) float32, how: "viewpoint" or
@@ -272,7 +279,7 @@ def _result(d: dict, objects, run) -> ReconstructResult:
 
 
 def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
-                normals=None, prior_cache: str = "", units="auto") -> ReconstructResult:
+                normals=None, prior_cache: str = "default", units="auto") -> ReconstructResult:
     """Recognizes the templates in the cloud and keeps every object found (the automatic mode).
 
     cloud: a file path (read by the core, as the CLI reads it), a Cloud, or (N, 3) positions;
@@ -282,8 +289,10 @@ def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallb
     is a point-cloud template, meshed by the core. units: the templates' units, "auto" (read off
     their size against the cloud's, reported in notes), "m", "cm", "mm", "in", "ft" or a factor,
     or a dict {name: units}; poses map a template as given into the cloud. options:
-    ReconstructOptions (or a dict of option keys). prior_cache: a prior library file;
-    templates analyzed before with the same parameters are not analyzed again.
+    ReconstructOptions (or a dict of option keys). prior_cache: the prior library file, so
+    templates analyzed before with the same parameters are not analyzed again: "default" (the
+    per-user cache, default_prior_cache()), "" or "none" (no cache), or a path. The result's
+    timings give the analysis this run paid for (first_run) and the rest (warm_total).
 
     The order is the core's: normals, prior analysis (Algorithm 1), density and noise,
     calibration on synthetic scans of each template, the scene loop, the solids. Raises
@@ -291,7 +300,7 @@ def reconstruct(cloud, templates, options=None, progress: Optional[ProgressCallb
     template list, a template no common unit makes fit the cloud, or bad options;
     Cancelled when progress returns False or raises."""
     run = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates, units), _options(options),
-                                 str(prior_cache or ""), progress)
+                                 str(prior_cache or "none"), progress)
     d = run.run_all(progress)
     return _result(d, [FoundObject._from_native(o) for o in d["objects"]], run)
 
@@ -311,9 +320,9 @@ class Reconstructor:
     releases the GIL)."""
 
     def __init__(self, cloud, templates, options=None, progress: Optional[ProgressCallback] = None,
-                 normals=None, prior_cache: str = "", units="auto"):
+                 normals=None, prior_cache: str = "default", units="auto"):
         self._native = native().Reconstructor(_cloud_input(cloud, normals), _templates(templates, units), _options(options),
-                                              str(prior_cache or ""), progress)
+                                              str(prior_cache or "none"), progress)
         self._kept = []
 
     def next(self, progress: Optional[ProgressCallback] = None) -> Optional[FoundObject]:

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "infermod/base/error.h"
+#include "infermod/priors/prior_cache_location.h"
 #include "infermod/reconstruct/option_table.h"
 #include "infermod/reconstruct/reconstruction.h"
 #include "infermod/reconstruct/result_file.h"
@@ -19,7 +20,7 @@ namespace infermod::cli {
 namespace {
 
 struct ReconstructArgs {
-  std::string cloud, out, report, priors_cache, preset = "default", options_file, list_format;
+  std::string cloud, out, report, priors_cache = "default", preset = "default", options_file, list_format;
   std::vector<std::string> templates, sets, units;
   std::vector<std::pair<std::string, std::string>> user;  // (table key, text) of the user flags given
   bool list_options = false;
@@ -166,14 +167,18 @@ int run_reconstruct(const ReconstructArgs& a) {
   Stopwatch total;
   ReconstructionInput input = read_reconstruction_input(a.cloud, named_templates(a.templates));
   apply_units(a.units, input.templates);
-  input.priors_cache = a.priors_cache;
+  input.priors_cache = resolve_prior_cache(a.priors_cache);
   std::printf("read        %9zu points  %7.3f s  (%s)\n", input.cloud.size(), total.seconds(), a.cloud.c_str());
+  std::printf("priors      cache %s\n", input.priors_cache.empty() ? "none" : input.priors_cache.c_str());
   ReconstructResult r = reconstruct(std::move(input), options, progress);
   print_setup(r);
   print_run(r);
   r.timings.total = total.seconds();
   const std::string report = write_reconstruction(r, a.out, a.report);
   std::printf("total       %9zu objects %7.3f s  -> %s\n", r.objects.size(), total.seconds(), report.c_str());
+  if (r.timings.first_run > 0.0)
+    std::printf("first run   %7.3f s of template analysis; with the cache warm this run takes about %.3f s\n", r.timings.first_run,
+                r.timings.total - r.timings.first_run);
   return 0;
 }
 
@@ -211,7 +216,10 @@ Verb add_reconstruct_verb(CLI::App& app) {
       ->type_name("UNIT");
   sub->add_option("--out", a->out, "Output folder for the meshes and RESULT.json");
   sub->add_option("--report", a->report, "RESULT.json path (default OUT/RESULT.json)");
-  sub->add_option("--priors-cache", a->priors_cache, "Prior library file: templates analyzed before are not analyzed again");
+  sub->add_option("--priors-cache", a->priors_cache,
+                  "Prior library file, so templates analyzed before are not analyzed again: default (the per-user cache, "
+                  "$XDG_CACHE_HOME/infermod or ~/.cache/infermod), none (no cache), or a path")
+      ->capture_default_str();
   std::string presets;
   for (const auto& p : preset_names()) presets += (presets.empty() ? "" : ", ") + p + ": " + preset_description(p);
   sub->add_option("--preset", a->preset, "Starting options: " + presets)->capture_default_str();

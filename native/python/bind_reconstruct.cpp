@@ -8,6 +8,7 @@
 
 #include "bind_common.h"
 #include "infermod/base/error.h"
+#include "infermod/priors/prior_cache_location.h"
 #include "infermod/reconstruct/option_table.h"
 #include "infermod/reconstruct/reconstruction.h"
 #include "infermod/reconstruct/result_file.h"
@@ -136,7 +137,7 @@ class Reconstructor {
     ReconstructionInput in;
     read_cloud(cloud, in);
     read_templates(templates, in);
-    in.priors_cache = prior_cache;
+    in.priors_cache = resolve_prior_cache(prior_cache);
     const ReconstructOptions o = options_from_dict(options);
     PyProgress prog(std::move(progress));
     py::gil_scoped_release nogil;
@@ -334,6 +335,7 @@ void bind_reconstruct(py::module_& m) {
     set_option(o, key, option_value_of(value, info));
     return python_value(get_option(o, key), info);
   });
+  m.def("default_prior_cache", &default_prior_cache);
   m.def("check_reconstruct_options", [](const py::dict& options) { check_options(options_from_dict(options)); });
 
   py::class_<Reconstructor>(m, "Reconstructor")

@@ -33,7 +33,8 @@ ResultFields stat_fields(const ReconstructStats& s) {
 ResultFields timing_fields(const ReconstructTimings& t) {
   return {{"normals", t.normals},     {"analysis", t.analysis}, {"calibration", t.calibration}, {"prepare", t.prepare},
           {"ground", t.ground},       {"search", t.search},     {"structure", t.structure},     {"challenge", t.challenge},
-          {"sweep", t.sweep},         {"solids", t.solids},     {"total", t.total}};
+          {"sweep", t.sweep},         {"solids", t.solids},     {"total", t.total},
+          {"first_run", t.first_run}, {"warm_total", t.total - t.first_run}};
 }
 
 }  // namespace infermod

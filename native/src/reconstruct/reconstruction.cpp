@@ -135,7 +135,15 @@ struct Reconstruction::State {
       models.push_back(prepare_template(ti.name, ti.mesh, options.templates, cache.empty() ? nullptr : &library, progress, density));
     }
     const bool analyzed_any = std::any_of(models.begin(), models.end(), [](const TemplateModel& m) { return !m.priors_reused; });
-    if (!cache.empty() && analyzed_any) library.save(cache);
+    if (!cache.empty() && analyzed_any) {
+      // The cache is a convenience: a folder that cannot be written costs the next run the
+      // analysis again, not this run its result.
+      try {
+        library.save(cache);
+      } catch (const Error& e) {
+        cache_problem += (cache_problem.empty() ? "" : "; ") + std::string("not saved: ") + e.what();
+      }
+    }
     setup.analysis = since(t);
   }
 
@@ -271,6 +279,7 @@ ReconstructResult Reconstruction::result() const {
   r.stats.normals_estimated = s.normals_estimated;
   r.stats.normal_orientation = s.orientation;
   r.timings.normals = s.setup.normals, r.timings.analysis = s.setup.analysis, r.timings.calibration = s.setup.calibration;
+  for (const TemplateModel& m : s.models) r.timings.first_run += m.priors_reused ? 0.0 : m.analysis_seconds;
   // The loop's own total started with its setup, which the setup's total includes.
   r.timings.total += s.setup.total - r.timings.prepare - r.timings.ground;
   r.preset = s.options.preset;

@@ -38,6 +38,9 @@ struct ReconstructStats {
 /// Wall seconds by stage.
 struct ReconstructTimings {
   double normals = 0, analysis = 0, calibration = 0;  ///< setup (Reconstruction only)
+  /// Of analysis: the templates analyzed because the prior cache lacked them, a cost paid once
+  /// per template and options (RESULT.json also gives warm_total = total - first_run).
+  double first_run = 0;
   double prepare = 0, ground = 0, search = 0, structure = 0, challenge = 0, sweep = 0, solids = 0, total = 0;
 };
 
