@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
       infermod::cli::add_scan_verb(app),
       infermod::cli::add_eval_verb(app),
       infermod::cli::add_reconstruct_verb(app),
+      infermod::cli::add_tile_verb(app),
+      infermod::cli::add_merge_verb(app),
   };
 
   try {

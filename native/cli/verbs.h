@@ -21,5 +21,7 @@ Verb add_pile_verb(CLI::App& app);
 Verb add_scan_verb(CLI::App& app);
 Verb add_eval_verb(CLI::App& app);
 Verb add_reconstruct_verb(CLI::App& app);
+Verb add_tile_verb(CLI::App& app);
+Verb add_merge_verb(CLI::App& app);
 
 }  // namespace infermod::cli
