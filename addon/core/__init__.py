@@ -442,10 +442,16 @@ __all__ += ["Annotations", "GenerateParams", "Generated", "generate", "hilbert_c
 # --- Reconstruct: recognition in a cluttered cloud (dissertation Ch. III B.2-B.3) -------------
 
 from .reconstruct import (FoundObject, ReconstructOptions, ReconstructResult, Reconstructor,  # noqa: E402
-                          estimate_oriented_normals, reconstruct)
+                          default_prior_cache, estimate_oriented_normals, reconstruct)
 
 __all__ += ["ReconstructOptions", "FoundObject", "ReconstructResult", "Reconstructor", "reconstruct",
-            "estimate_oriented_normals"]
+            "estimate_oriented_normals", "default_prior_cache"]
+
+# --- Tiling: a cloud too large for one job, cut and merged (docs/tiling.md) -------------------
+
+from .tiling import merge_results, safe_tile_overlap, tile_cloud  # noqa: E402
+
+__all__ += ["tile_cloud", "merge_results", "safe_tile_overlap"]
 
 
 @dataclass

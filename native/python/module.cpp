@@ -6,6 +6,10 @@
 
 namespace py = pybind11;
 
+namespace infermod::python {
+void bind_tiling(py::module_& m);  // bind_tiling.cpp
+}
+
 PYBIND11_MODULE(_infermod, m) {
   m.doc() = "infermod native core (private; use infermod.core)";
   m.attr("__version__") = INFERMOD_VERSION;
@@ -18,4 +22,5 @@ PYBIND11_MODULE(_infermod, m) {
   infermod::python::bind_generate(m);
   infermod::python::bind_scan(m);
   infermod::python::bind_eval(m);
+  infermod::python::bind_tiling(m);
 }
