@@ -1,11 +1,11 @@
-"""Tiling at scale (issue 19, "Beyond one machine"; docs/tiling.md): a 60-object YCB scene spread
+"""Tiling at scale (issue 19, "Beyond one machine"; docs/tiling.md): a YCB scene (60 objects by default) spread
 over a wide floor (`infermod pile --spread S --seed 1`), scanned from 24 views, reconstructed
 whole and as 8 tiles (`infermod tile --tiles 8`, the jobs run by `xargs -P`, `infermod merge`),
 both with a warm prior cache. Reports the objects both found, the largest corner distance
 between matched poses (symmetric poses are one pose), F1 of each against the truth, times and
 peak memory. Writes bench/out/tiling.md.
 
-    .venv/bin/python bench/bench_tiling.py [--resolution 640] [--spread 4] [--jobs 2]
+    .venv/bin/python bench/bench_tiling.py [--count 60] [--resolution 640] [--spread 4] [--jobs 2]
 """
 import argparse
 import json
@@ -66,23 +66,26 @@ def main():
     ap.add_argument("--resolution", type=int, default=640)
     ap.add_argument("--spread", type=float, default=4.0)
     ap.add_argument("--jobs", type=int, default=2, help="tile jobs at once (xargs -P)")
+    ap.add_argument("--count", type=int, default=60, help="objects in the scene")
     args = ap.parse_args()
     os.makedirs(WORK, exist_ok=True)
-    scene, cloud = os.path.join(WORK, "site.json"), os.path.join(WORK, "site_%d.ply" % args.resolution)
+    stem = "site%d_%g" % (args.count, args.spread)
+    scene, cloud = os.path.join(WORK, stem + ".json"), os.path.join(WORK, "%s_%d.ply" % (stem, args.resolution))
     if not os.path.exists(scene):
-        subprocess.run([EXE, "pile", *templates(), "--count", "60", "--spread", str(args.spread), "--seed", "1", "--out", scene],
+        subprocess.run([EXE, "pile", *templates(), "--count", str(args.count), "--spread", str(args.spread), "--seed", "1", "--out", scene],
                        check=True, capture_output=True)
     if not os.path.exists(cloud):
         subprocess.run([EXE, "scan", scene, "--out", cloud, "--views", "24", "--resolution", str(args.resolution), "--seed", "1"],
                        check=True, capture_output=True)
-    cache = os.path.join(WORK, "priors.bin")
-    whole = os.path.join(WORK, "whole_%d" % args.resolution)
+    cache = os.path.join(OUT, "scale", "priors.bin")  # the same templates and options as bench_scale.py
+    os.makedirs(os.path.dirname(cache), exist_ok=True)
+    whole = os.path.join(WORK, "%s_%d_whole" % (stem, args.resolution))
     cmd = [EXE, "reconstruct", cloud, *templates(), "--out", whole, "--priors-cache", cache]
     w_wall, w_cpu, w_peak, out = timed(cmd)
     points = int(re.search(r"read +(\d+) points", out).group(1))
     print("whole: %d points, %.1f s, %.0f MB" % (points, w_wall, w_peak), flush=True)
 
-    tiles = os.path.join(WORK, "tiles_%d" % args.resolution)
+    tiles = os.path.join(WORK, "%s_%d_tiles" % (stem, args.resolution))
     t_wall, _, t_peak, tile_out = timed([EXE, "tile", cloud, *templates(), "--tiles", "8", "--out", tiles])
     manifest = json.load(open(os.path.join(tiles, "TILES.json")))
     written = sum(t["points"] for t in manifest["tiles"])
@@ -91,7 +94,7 @@ def main():
     j_wall, j_cpu, j_peak, _ = timed(["sh", "-c", "printf '%%s\\n' %s | xargs -P %d -I{} %s > /dev/null" % (
         " ".join(clouds), args.jobs, job)])
     tile_secs = [json.load(open(c + ".out/RESULT.json"))["seconds"] for c in clouds]
-    merged = os.path.join(WORK, "merged_%d" % args.resolution)
+    merged = os.path.join(WORK, "%s_%d_merged" % (stem, args.resolution))
     m_wall, _, _, merge_out = timed([EXE, "merge", os.path.join(tiles, "TILES.json"), *[c + ".out/RESULT.json" for c in clouds],
                                      "--out", merged])
     a = json.load(open(os.path.join(whole, "RESULT.json")))["objects"]
@@ -104,8 +107,8 @@ def main():
                        check=True, capture_output=True)
         f1.append(json.load(open(r + ".eval.json"))["f1"])
     L = ["# Tiling", "", "Machine: %s  " % machine(),
-         "Revision: %s; command: `.venv/bin/python bench/bench_tiling.py --resolution %d --spread %g --jobs %d`; load %.1f at the end." % (
-             git_revision(), args.resolution, args.spread, args.jobs, os.getloadavg()[0]), "",
+         "Revision: %s; command: `.venv/bin/python bench/bench_tiling.py --count %d --resolution %d --spread %g --jobs %d`; load %.1f at the end." % (
+             git_revision(), args.count, args.resolution, args.spread, args.jobs, os.getloadavg()[0]), "",
          "| run | points | wall s | CPU s | peak MB | objects | F1 |", "|---|---|---|---|---|---|---|",
          "| whole | %d | %.1f | %.1f | %.0f | %d | %.2f |" % (points, w_wall, w_cpu, w_peak, len(a), f1[0]),
          "| tile (8 tiles, overlap %.3f) | %d written (%.2f per point) | %.1f | | %.0f | | |" % (
