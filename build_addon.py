@@ -128,6 +128,9 @@ def stage(build_dir: Path, module: Path) -> Path:
     # Any _infermod*.so a developer dropped into addon/core/ is ignored: the zip gets the build's.
     shutil.copytree(ADDON_SRC, dest, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.so", "libs"))
     shutil.copy2(module, dest / "core" / module.name)
+    # The user guide, opened from the add-on's preferences.
+    (dest / "docs").mkdir()
+    shutil.copy2(ROOT / "docs" / "addon.md", dest / "docs" / "addon.md")
     return stage_root
 
 

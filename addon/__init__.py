@@ -15,9 +15,10 @@ bl_info = {
     "author": "infermod developers",
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
-    "location": "View3D > Sidebar > Infer, File > Import > Point Cloud (infermod)",
-    "description": "Reconstruct template objects as solids in a scanned point cloud, generate meshes "
-                   "along curves, and pile objects into settled rigid-body heaps",
+    "location": "View3D > Sidebar > Infer; Object > Infer; Add > Curve; File > Import / Export",
+    "description": "Reconstruct template objects as closed solids in scanned point clouds, generate "
+                   "meshes along curves, pile objects into settled rigid-body heaps and export them "
+                   "with collision shapes",
     "category": "Import-Export",
 }
 

@@ -48,6 +48,7 @@ import bpy
 
 from .. import core
 from .errors import user_error_types
+from .preferences import apply_threads
 
 #: Seconds of main-thread work per timer event before the UI gets its turn.
 SLICE = 0.05
@@ -244,6 +245,7 @@ class JobOperator:
     # --- synchronous ------------------------------------------------------------------------
 
     def execute(self, context):
+        apply_threads()
         wm = context.window_manager
         wm.progress_begin(0, 1000)
         try:
@@ -259,6 +261,7 @@ class JobOperator:
     def invoke(self, context, event):
         if context.window is None or bpy.app.background:
             return self.execute(context)
+        apply_threads()
         try:
             self._runner = _Runner(self.job(context))
             self._runner.start()

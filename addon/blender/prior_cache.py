@@ -4,9 +4,12 @@ core keys each entry by mesh and parameters)."""
 import os
 import tempfile
 
+from .preferences import cache_folder
+
 
 def cache_path() -> str:
-    """The prior library file, in the system's temporary folder (made on first use)."""
-    folder = os.path.join(tempfile.gettempdir(), "infermod")
+    """The prior library file, in the add-on preferences' cache folder when one is set, else in
+    the system's temporary folder (made on first use)."""
+    folder = cache_folder() or os.path.join(tempfile.gettempdir(), "infermod")
     os.makedirs(folder, exist_ok=True)
     return os.path.join(folder, "template_priors.bin")

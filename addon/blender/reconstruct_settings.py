@@ -52,8 +52,9 @@ def _option_properties():
         "removal": EnumProperty(name="Removal", items=REMOVALS, default='surface'),
         "ground": EnumProperty(name="Ground", items=GROUNDS, default='auto'),
         "units": EnumProperty(name="Template Units", items=UNITS, default='auto',
-                              description="Units of the template meshes (a template object's '%s' property "
-                                          "overrides it for that template)" % UNITS_PROPERTY),
+                              description="Units of the template meshes (Auto: the add-on preferences' "
+                                          "Template Units, Auto there too unless set; a template object's '%s' "
+                                          "property overrides it for that template)" % UNITS_PROPERTY),
         "estimate_scale": BoolProperty(name="Estimate Scale", default=False, description="Refine each object's scale"),
         "max_objects": IntProperty(name="Max Objects", default=0, min=0,
                                    description="Stop after this many (0 = no limit)"),

@@ -121,22 +121,81 @@ def test_panel_is_registered(addon):
     assert ui.native_failure() is None  # the panel shows no error: the native module loaded
 
 
-def test_every_panel_button_is_a_registered_operator(addon):
+def test_every_panel_and_menu_button_is_a_registered_operator(addon):
     import importlib
     import inspect
     names = set()
-    for module in ("panel", "generate_panel"):
-        source = inspect.getsource(importlib.import_module(addon[0] + ".blender.ui." + module))
-        names |= set(re.findall(r"\.operator\(\s*\"([a-z_]+\.[a-z_]+)\"", source))
+    for module in ("ui.panel", "ui.generate_panel", "menus"):
+        source = inspect.getsource(importlib.import_module(addon[0] + ".blender." + module))
+        names |= set(re.findall(r"\"(infermod\.[a-z_]+)\"", source))
     assert len(names) >= 10, names
     for name in sorted(names):
         group, op = name.split(".")
         getattr(getattr(bpy.ops, group), op).get_rna_type()  # raises for an unknown operator
 
 
-def test_file_import_menu_has_entry(addon):
-    draw_funcs = bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
-    assert any(getattr(f, "__module__", "").startswith(addon[0] + ".") for f in draw_funcs)
+class RecordingLayout:
+    """Stands in for a UILayout: records the operators and menus a draw function puts in it."""
+
+    def __init__(self):
+        self.operators, self.menus = [], []
+
+    def operator(self, idname, **kw):
+        self.operators.append(idname)
+        return types.SimpleNamespace()
+
+    def menu(self, idname, **kw):
+        self.menus.append(idname)
+
+    def separator(self, **kw):
+        pass
+
+
+def drawn_by_addon(menu, addon):
+    """What the add-on's draw functions appended to ``menu`` put into it (operators, submenus)."""
+    layout = RecordingLayout()
+    funcs = [f for f in getattr(bpy.types, menu)._dyn_ui_initialize()
+             if getattr(f, "__module__", "").startswith(addon[0] + ".")]
+    for f in funcs:
+        f(types.SimpleNamespace(layout=layout), bpy.context)
+    return funcs, layout
+
+
+def test_tools_are_in_blenders_menus_where_f3_finds_them(addon):
+    """F3 (menu search) finds what the menus hold: every tool is in Object > Infer, the generator
+    curves in Add > Curve, the cloud import in File > Import, the collision export in File > Export."""
+    funcs, layout = drawn_by_addon("VIEW3D_MT_object", addon)
+    assert funcs and layout.menus == ["INFERMOD_MT_object"]
+    infer = RecordingLayout()
+    bpy.types.INFERMOD_MT_object.draw(types.SimpleNamespace(layout=infer), bpy.context)
+    assert {"infermod.reconstruct", "infermod.generate", "infermod.pile", "infermod.settle", "infermod.push",
+            "infermod.analyze_template", "infermod.export_physics"} <= set(infer.operators)
+    assert drawn_by_addon("VIEW3D_MT_curve_add", addon)[1].operators == ["infermod.make_curve"] * 3
+    assert drawn_by_addon("TOPBAR_MT_file_import", addon)[1].operators == ["infermod.import_cloud"]
+    assert drawn_by_addon("TOPBAR_MT_file_export", addon)[1].operators == ["infermod.export_physics"]
+    # what F3 and the tooltips show: a name and a description for each
+    for name in set(infer.operators) | {"infermod.make_curve", "infermod.import_cloud"}:
+        rna = getattr(bpy.ops.infermod, name.split(".")[1]).get_rna_type()
+        assert rna.name and len(rna.description) > 20, name
+
+
+def test_preferences_set_the_cache_folder_and_threads(addon, tmp_path):
+    import importlib
+    prefs = bpy.context.preferences.addons[addon[0]].preferences
+    assert {"cache_folder", "threads", "default_units"} <= set(prefs.bl_rna.properties.keys())
+    prior_cache = importlib.import_module(addon[0] + ".blender.prior_cache")
+    default = prior_cache.cache_path()
+    before = os.environ.get("INFERMOD_THREADS")
+    try:
+        prefs.cache_folder = str(tmp_path)
+        assert prior_cache.cache_path() == os.path.join(str(tmp_path), "template_priors.bin")
+        prefs.threads = 3
+        assert os.environ.get("INFERMOD_THREADS") == "3"
+    finally:
+        prefs.cache_folder = ""
+        prefs.threads = 0
+    assert prior_cache.cache_path() == default
+    assert os.environ.get("INFERMOD_THREADS") == before
 
 
 # --- imports ---------------------------------------------------------------------------------

@@ -17,6 +17,7 @@ from ... import core
 from ..cloud_object import create_cloud_object
 from ..errors import user_error_types
 from ..mesh_data import mesh_arrays
+from ..preferences import apply_threads
 from ..prior_cache import cache_path
 
 #: Custom property on an overlay object: "<template name>/<feature|occlusion>".
@@ -66,6 +67,7 @@ class INFERMOD_OT_analyze_template(bpy.types.Operator):
         ob = context.active_object
         wm = context.window_manager
         t0 = time.perf_counter()
+        apply_threads()
         params = core.AnalysisParams(samples=self.samples, delta_fraction=self.delta_fraction, alpha=self.alpha,
                                      omega=self.omega, seed=self.seed)
         wm.progress_begin(0, 1000)

@@ -14,6 +14,7 @@ from bpy_extras.io_utils import ImportHelper
 from ..cloud_object import create_cloud_object
 from ..cloud_pipeline import ImportOptions, auto_point_radius, prepare_cloud
 from ..errors import user_error_types
+from ..preferences import apply_threads
 
 FILE_FILTER = "*.ply;*.pcd;*.xyz;*.pts;*.txt;*.csv;*.asc"
 
@@ -65,6 +66,7 @@ class INFERMOD_OT_import_cloud(bpy.types.Operator, ImportHelper):
     def execute(self, context):
         wm = context.window_manager
         t0 = time.perf_counter()
+        apply_threads()
         opts = ImportOptions(estimate_normals=self.estimate_normals, k=self.k,
                              voxel_size=self.voxel_size, remove_outliers=self.remove_outliers)
         wm.progress_begin(0, 1000)
@@ -85,6 +87,3 @@ class INFERMOD_OT_import_cloud(bpy.types.Operator, ImportHelper):
                        time.perf_counter() - t0, cloud.normals_source))
         return {'FINISHED'}
 
-
-def menu_func_import(self, context):
-    self.layout.operator(INFERMOD_OT_import_cloud.bl_idname, text="Point Cloud (infermod)")

@@ -7,43 +7,20 @@ execute() (also what ``-b`` runs, even for INVOKE_DEFAULT). A cancel or any fail
 the scene (the job's snapshot), then reports once.
 """
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 from mathutils import Vector
 
 from ..modal_job import JobOperator
 from ..pile import decompose, sim
+from ..pile_settings import pile_properties, shared_properties
 
 #: The last run's PileResult (for tests and the panel).
 last_result = None
 
 
 def _shared_properties(cls):
-    """The physics options every operator here has, declared once for the three."""
-    ann = cls.__annotations__
-    ann["shape"] = EnumProperty(name="Collision", items=sim.SHAPES, default='CONVEX_HULL',
-                                description="Collision shape of each object (an object's "
-                                "'infermod_shape' custom property overrides it)")
-    ann["density"] = FloatProperty(name="Density", default=500.0, min=1e-3, unit='NONE',
-                                   description="kg/m^3; mass = mesh volume x density")
-    ann["friction"] = FloatProperty(name="Friction", default=0.5, min=0.0, max=1.0)
-    ann["restitution"] = FloatProperty(name="Bounciness", default=0.0, min=0.0, max=1.0)
-    ann["decompose_threshold"] = FloatProperty(name="Concavity", default=0.05, min=0.01, max=1.0,
-                                               description="CoACD concavity threshold (smaller = more pieces)")
-    ann["max_pieces"] = IntProperty(name="Max Pieces", default=12, min=1, max=64)
-    ann["rest_speed"] = FloatProperty(name="Rest Speed", default=0.05, min=0.0,
-                                      description="m/s: at rest when every object is slower for Rest Frames frames")
-    ann["rest_frames"] = IntProperty(name="Rest Frames", default=10, min=1)
-    ann["frame_limit"] = IntProperty(name="Frame Limit", default=250, min=2,
-                                     description="Frames per batch at most")
-    ann["linear_damping"] = FloatProperty(name="Damping", default=0.1, min=0.0, max=1.0,
-                                          description="Linear velocity lost per second")
-    ann["angular_damping"] = FloatProperty(name="Spin Damping", default=0.6, min=0.0, max=1.0,
-                                           description="Angular velocity lost per second (stops rocking)")
-    ann["substeps"] = IntProperty(name="Substeps", default=20, min=1, max=100,
-                                  description="Simulation steps per frame (fewer: faster, objects sink under load)")
-    ann["seed"] = IntProperty(name="Seed", default=0, min=0)
-    ann["collection"] = StringProperty(name="Collection", default="",
-                                       description="Use this collection's meshes instead of the selection")
+    """The physics options every operator here has (pile_settings.py), declared once for the three."""
+    cls.__annotations__.update(shared_properties())
     return cls
 
 
@@ -107,18 +84,7 @@ class INFERMOD_OT_pile(_PileOperator, bpy.types.Operator):
     """Drop the selected objects into a heap one by one (or in batches) above its current top, simulate until at rest, and keep the settled poses"""
     bl_idname = "infermod.pile"
     bl_label = "Pile"
-    __annotations__ = {
-        "batch_size": IntProperty(name="Batch Size", default=1, min=0,
-                                  description="Objects dropped together (0 = all at once)"),
-        "gap": FloatProperty(name="Drop Gap", default=0.1, min=0.0, unit='LENGTH',
-                             description="Height above the heap's top to drop from"),
-        "jitter": FloatProperty(name="Jitter", default=0.15, min=0.0, max=1.0,
-                                description="Random horizontal offset, fraction of the object size"),
-        "random_rotation": BoolProperty(name="Random Rotation", default=True),
-        "ground": BoolProperty(name="Add Ground", default=True,
-                               description="A temporary passive ground at Ground Height"),
-        "ground_z": FloatProperty(name="Ground Height", default=0.0, unit='LENGTH'),
-    }
+    __annotations__ = pile_properties()
 
     def make_job(self, context):
         return sim.Job(context, _targets(self, context), _settings(self), mode='PILE',

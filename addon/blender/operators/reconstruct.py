@@ -19,6 +19,7 @@ from bpy.props import StringProperty
 from ... import core
 from .. import reconstruct_data as rs
 from ..modal_job import JobOperator, in_thread, wait_for_key
+from ..preferences import default_units
 from ..prior_cache import cache_path
 from ..reconstruct_settings import CORE_KEYS, with_options
 
@@ -52,7 +53,8 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
 
     def job(self, context):
         self._t0 = time.perf_counter()
-        inputs = self._inputs = rs.gather(context, self._template_collection(context), self.units)
+        units = default_units() if self.units == 'auto' else self.units
+        inputs = self._inputs = rs.gather(context, self._template_collection(context), units)
         options, prior_cache = self._options(), cache_path() if self.use_cache else ""
         if self.step:
             return self._step_mode(context.scene, partial(_reconstructor, inputs, options, prior_cache))

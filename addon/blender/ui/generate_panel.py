@@ -8,16 +8,18 @@ class INFERMOD_PT_generate(bpy.types.Panel):
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "Infer"
+    bl_parent_id = "INFERMOD_PT_main"
 
     def draw(self, context):
         layout = self.layout
         col = layout.column(align=True)
-        col.label(text="Annotate (Edit Mode):")
+        col.label(text="Annotate (Edit Mode)")
         row = col.row(align=True)
         op = row.operator("infermod.annotate", text="Repeat")
         op.kind = 'REPEAT'
-        op = row.operator("infermod.annotate", text="Interchange Part")
+        op = row.operator("infermod.annotate", text="Swap Part")
         op.kind = 'SWAP'
+        layout.label(text="New Curve")
         row = layout.row(align=True)
         for kind, text in (('HILBERT', "Hilbert"), ('TURTLE', "Turtle"), ('RANDOM', "Random")):
             row.operator("infermod.make_curve", text=text).kind = kind

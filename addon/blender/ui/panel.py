@@ -1,11 +1,14 @@
-"""The "Infer" tab in the 3D viewport's sidebar. Buttons name their operators by bl_idname (as
-Blender's own UI does), so ui/ imports no operator module; tests/blender/test_addon.py checks
-that every name is a registered operator."""
+"""The "Infer" tab in the 3D viewport's sidebar: a short main panel (the native module's state)
+with one sub-panel per story, Import, Reconstruct, Generate (ui/generate_panel.py) and Pile &
+Export. Labels stay short and options sit one per row, so nothing is cut at the sidebar's default
+width. Buttons name their operators by bl_idname (as Blender's own UI does), so ui/ imports no
+operator module; tests/blender/test_addon.py checks that every name is a registered operator."""
 import textwrap
 
 import bpy
 
 from ... import core
+from ..pile_settings import copy_panel_settings as copy_pile_settings
 from ..reconstruct_settings import copy_panel_settings
 
 _native_failure = None  # the reason the native module did not load, once known
@@ -25,23 +28,18 @@ def native_failure():
     return _native_failure
 
 
-class INFERMOD_PT_main(bpy.types.Panel):
-    bl_idname = "INFERMOD_PT_main"
-    bl_label = "infermod"
+class _InferPanel:
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "Infer"
 
+
+class INFERMOD_PT_main(_InferPanel, bpy.types.Panel):
+    bl_idname = "INFERMOD_PT_main"
+    bl_label = "infermod"
+
     def draw(self, context):
         layout = self.layout
-        layout.operator("infermod.import_cloud", text="Import Point Cloud", icon='IMPORT')
-        layout.operator("infermod.analyze_template", text="Analyze Template", icon='MESH_DATA')
-        row = layout.row(align=True)  # rigid-body heap
-        row.operator("infermod.pile", text="Pile", icon='PHYSICS')
-        row.operator("infermod.settle", text="Settle")
-        row.operator("infermod.push", text="Push")
-        layout.operator("infermod.export_physics", text="Export with Collision", icon='EXPORT')
-        self.draw_reconstruct(context, layout)
         failure = native_failure()
         if failure is not None:
             box = layout.box()
@@ -53,29 +51,101 @@ class INFERMOD_PT_main(bpy.types.Panel):
         else:
             layout.label(text="Core %s" % core.native().__version__, icon='CHECKMARK')
 
-    @staticmethod
-    def draw_reconstruct(context, layout):
-        """Reconstruct: templates, main options (reconstruct_settings.py), the step-mode keys."""
+
+class INFERMOD_PT_import(_InferPanel, bpy.types.Panel):
+    bl_idname = "INFERMOD_PT_import"
+    bl_label = "Import"
+    bl_parent_id = "INFERMOD_PT_main"
+
+    def draw(self, context):
+        col = self.layout.column(align=True)
+        col.operator("infermod.import_cloud", text="Point Cloud", icon='IMPORT')
+        col.operator("infermod.analyze_template", text="Analyze Template", icon='MESH_DATA')
+
+
+class INFERMOD_PT_reconstruct(_InferPanel, bpy.types.Panel):
+    """Reconstruct: templates, main options (reconstruct_settings.py), the step-mode keys."""
+    bl_idname = "INFERMOD_PT_reconstruct"
+    bl_label = "Reconstruct"
+    bl_parent_id = "INFERMOD_PT_main"
+
+    def draw(self, context):
+        layout = self.layout
         settings = getattr(context.scene, "infermod_reconstruct", None)
         if settings is None:
             return
-        box = layout.box()
-        box.label(text="Reconstruct (active point cloud)", icon='MOD_BUILD')
-        box.prop(settings, "templates")
-        box.prop(settings, "units")
-        row = box.row(align=True)
-        row.prop(settings, "output", expand=True)
-        box.prop(settings, "removal")
-        box.prop(settings, "ground")
-        row = box.row(align=True)
-        row.prop(settings, "ring")
-        row.prop(settings, "max_objects")
-        box.prop(settings, "step")
+        col = layout.column(align=True)
+        col.label(text="Templates")
+        col.prop(settings, "templates", text="")
+        col = layout.column(align=True)
+        col.label(text="Units")
+        col.prop(settings, "units", text="")
+        layout.row(align=True).prop(settings, "output", expand=True)
+        col = layout.column(align=True)
+        col.label(text="Removal")
+        col.row(align=True).prop(settings, "removal", expand=True)
+        col = layout.column(align=True)
+        col.label(text="Ground")
+        col.row(align=True).prop(settings, "ground", expand=True)
+        col = layout.column(align=True)
+        col.prop(settings, "ring")
+        col.prop(settings, "max_objects", text="Max")
+        layout.prop(settings, "sweep", text="Sweep")
+        layout.prop(settings, "step")
+        col = layout.column(align=True)
         if settings.step:
-            col = box.column(align=True)
-            col.label(text="Enter: accept the candidate")
-            col.label(text="Backspace / Delete: reject it")
-            col.label(text="Esc: cancel (scene unchanged)")
-        else:
-            box.label(text="Esc cancels (scene unchanged)")
-        copy_panel_settings(settings, box.operator("infermod.reconstruct", text="Reconstruct", icon='PLAY'))
+            col.label(text="Enter: accept")
+            col.label(text="Backspace: reject")
+        col.label(text="Esc: cancel")
+        copy_panel_settings(settings, layout.operator("infermod.reconstruct", text="Reconstruct", icon='PLAY'))
+        draw_scores(layout, context.active_object)
+
+
+def draw_scores(layout, ob):
+    """The active reconstructed object's scores, in plain words."""
+    if ob is None or "infer_template" not in ob:
+        return
+    col = layout.column(align=True)
+    col.label(text=str(ob.get("infer_template")), icon='OBJECT_DATA')
+    if "infer_fit_rms" in ob:
+        col.label(text="Fit RMS " + length_text(float(ob["infer_fit_rms"])))
+    if "infer_supported_share" in ob:
+        col.label(text="Supported %d%%" % round(100 * float(ob["infer_supported_share"])))
+    if "infer_score" in ob:
+        col.label(text="Score %.3g" % float(ob["infer_score"]))
+
+
+def length_text(value):
+    """A length in the scene's units, as Blender writes it (0.00012 m: "0.12 mm")."""
+    us = bpy.context.scene.unit_settings
+    if us.system == 'NONE':
+        return "%.3g" % value
+    return bpy.utils.units.to_string(us.system, 'LENGTH', value * us.scale_length, precision=3)
+
+
+class INFERMOD_PT_pile(_InferPanel, bpy.types.Panel):
+    bl_idname = "INFERMOD_PT_pile"
+    bl_label = "Pile & Export"
+    bl_parent_id = "INFERMOD_PT_main"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = getattr(context.scene, "infermod_pile", None)
+        if settings is not None:
+            col = layout.column(align=True)
+            col.label(text="Collision")
+            col.prop(settings, "shape", text="")
+            col = layout.column(align=True)
+            col.prop(settings, "batch_size", text="Batch")
+            col.prop(settings, "frame_limit", text="Frames")
+            col = layout.column(align=True)
+            col.prop(settings, "density")
+            col.prop(settings, "friction")
+            layout.prop(settings, "ground")
+        row = layout.row(align=True)
+        for idname, text, icon in (("infermod.pile", "Pile", 'PHYSICS'), ("infermod.settle", "Settle", 'NONE'),
+                                   ("infermod.push", "Push", 'NONE')):
+            op = row.operator(idname, text=text, icon=icon)
+            if settings is not None:
+                copy_pile_settings(settings, idname, op)
+        layout.operator("infermod.export_physics", text="Export with Collision", icon='EXPORT')
