@@ -37,15 +37,20 @@ class Inputs:
     units: dict = None  #: template object name -> its units ("auto", "mm", ... or a factor as text)
 
 
-def gather(context, collection_name: str, units: str = "auto") -> Inputs:
+def gather(context, collection_name: str, units: str = "auto", use_vertices: bool = False) -> Inputs:
     """Reads the active point-cloud object and the template collection. Raises ValueError
-    with a message for the user when either cannot be used."""
+    with a message for the user when either cannot be used. A mesh with faces is refused
+    unless use_vertices (its vertices are then the cloud)."""
     ob = context.view_layer.objects.active
     if ob is None:
         raise ValueError("Reconstruct needs an active point-cloud object (import one with Import Point Cloud)")
     if ob.type != 'MESH':
         raise ValueError("the active object '%s' is a %s, not a point-cloud mesh" % (ob.name, ob.type.lower()))
     me = ob.data
+    if len(me.polygons) and not use_vertices:
+        raise ValueError("the active object '%s' is a mesh with faces, not a point cloud: make an imported "
+                         "point cloud active, or turn on Use Mesh Vertices to treat its vertices as one"
+                         % ob.name)
     n = len(me.vertices)
     if n == 0:
         raise ValueError("the point cloud '%s' has no points" % ob.name)
@@ -128,12 +133,20 @@ def remove_candidate():
             bpy.data.objects.remove(ob)
 
 
+def object_name(template: str, number: int) -> str:
+    """ "CrackerBox 1": the template's name and the object's number among the results, counted
+    from 1 (not "CrackerBox.00", which reads as one of Blender's duplicate suffixes)."""
+    return "%s %d" % (template, number)
+
+
 def build_output(context, inputs: Inputs, objects, output: str):
     """A new collection (COLLECTION_NAME, made unique by Blender) under the scene's with one
     mesh object per found object: origin at its pose, and either its solid (output "SOLID",
     the solid's vertices taken into the pose's local frame) or the template's own mesh data,
     shared (output "INSTANCE", and for an object whose solid could not be built). Returns
-    (collection, [objects])."""
+    (collection, [objects]); (None, []) when nothing was found, so no empty collection is left."""
+    if not objects:
+        return None, []
     cloud_ob = bpy.data.objects[inputs.cloud_name]
     made = []
     try:
@@ -141,7 +154,7 @@ def build_output(context, inputs: Inputs, objects, output: str):
         made.append((bpy.data.collections, coll))
         out = []
         for i, obj in enumerate(objects):
-            name = "%s.%02d" % (obj.template, i)
+            name = object_name(obj.template, i + 1)
             if output == 'SOLID' and obj.vertices is not None and len(obj.faces):
                 inv = np.linalg.inv(np.asarray(obj.pose, np.float64))
                 local = obj.vertices.astype(np.float64) @ inv[:3, :3].T + inv[:3, 3]

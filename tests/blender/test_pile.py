@@ -8,6 +8,7 @@ the torus' convex hull holds it on top, export + re-import (glTF in 4.x; COLLADA
 """
 import importlib
 import math
+import re
 import os
 
 import bpy
@@ -396,3 +397,26 @@ def test_mesh_shape_objects_pile_and_stay_above_ground(addon, clean_scene, pile_
     for o in objs:
         assert o["infermod_collision"] == 'MESH'
         assert world_min_z(o) > -0.05, (o.name, world_min_z(o))
+
+
+def test_one_box_piles_and_exports_in_plain_words(addon, clean_scene, pile_modules, tmp_path, capfd):
+    """The reports say "1 object" and "at rest"; an object named with a space and a dot exports
+    its hull as UCX_<name with _>_00."""
+    box = make_box("block generated.7", 0.3, (0, 0, 1))
+    capfd.readouterr()
+    assert run_op(bpy.ops.infermod.pile, [box], frame_limit=120) == {'FINISHED'}
+    assert "Pile: 1 object at rest after" in capfd.readouterr().out  # printed: no window
+    assert not any(o.name.startswith("infermod_ground") for o in bpy.data.objects)
+    ext = ".glb" if bpy.app.version >= (4, 0, 0) else ".dae"  # 3.4's glTF export works, COLLADA is quicker
+    path = str(tmp_path / ("named" + ext))
+    assert bpy.ops.infermod.export_physics(filepath=path, selected_only=False) == {'FINISHED'}
+    data = open(path, "rb").read()
+    if ext == ".glb":
+        import json
+        import struct
+        length = struct.unpack_from("<I", data, 12)[0]
+        names = [n.get("name", "") for n in json.loads(data[20:20 + length])["nodes"]]
+    else:
+        names = re.findall(r'<node id="[^"]*" name="([^"]*)"', data.decode("utf-8"))
+    assert "UCX_block_generated_7_00" in names, names
+    assert not any(n.startswith("UCX_") and " " in n for n in names), names

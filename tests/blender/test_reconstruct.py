@@ -134,6 +134,9 @@ def test_reconstruct_solids_at_the_true_poses(addon, setup):
     assert made[0].name in bpy.context.scene.collection.children
     obs = list(made[0].objects)
     assert len(obs) == len(scene.INSTANCES)
+    # readable names: the template's and a number from 1, no Blender-like ".00" suffix
+    assert sorted(int(o.name.rpartition(" ")[2]) for o in obs) == list(range(1, len(obs) + 1))
+    assert all(o.name.rpartition(" ")[0] == o["infer_template"] for o in obs)
     offset = np.array(cloud.matrix_world)
     found = [(o["infer_template"], np.linalg.inv(offset) @ np.array(o.matrix_world)) for o in obs]
     for ti, fi, err, align in scene.match_found(found):
@@ -281,3 +284,19 @@ def test_failures_leave_the_scene_unchanged(addon, setup):
     big = bpy.data.objects[list(scene.BOXES)[0]]
     big.data.transform(Matrix.Scale(1e7, 4))
     assert "no common unit makes it fit" in failing(collection=coll.name)
+
+
+def test_a_mesh_with_faces_is_refused_unless_its_vertices_are_asked_for(addon, setup, capfd):
+    cloud, coll = setup
+    cube = bpy.data.objects.new("infermod faced cloud", bpy.data.objects[list(scene.BOXES)[0]].data)
+    bpy.context.scene.collection.objects.link(cube)
+    bpy.context.view_layer.objects.active = cube
+    message = failing(collection=coll.name)
+    assert "is a mesh with faces, not a point cloud" in message and "Use Mesh Vertices" in message
+    # asked for: its 8 corners are the cloud; nothing is found there, and no empty collection is left
+    before = snapshot()
+    capfd.readouterr()
+    assert bpy.ops.infermod.reconstruct(collection=coll.name, use_vertices=True) == {'FINISHED'}
+    assert snapshot() == before
+    report = capfd.readouterr().out  # without a window Blender prints an operator's reports
+    assert "Reconstruct: 0 objects, 8 points unexplained" in report and "tolerance floor" not in report

@@ -19,6 +19,7 @@ from ..errors import user_error_types
 from ..mesh_data import mesh_arrays
 from ..preferences import apply_threads
 from ..prior_cache import cache_path
+from ..wording import count
 
 #: Custom property on an overlay object: "<template name>/<feature|occlusion>".
 OVERLAY_TAG = "infermod_prior_overlay"
@@ -107,8 +108,9 @@ class INFERMOD_OT_analyze_template(bpy.types.Operator):
             other.select_set(False)
         ob.select_set(True)
         context.view_layer.objects.active = ob
-        self.report({'INFO'}, "Analyzed '%s': %d priors, %d graph edges, delta %.4g%s in %.2f s" % (
-            ob.name, len(priors), len(priors.edges), priors.delta, " (cached)" if reused else "",
-            time.perf_counter() - t0))
+        self.report({'INFO'}, "Analyzed '%s'%s in %.1f s: %s. Added '%s' (lighter = more distinctive) and "
+                    "'%s' (hidden; lighter = more often seen)" % (
+                        ob.name, " (from the cache)" if reused else "", time.perf_counter() - t0,
+                        count(len(priors), "surface patch", "surface patches"), made[0].name, made[1].name))
         return {'FINISHED'}
 

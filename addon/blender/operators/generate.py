@@ -17,6 +17,7 @@ from ... import core
 from ..errors import user_error_types
 from ..mesh_data import mesh_arrays, new_mesh
 from ..modal_job import JobOperator, in_thread
+from ..wording import count
 
 REPEAT_GROUP = "infer_repeat"
 SWAP_PREFIX = "infer_swap."
@@ -236,6 +237,7 @@ class INFERMOD_OT_generate(JobOperator, bpy.types.Operator):
         ob = bpy.data.objects.new(me.name, me)
         ob[GENERATED_TAG] = "%s/%s/%d" % (template, curve, self.seed)
         context.collection.objects.link(ob)
-        self.report({'INFO'}, "%s: %d faces, %d repetitions, %d patches fitted in %.2f s" % (
-            ob.name, len(r.faces), r.counts["repetitions"], r.counts["fitted_patches"], time.perf_counter() - self._t0))
+        self.report({'INFO'}, "Generated '%s' in %.1f s: %s, %s" % (
+            ob.name, time.perf_counter() - self._t0, count(r.counts["repetitions"], "repetition"),
+            count(len(r.faces), "face")))
         return {'FINISHED'}

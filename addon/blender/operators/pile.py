@@ -11,8 +11,9 @@ from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, IntPrope
 from mathutils import Vector
 
 from ..modal_job import JobOperator
-from ..pile import decompose, sim
+from ..pile import decompose, logic, sim
 from ..pile_settings import pile_properties, shared_properties
+from ..wording import count
 
 #: The last run's PileResult (for tests and the panel).
 last_result = None
@@ -66,9 +67,12 @@ class _PileOperator(JobOperator):
         last_result = r = job.result
         for w in job.warnings:
             self.report({'WARNING'}, w)
-        self.report({'INFO'}, "%s: %d objects, %d frames in %.2f s, %s (max speed %.3f m/s)"
-                    % (self.bl_label, len(job.objects), r.frames, r.seconds,
-                       "at rest" if r.at_rest else "frame limit reached", r.max_speed))
+        if r.at_rest:
+            state = "at rest after %s" % count(r.frames, "frame")
+        else:
+            state = "still moving after %s (fastest %.2f m/s)" % (count(r.frames, "frame"), r.max_speed)
+        self.report({'INFO'}, "%s: %s %s, in %.1f s" % (self.bl_label, count(len(job.objects), "object"), state,
+                                                         r.seconds))
         return {'FINISHED'}
 
 
@@ -155,5 +159,7 @@ class INFERMOD_OT_export_physics(bpy.types.Operator):
         except (ValueError, RuntimeError) as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}
-        self.report({'INFO'}, "wrote %d nodes to %s" % (len(names), self.filepath))
+        pieces = sum(n.startswith(logic.COLLISION_PREFIX) for n in names)
+        self.report({'INFO'}, "Exported %s with %s to %s" % (
+            count(len(names) - pieces, "object"), count(pieces, "collision shape"), bpy.path.basename(self.filepath)))
         return {'FINISHED'}

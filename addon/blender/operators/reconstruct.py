@@ -14,7 +14,7 @@ import time
 from functools import partial
 
 import bpy
-from bpy.props import StringProperty
+from bpy.props import BoolProperty, StringProperty
 
 from ... import core
 from .. import reconstruct_data as rs
@@ -22,6 +22,7 @@ from ..modal_job import JobOperator, in_thread, wait_for_key
 from ..preferences import default_units
 from ..prior_cache import cache_path
 from ..reconstruct_settings import CORE_KEYS, with_options
+from ..wording import count, stop_reason
 
 #: The last run's core.ReconstructResult and seconds (for tests and the panel).
 last_result = None
@@ -41,6 +42,8 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
 
     collection: StringProperty(name="Templates", default="",
                                description="Collection whose mesh objects are the templates (empty: the Infer panel's Templates)")
+    use_vertices: BoolProperty(name="Use Mesh Vertices", default=False,
+                               description="Accept an active mesh with faces and use its vertices as the point cloud")
 
     _inputs = None
 
@@ -54,7 +57,7 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
     def job(self, context):
         self._t0 = time.perf_counter()
         units = default_units() if self.units == 'auto' else self.units
-        inputs = self._inputs = rs.gather(context, self._template_collection(context), units)
+        inputs = self._inputs = rs.gather(context, self._template_collection(context), units, self.use_vertices)
         options, prior_cache = self._options(), cache_path() if self.use_cache else ""
         if self.step:
             return self._step_mode(context.scene, partial(_reconstructor, inputs, options, prior_cache))
@@ -69,8 +72,10 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
         for o in result.objects:
             if o.solid_error:
                 self.report({'WARNING'}, "%s: no solid (%s); the template's mesh is used" % (o.template, o.solid_error))
-        self.report({'INFO'}, "Reconstruct: %d objects into '%s', %d points unexplained, in %.1f s (%s%s)" % (
-            len(made), coll.name, len(result.leftover), last_seconds, result.stats.get("stop_reason", ""),
+        where = " into '%s'" % coll.name if coll is not None else ""
+        self.report({'INFO'}, "Reconstruct: %s%s, %s unexplained, in %.1f s (%s%s)" % (
+            count(len(made), "object"), where, count(len(result.leftover), "point"), last_seconds,
+            stop_reason(result.stats.get("stop_reason", "")),
             "; judged from the scan's viewpoint" if result.stats.get("viewpoint") else ""))
         return {'FINISHED'}
 

@@ -1,6 +1,7 @@
 """Pure pile logic: no bpy, numpy only, so it can be tested and reasoned about on its own."""
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import List, Sequence
 
@@ -13,8 +14,10 @@ COLLISION_PREFIX = "UCX_"
 
 
 def collision_piece_name(render_name: str, index: int) -> str:
-    """``UCX_<render_name>_NN`` (NN zero-padded to two digits, 00 first)."""
-    return "%s%s_%02d" % (COLLISION_PREFIX, render_name, index)
+    """``UCX_<render_name>_NN`` (NN zero-padded to two digits, 00 first), with every character
+    but letters, digits and ``_`` of the name made ``_``: engines split node names on spaces
+    and dots (Unreal's import turns them into ``_`` in the render mesh's name too)."""
+    return "%s%s_%02d" % (COLLISION_PREFIX, re.sub(r"[^A-Za-z0-9_]", "_", render_name), index)
 
 
 def speeds(prev: np.ndarray, cur: np.ndarray, radii: np.ndarray, dt: float) -> np.ndarray:

@@ -1,0 +1,18 @@
+"""Plain words for reports: counts with their nouns, and the core's stop reasons said for users."""
+
+
+def count(n: int, noun: str, plural: str = "") -> str:
+    """ "1 object", "2 objects", "0 objects"."""
+    return "%d %s" % (n, noun if n == 1 else (plural or noun + "s"))
+
+
+#: The core's stop reasons (ReconstructStats.stop_reason), as a user would say them.
+STOP_REASONS = {
+    "tolerance floor reached": "searched the whole cloud",
+    "max_objects reached": "stopped at Max Objects",
+    "too few points left": "too few points left",
+}
+
+
+def stop_reason(reason: str) -> str:
+    return STOP_REASONS.get(reason, reason)
