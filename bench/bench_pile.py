@@ -6,6 +6,14 @@ a jittered column, a fixed number of frames), in the same Blender run.
     blender -b --factory-startup --python-exit-code 1 --python bench/bench_pile.py -- \
         [--zip dist/infermod-0.1.0.zip] [--frames 250] [--markdown bench/out/pile.md]
 
+With --window, instead: 10 objects (8 boxes, the torus, the pipe; convex hulls, dropped one by
+one) piled headless here and by the operator invoked in a windowed Blender under Xvfb (the modal
+run a user gets: the viewport redrawn while it steps), each from a fresh scene, with the objects'
+final positions compared:
+
+    blender -b --factory-startup --python-exit-code 1 --python bench/bench_pile.py -- --window \
+        [--zip dist/infermod-0.1.0.zip] [--markdown bench/out/pile_window.md]
+
 The add-on's pile modules are imported from the zip (unpacked into a temporary folder), so
 CoACD comes from the wheel the zip ships. Columns: wall time (CoACD time included where
 decomposition is used), simulated frames, whether the heap came to rest (every object slower
@@ -38,6 +46,8 @@ def args():
     ap.add_argument("--zip", default=os.path.join(REPO, "dist", "infermod-0.1.0.zip"))
     ap.add_argument("--frames", type=int, default=250, help="baseline frames (also the per-batch limit)")
     ap.add_argument("--markdown", default="")
+    ap.add_argument("--window", action="store_true", help="windowed against headless, 10 objects")
+    ap.add_argument("--window-child", default="", help=argparse.SUPPRESS)  # the windowed side writes here
     return ap.parse_args(argv)
 
 
@@ -130,9 +140,114 @@ def infermod(sim, logic, decompose, frames, concave_shape, batch):
                 moving=0 if res.at_rest else -1, low=lowest(objs), high=highest(objs))
 
 
+WINDOW_OBJECTS = 10
+
+
+def window_heap():
+    """The --window scene: the first 10 objects of the 30-object heap (8 boxes, torus, pipe)."""
+    objs, torus, pipe = fresh_heap()
+    keep = objs[:7] + [torus] + objs[8:9] + [pipe]
+    for o in objs:
+        if o not in keep:
+            me = o.data
+            bpy.data.objects.remove(o)
+            bpy.data.meshes.remove(me)
+    return keep
+
+
+WINDOW_OPTIONS = dict(batch_size=1, frame_limit=250, seed=1)
+
+
+def window_headless(sim):
+    objs = window_heap()
+    t0 = time.perf_counter()
+    st = sim.Settings(frame_limit=WINDOW_OPTIONS["frame_limit"], seed=WINDOW_OPTIONS["seed"])
+    res = sim.Job(bpy.context, objs, st, mode='PILE', batch_size=WINDOW_OPTIONS["batch_size"]).run()
+    return time.perf_counter() - t0, res.frames, {o.name: tuple(o.matrix_world.translation) for o in objs}
+
+
+def window_child(zip_path, out_path):
+    """Runs in the windowed Blender: installs the zip (sandboxed user folders), invokes Pile from
+    the 3D view, writes its wall time, frames and final positions to out_path, quits."""
+    import json
+
+    state = {}
+
+    def start():
+        bpy.ops.preferences.addon_install(filepath=zip_path, overwrite=True)
+        bpy.ops.preferences.addon_enable(module="infermod")
+        objs = window_heap()
+        coll = bpy.data.collections.new("bench pile")
+        for o in objs:
+            coll.objects.link(o)
+        state["objs"] = [o.name for o in objs]
+        win = bpy.context.window_manager.windows[0]
+        area = next(a for a in win.screen.areas if a.type == 'VIEW_3D')
+        ops = importlib.import_module("infermod.blender.operators.pile")
+        state["ops"] = ops
+        state["t0"] = time.perf_counter()
+        with bpy.context.temp_override(window=win, area=area, region=area.regions[-1]):
+            state["invoke"] = bpy.ops.infermod.pile('INVOKE_DEFAULT', collection=coll.name, **WINDOW_OPTIONS)
+        bpy.app.timers.register(poll, first_interval=0.2)
+
+    def poll():
+        if state["ops"].last_result is None and time.perf_counter() - state["t0"] < 1800:
+            return 0.1
+        secs = time.perf_counter() - state["t0"]
+        r = state["ops"].last_result
+        with open(out_path, "w") as f:
+            json.dump(dict(seconds=secs, frames=r.frames if r else -1, invoke=sorted(state["invoke"]),
+                           positions={n: tuple(bpy.data.objects[n].matrix_world.translation)
+                                      for n in state["objs"]}), f)
+        bpy.ops.wm.quit_blender()
+
+    bpy.app.timers.register(start, first_interval=1.0)
+
+
+def window_compare(a, sim):
+    import json
+    import shutil
+    import subprocess
+
+    headless_s, frames, positions = window_headless(sim)
+    root = tempfile.mkdtemp(prefix="infermod-bench-window-")
+    out = os.path.join(root, "window.json")
+    env = dict(os.environ, BLENDER_USER_SCRIPTS=os.path.join(root, "scripts"),
+               BLENDER_USER_CONFIG=os.path.join(root, "config"))
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1280x720x24", bpy.app.binary_path, "--factory-startup",
+           "--python", os.path.abspath(__file__), "--", "--zip", os.path.abspath(a.zip), "--window-child", out]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=3600)
+    wall = time.perf_counter() - t0
+    try:
+        w = json.load(open(out))
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    moved = max(float(np.linalg.norm(np.subtract(w["positions"][n], p))) for n, p in positions.items())
+    lines = ["Pile in the window against headless: %d objects (8 boxes, torus, pipe; convex hulls, batches of 1, "
+             "frame limit 250); Blender %s; %s; rev %s" % (WINDOW_OBJECTS, bpy.app.version_string, machine(),
+                                                          git_revision()), "",
+             "| run | pile s | frames |", "|---|---|---|",
+             "| headless (`-b`, execute) | %.2f | %d |" % (headless_s, frames),
+             "| windowed (Xvfb 1280x720, INVOKE_DEFAULT from the 3D view) | %.2f | %d |" % (w["seconds"], w["frames"]),
+             "", "Windowed / headless: %.2f. Largest difference in final position: %.4f m. Windowed Blender "
+             "process wall time (start-up and add-on install included): %.1f s."
+             % (w["seconds"] / headless_s, moved, wall)]
+    return "\n".join(lines)
+
+
 def main():
     a = args()
+    if a.window_child:
+        return window_child(a.zip, a.window_child)
     sim, logic, decompose = load_pile(a.zip)
+    if a.window:
+        text = window_compare(a, sim)
+        print(text)
+        if a.markdown:
+            with open(a.markdown, "w") as f:
+                f.write(text + "\n")
+        return
     rows = [baseline(sim, logic, a.frames),
             infermod(sim, logic, decompose, a.frames, 'CONVEX_HULL', 6),
             infermod(sim, logic, decompose, a.frames, 'DECOMPOSE', 6),

@@ -50,8 +50,16 @@ from .. import core
 from .errors import user_error_types
 from .preferences import apply_threads
 
-#: Seconds of main-thread work per timer event before the UI gets its turn.
+#: Seconds of main-thread work per timer event before the UI gets its turn, at least ...
 SLICE = 0.05
+#: ... and at least this many times what the UI took between two events. Pile's frame_set
+#: makes Blender redraw the whole window once per event, and in a software-rendered window
+#: (Mesa llvmpipe) that took 0.5 s on an idle machine and 4-7 s on a loaded one, far longer
+#: than a simulated frame: a slice 1.5 times the redraw keeps the run under 1.7 times its
+#: headless time ...
+SLICE_PER_UI = 1.5
+#: ... but at most this long, so the viewport still updates and Esc is seen.
+MAX_SLICE = 4.0
 #: Timer interval while main-thread work is pending: resume as soon as the UI has drawn.
 MAIN_THREAD_TICK = 0.001
 #: Timer interval while a worker thread runs or a key is awaited: a faster timer would keep
@@ -231,6 +239,7 @@ class JobOperator:
     _timer = None
     _timer_step = None
     _shown = None
+    _tick_end = None  # when the last main-thread slice ended (perf_counter)
 
     def job(self, context):
         raise NotImplementedError
@@ -280,7 +289,10 @@ class JobOperator:
             if event.type == 'ESC' and event.value == 'PRESS':
                 runner.cancel()
             elif event.type == 'TIMER':
-                runner.tick(time.perf_counter() + SLICE)
+                now = time.perf_counter()
+                ui = now - self._tick_end if self._tick_end is not None else 0.0
+                runner.tick(now + min(max(SLICE, SLICE_PER_UI * ui), MAX_SLICE))
+                self._tick_end = time.perf_counter() if runner.on_main_thread else None
             elif not (event.value == 'PRESS' and runner.press(event.type)):
                 return {'PASS_THROUGH'}
         except Exception as e:

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 import bpy
 import numpy as np
-from mathutils import Matrix
+from mathutils import Matrix, Vector
+from mathutils.bvhtree import BVHTree
 
 from .cloud_object import NORMAL_ATTRIBUTE, VIEWPOINT_PROPERTY
 from .mesh_data import mesh_arrays, new_mesh
@@ -22,6 +23,11 @@ CANDIDATE_NAME = "infermod candidate"
 PROP_TEMPLATE, PROP_SCORE = "infer_template", "infer_score"
 PROP_FITTED, PROP_INFERRED, PROP_CONTRADICTED = "infer_patches_fitted", "infer_patches_inferred", "infer_patches_contradicted"
 PROP_FOUND_BY = "infer_found_by"
+#: Scores a user can read: the RMS distance of the points an object explains to its posed
+#: surface, in scene units, and the share of its visible surface the scan supports.
+PROP_FIT_RMS, PROP_SUPPORTED = "infer_fit_rms", "infer_supported_share"
+#: Points fit_rms measures at most per object (evenly strided beyond that).
+FIT_POINTS = 20000
 
 
 @dataclass
@@ -102,6 +108,46 @@ def _matrix(m) -> Matrix:
     return Matrix([[float(x) for x in row] for row in np.asarray(m, np.float64)])
 
 
+class FitMeasure:
+    """Fit RMS of found objects: the distance of each point an object explained to the nearest
+    point of its template's surface at the object's pose (Blender's BVH tree, exact), in scene
+    units. One tree per template, built on first use."""
+
+    def __init__(self, inputs: Inputs):
+        self._inputs = inputs
+        self._trees = {}
+        cloud_ob = bpy.data.objects[inputs.cloud_name]
+        # object -> world scale of the cloud (uniform scale assumed, as poses are similarities)
+        self._world_scale = float(abs(np.linalg.det(np.array(cloud_ob.matrix_world)[:3, :3])) ** (1.0 / 3.0))
+
+    def _tree(self, template):
+        if template not in self._trees:
+            tree = None
+            for name, v, f in self._inputs.templates:
+                if name == template and f is not None and len(f):
+                    tree = BVHTree.FromPolygons(np.asarray(v, np.float64).tolist(), np.asarray(f).tolist())
+            self._trees[template] = tree
+        return self._trees[template]
+
+    def rms(self, obj):
+        """The fit RMS of a core FoundObject in scene units, or None (no explained points, or a
+        point-cloud template: no surface to measure against)."""
+        idx = np.asarray(obj.removed_points)
+        tree = self._tree(obj.template)
+        if idx.size == 0 or tree is None:
+            return None
+        idx = idx[::max(1, -(-idx.size // FIT_POINTS))]
+        pose = np.asarray(obj.pose, np.float64)
+        inv = np.linalg.inv(pose)
+        q = self._inputs.positions[idx].astype(np.float64) @ inv[:3, :3].T + inv[:3, 3]
+        d2 = 0.0
+        for p in q:
+            hit = tree.find_nearest(Vector(p))[0]
+            d2 += (hit - Vector(p)).length_squared
+        # template units -> cloud units (the pose's scale) -> scene units
+        return float(np.sqrt(d2 / len(q))) * float(obj.scale) * self._world_scale
+
+
 def world_pose(cloud_ob, pose: np.ndarray) -> np.ndarray:
     """The object's world matrix: the cloud object's transform after the template -> cloud pose."""
     return np.array(cloud_ob.matrix_world, np.float64) @ np.asarray(pose, np.float64)
@@ -148,6 +194,7 @@ def build_output(context, inputs: Inputs, objects, output: str):
     if not objects:
         return None, []
     cloud_ob = bpy.data.objects[inputs.cloud_name]
+    fit = FitMeasure(inputs)
     made = []
     try:
         coll = bpy.data.collections.new(COLLECTION_NAME)
@@ -171,6 +218,10 @@ def build_output(context, inputs: Inputs, objects, output: str):
             ob[PROP_INFERRED] = int(obj.patches_inferred)
             ob[PROP_CONTRADICTED] = int(obj.patches_contradicted)
             ob[PROP_FOUND_BY] = obj.found_by
+            rms = fit.rms(obj)
+            if rms is not None:
+                ob[PROP_FIT_RMS] = rms
+            ob[PROP_SUPPORTED] = float(obj.supported_share)
             coll.objects.link(ob)
             out.append(ob)
         context.scene.collection.children.link(coll)

@@ -1,4 +1,5 @@
-"""Plain words for reports: counts with their nouns, and the core's stop reasons said for users."""
+"""Plain words for reports: counts with their nouns, lengths in the scene's units, and the core's stop
+reasons said for users."""
 
 
 def count(n: int, noun: str, plural: str = "") -> str:
@@ -16,3 +17,11 @@ STOP_REASONS = {
 
 def stop_reason(reason: str) -> str:
     return STOP_REASONS.get(reason, reason)
+
+
+def length_text(value: float, unit_settings) -> str:
+    """A length in the scene's units, as Blender writes it (0.00012 with metric units: "0.12 mm")."""
+    if unit_settings.system == 'NONE':
+        return "%.3g" % value
+    import bpy
+    return bpy.utils.units.to_string(unit_settings.system, 'LENGTH', value * unit_settings.scale_length, precision=3)

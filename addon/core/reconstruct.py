@@ -144,6 +144,9 @@ class FoundObject:
     patches_contradicted: int = 0
     found_by: str = "patches"  #: "patches" (the dissertation's seed search) or "point pairs" (the leftover sweep)
     coverage: float = 0.0  #: fraction of the template surface explained by cloud points
+    #: fraction of the posed template's surface visible from the scan's viewpoint that cloud points
+    #: support (the whole surface's, i.e. coverage, when the cloud has no viewpoint)
+    supported_share: float = 0.0
     removed_points: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))  #: cloud indices it explains
     scale: float = 1.0  #: the pose's uniform scale
     vertices: Optional[np.ndarray] = None  #: (V, 3) float32 closed solid in cloud coordinates, when built

@@ -152,6 +152,19 @@ def test_reconstruct_solids_at_the_true_poses(addon, setup):
         half = np.array(scene.BOXES[o["infer_template"]]) / 2
         assert np.linalg.norm(v.reshape(-1, 3).mean(axis=0)) < 0.1 * scene.diameter(o["infer_template"])
         assert (np.abs(v.reshape(-1, 3)).max(axis=0) < half * 1.3 + 0.01).all()
+    # the scores a user reads: fit RMS against the exact distance to the box at the found pose
+    result = importlib.import_module(addon[0] + ".blender.operators.reconstruct").last_result
+    P = np.empty(len(cloud.data.vertices) * 3, np.float32)
+    cloud.data.vertices.foreach_get("co", P)
+    for i, found in enumerate(result.objects):
+        o = next(o for o in obs if o.name == "%s %d" % (found.template, i + 1))
+        q = P.reshape(-1, 3)[found.removed_points].astype(np.float64)
+        inv = np.linalg.inv(np.asarray(found.pose, np.float64))
+        q = np.abs(q @ inv[:3, :3].T + inv[:3, 3]) - np.array(scene.BOXES[found.template]) / 2
+        d = np.where(q.max(axis=1) > 0, np.linalg.norm(np.maximum(q, 0), axis=1), -q.max(axis=1))
+        assert o["infer_fit_rms"] == pytest.approx(found.scale * np.sqrt(np.mean(d ** 2)), rel=1e-3, abs=1e-7)
+        assert o["infer_fit_rms"] < 0.01 * scene.diameter(found.template)
+        assert 0.2 < o["infer_supported_share"] <= 1.0
     # the inputs are unchanged
     after = snapshot()
     for name in before[0]:

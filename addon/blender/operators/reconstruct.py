@@ -22,7 +22,7 @@ from ..modal_job import JobOperator, in_thread, wait_for_key
 from ..preferences import default_units
 from ..prior_cache import cache_path
 from ..reconstruct_settings import CORE_KEYS, with_options
-from ..wording import count, stop_reason
+from ..wording import count, length_text, stop_reason
 
 #: The last run's core.ReconstructResult and seconds (for tests and the panel).
 last_result = None
@@ -92,13 +92,14 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
         """The semi-automatic run: each candidate is shown and waits for Enter or Backspace."""
         rec = yield from in_thread(make_reconstructor)
         kept = []
+        fit = rs.FitMeasure(self._inputs)
         try:
             obj = yield from in_thread(rec.next)
             while obj is not None:  # None: the evidence has run out
                 rs.show_candidate(scene, self._inputs, obj)
-                accept = yield from wait_for_key(DECISION_KEYS, (
-                    "Candidate %d: %s, score %.2f (%d patches fitted). Enter accepts, Backspace rejects, "
-                    "Esc cancels" % (len(kept) + 1, obj.template, obj.score, obj.patches_fitted)))
+                accept = yield from wait_for_key(DECISION_KEYS, "Candidate %d: %s. Enter accepts, Backspace "
+                                                 "rejects, Esc cancels" % (len(kept) + 1, candidate_text(
+                                                     obj, fit.rms(obj), scene.unit_settings)))
                 rs.remove_candidate()
                 if accept:
                     kept.append(obj)
@@ -113,6 +114,14 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
         settings = getattr(context.scene, "infermod_reconstruct", None)
         coll = settings.templates if settings is not None else None
         return coll.name if coll is not None else ""
+
+
+def candidate_text(obj, rms, unit_settings):
+    """A found object's scores in words: "Bunny, fit 0.12 mm, 64% of its visible surface
+    supported (score 0.0016)"."""
+    fit = ", fit %s" % length_text(rms, unit_settings) if rms is not None else ""
+    return "%s%s, %d%% of its visible surface supported (score %.2g)" % (
+        obj.template, fit, round(100 * obj.supported_share), obj.score)
 
 
 # --- the native calls: they run in the worker thread, so they take plain data (no bpy) ---------

@@ -5,7 +5,12 @@ Facts this relies on (shared/reference/blender_notes.md §4, checked in 3.4 and 
 - a COMPOUND parent's own mesh does not collide, only its children do, so a decomposed object
   is a COMPOUND parent with one ACTIVE CONVEX_HULL child per convex piece;
 - bake_to_keyframes needs a UI area, so the pose is recorded per frame from matrix_world and
-  applied after ``rigidbody.world_remove`` (which also drops every object's rigid body).
+  applied after ``rigidbody.world_remove`` (which also drops every object's rigid body);
+- linking an object into the world's collection gives it a rigid body (ACTIVE) without the
+  rigidbody.objects_add operator, and unlinking it takes it out of the simulation (its settings
+  stay); a change of the collection resets the cache, so the next run from frame 1 starts at
+  the objects' current poses. In the window every operator call is a line in the Info log, so
+  a run calls only two (world_add and world_remove), however many batches it has.
 
 A run is a :class:`Job`: ``steps()`` is a generator (one simulated frame per ``next``) that
 execute() drains synchronously and modal() advances per timer tick; ``cancel()`` restores the
@@ -115,9 +120,30 @@ def depth(ob) -> int:
     return d
 
 
+#: The collection of the rigid-body world a run makes (not linked to the scene).
+BODIES_COLLECTION = "infermod rigid bodies"
+
+
 def remove_world(scene):
+    """Removes the run's rigid-body world and with it every rigid body in its collection; then
+    the collection itself."""
+    rbw = scene.rigidbody_world
+    coll = rbw.collection if rbw is not None else None
+    if coll is not None:  # bodies taken out between batches keep their settings: drop them too
+        for ob in scene.objects:
+            if ob.rigid_body is not None and ob.name not in coll.objects:
+                coll.objects.link(ob)
     with bpy.context.temp_override(scene=scene):
         bpy.ops.rigidbody.world_remove()
+    if coll is not None and coll.name == BODIES_COLLECTION and coll.users == 0:
+        bpy.data.collections.remove(coll)
+
+
+def clear_bodies(scene):
+    """Takes every object out of the simulation (between batches; the world stays)."""
+    coll = scene.rigidbody_world.collection
+    for ob in list(coll.objects):
+        coll.objects.unlink(ob)
 
 
 # --- set-up ----------------------------------------------------------------------------------
@@ -159,12 +185,13 @@ def set_collision_margin(ob):
 
 
 def add_rigid_bodies(scene, objects, kind):
-    """rigidbody.objects_add on ``objects`` without touching the user's selection."""
-    if not objects:
-        return
-    with bpy.context.temp_override(scene=scene, selected_objects=list(objects),
-                                   object=objects[0], active_object=objects[0]):
-        bpy.ops.rigidbody.objects_add(type=kind)
+    """Rigid bodies of type ``kind`` on ``objects``: linked into the world's collection (no
+    operator, so no Info-log line and the user's selection untouched)."""
+    coll = scene.rigidbody_world.collection
+    for ob in objects:
+        if ob.name not in coll.objects:
+            coll.objects.link(ob)
+        ob.rigid_body.type = kind
 
 
 def ensure_pieces(ob, st: Settings, warnings: List[str]) -> Optional[List]:
@@ -201,6 +228,8 @@ def setup_world(scene, st: Settings, gravity=True):
         with bpy.context.temp_override(scene=scene):
             bpy.ops.rigidbody.world_add()
     rbw = scene.rigidbody_world
+    if rbw.collection is None:
+        rbw.collection = bpy.data.collections.new(BODIES_COLLECTION)
     rbw.substeps_per_frame = st.substeps
     rbw.solver_iterations = st.iterations
     rbw.point_cache.frame_start = 1
@@ -291,6 +320,8 @@ def add_ground(scene, z, half_size):
     ob = bpy.data.objects.new("infermod_ground", me)
     ob.location.z = z - 0.5  # centered on its origin: Blender's BOX shape is centered there
     scene.collection.objects.link(ob)
+    ob.hide_set(True)  # a helper: it would fill the view (hidden, it still collides)
+    ob.hide_render = True
     return ob
 
 
@@ -317,6 +348,7 @@ class Job:
         self.warnings: List[str] = []
         self.snapshot = Snapshot(self.scene)
         self.done = False
+        self._at_rest = 0  # objects slower than the rest speed in the last frame
 
     # public ---------------------------------------------------------------------------------
     def run(self):
@@ -362,15 +394,15 @@ class Job:
             if self.mode == 'PILE':
                 self._place(batch, settled, bi)
             movers = settled + batch
-            passives = self._passives()
+            passives = self._passives() + ([ground_obj] if ground_obj is not None else [])
             setup_world(sc, self.st, gravity=self.mode != 'SETTLE')
             make_bodies(sc, movers, passives, self.st, self.result, self.warnings,
                         damping=1.0 if self.mode == 'SETTLE' else None)
             field = self._add_push_field() if self.mode == 'PUSH' else None
             for f, matrices in self._simulate(movers):
                 frames_done += 1
-                yield min(0.999, frames_done / total_frames)
-            remove_world(sc)
+                yield min(0.999, frames_done / total_frames), self._status(bi, len(groups), f, len(movers))
+            clear_bodies(sc)
             if field is not None:
                 action = field.animation_data.action if field.animation_data else None
                 me = field.data
@@ -382,6 +414,8 @@ class Job:
                 ob.matrix_world = matrices[ob]
             settled = movers
             self.result.batches += 1
+        if sc.rigidbody_world is not None:
+            remove_world(sc)
         if ground_obj is not None:
             me = ground_obj.data
             bpy.data.objects.remove(ground_obj)
@@ -390,6 +424,11 @@ class Job:
         for ob in settled:
             ob.matrix_world = ob.matrix_world  # keep the applied pose at the restored frame
         yield 1.0
+
+    def _status(self, batch, batches, frame, movers):
+        """What the status bar says while a batch runs."""
+        where = "batch %d of %d, " % (batch + 1, batches) if batches > 1 else ""
+        return "%sframe %d, %d of %d objects at rest" % (where, frame, self._at_rest, movers)
 
     def _heap_top(self, settled):
         tops = [world_bbox(o)[1][2] for o in settled + self._passives()]
@@ -455,7 +494,9 @@ class Job:
         for f in range(2, st.frame_limit + 2):
             sc.frame_set(f)
             cur = np.array([np.array(o.matrix_world) for o in movers])
-            rest = tracker.update(logic.speeds(prev, cur, radii, 1.0 / fps))
+            speeds = logic.speeds(prev, cur, radii, 1.0 / fps)
+            self._at_rest = int(np.count_nonzero(speeds < st.rest_speed))
+            rest = tracker.update(speeds)
             prev = cur
             poses = {o: o.matrix_world.copy() for o in movers}
             self.result.frames += 1

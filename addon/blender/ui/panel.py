@@ -10,6 +10,7 @@ import bpy
 from ... import core
 from ..pile_settings import copy_panel_settings as copy_pile_settings
 from ..reconstruct_settings import copy_panel_settings
+from ..wording import length_text
 
 _native_failure = None  # the reason the native module did not load, once known
 
@@ -108,19 +109,11 @@ def draw_scores(layout, ob):
     col = layout.column(align=True)
     col.label(text=str(ob.get("infer_template")), icon='OBJECT_DATA')
     if "infer_fit_rms" in ob:
-        col.label(text="Fit RMS " + length_text(float(ob["infer_fit_rms"])))
+        col.label(text="Fit RMS " + length_text(float(ob["infer_fit_rms"]), bpy.context.scene.unit_settings))
     if "infer_supported_share" in ob:
         col.label(text="Supported %d%%" % round(100 * float(ob["infer_supported_share"])))
     if "infer_score" in ob:
         col.label(text="Score %.3g" % float(ob["infer_score"]))
-
-
-def length_text(value):
-    """A length in the scene's units, as Blender writes it (0.00012 m: "0.12 mm")."""
-    us = bpy.context.scene.unit_settings
-    if us.system == 'NONE':
-        return "%.3g" % value
-    return bpy.utils.units.to_string(us.system, 'LENGTH', value * us.scale_length, precision=3)
 
 
 class INFERMOD_PT_pile(_InferPanel, bpy.types.Panel):
