@@ -48,7 +48,7 @@ def pile_properties():
                                 description="Random horizontal offset, fraction of the object size"),
         "random_rotation": BoolProperty(name="Random Rotation", default=True),
         "ground": BoolProperty(name="Add Ground", default=True,
-                               description="A temporary passive ground at Ground Height (hidden, removed after the run)"),
+                               description="A temporary passive ground at Ground Height (drawn as its bounds, removed after the run)"),
         "ground_z": FloatProperty(name="Ground Height", default=0.0, unit='LENGTH'),
     }
 

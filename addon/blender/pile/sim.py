@@ -320,7 +320,9 @@ def add_ground(scene, z, half_size):
     ob = bpy.data.objects.new("infermod_ground", me)
     ob.location.z = z - 0.5  # centered on its origin: Blender's BOX shape is centered there
     scene.collection.objects.link(ob)
-    ob.hide_set(True)  # a helper: it would fill the view (hidden, it still collides)
+    # A helper: drawn as its bounds only, so that it does not fill the view. (Hidden, it still
+    # collides, but in 4.5 a heap of 30 on a hidden ground no longer came to rest.)
+    ob.display_type = 'BOUNDS'
     ob.hide_render = True
     return ob
 
@@ -394,7 +396,7 @@ class Job:
             if self.mode == 'PILE':
                 self._place(batch, settled, bi)
             movers = settled + batch
-            passives = self._passives() + ([ground_obj] if ground_obj is not None else [])
+            passives = self._passives()
             setup_world(sc, self.st, gravity=self.mode != 'SETTLE')
             make_bodies(sc, movers, passives, self.st, self.result, self.warnings,
                         damping=1.0 if self.mode == 'SETTLE' else None)
