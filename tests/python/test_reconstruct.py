@@ -111,6 +111,10 @@ def test_one_view_is_judged_from_its_viewpoint(tmp_path, templates):
     assert r.objects, "nothing found in the single view"
     truth = {ti: fi for ti, fi, err, _ in scene.match_found([(o.template, o.pose) for o in r.objects]) if fi is not None and err < 0.1}
     assert len(truth) == len(r.objects), "an object that matches no box"
+    # One view sees at most three faces of a box, about half its surface, and scans what it sees:
+    # the supported share of the visible surface is high, the whole surface's coverage is not.
+    for o in r.objects:
+        assert o.coverage < 0.7 and o.supported_share > max(0.6, o.coverage), (o.template, o.coverage, o.supported_share)
     plain = core.reconstruct(one_view, templates, options=core.ReconstructOptions(build_solids=False, max_objects=1))
     assert not plain.stats["viewpoint"]  # a PLY records no viewpoint
     with pytest.raises(core.InfermodError, match="viewpoint"):
