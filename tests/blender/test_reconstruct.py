@@ -309,7 +309,9 @@ def test_a_mesh_with_faces_is_refused_unless_its_vertices_are_asked_for(addon, s
     # asked for: its 8 corners are the cloud; nothing is found there, and no empty collection is left
     before = snapshot()
     capfd.readouterr()
-    assert bpy.ops.infermod.reconstruct(collection=coll.name, use_vertices=True) == {'FINISHED'}
+    # (given tolerances skip the calibration scans, which only cost time here)
+    assert bpy.ops.infermod.reconstruct(collection=coll.name, use_vertices=True, tol_root=0.1, tol_ring=0.1,
+                                        sweep=False) == {'FINISHED'}
     assert snapshot() == before
     report = capfd.readouterr().out  # without a window Blender prints an operator's reports
     assert "Reconstruct: 0 objects, 8 points unexplained" in report and "tolerance floor" not in report
