@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 import bpy
 import numpy as np
-from mathutils import Matrix
+from mathutils import Matrix, Vector
+from mathutils.bvhtree import BVHTree
 
 from .cloud_object import NORMAL_ATTRIBUTE, VIEWPOINT_PROPERTY
 from .mesh_data import mesh_arrays, new_mesh
@@ -22,6 +23,11 @@ CANDIDATE_NAME = "infermod candidate"
 PROP_TEMPLATE, PROP_SCORE = "infer_template", "infer_score"
 PROP_FITTED, PROP_INFERRED, PROP_CONTRADICTED = "infer_patches_fitted", "infer_patches_inferred", "infer_patches_contradicted"
 PROP_FOUND_BY = "infer_found_by"
+#: Scores a user can read: the RMS distance of the points an object explains to its posed
+#: surface, in scene units, and the share of its visible surface the scan supports.
+PROP_FIT_RMS, PROP_SUPPORTED = "infer_fit_rms", "infer_supported_share"
+#: Points fit_rms measures at most per object (evenly strided beyond that).
+FIT_POINTS = 20000
 
 
 @dataclass
@@ -37,15 +43,20 @@ class Inputs:
     units: dict = None  #: template object name -> its units ("auto", "mm", ... or a factor as text)
 
 
-def gather(context, collection_name: str, units: str = "auto") -> Inputs:
+def gather(context, collection_name: str, units: str = "auto", use_vertices: bool = False) -> Inputs:
     """Reads the active point-cloud object and the template collection. Raises ValueError
-    with a message for the user when either cannot be used."""
+    with a message for the user when either cannot be used. A mesh with faces is refused
+    unless use_vertices (its vertices are then the cloud)."""
     ob = context.view_layer.objects.active
     if ob is None:
         raise ValueError("Reconstruct needs an active point-cloud object (import one with Import Point Cloud)")
     if ob.type != 'MESH':
         raise ValueError("the active object '%s' is a %s, not a point-cloud mesh" % (ob.name, ob.type.lower()))
     me = ob.data
+    if len(me.polygons) and not use_vertices:
+        raise ValueError("the active object '%s' is a mesh with faces, not a point cloud: make an imported "
+                         "point cloud active, or turn on Use Mesh Vertices to treat its vertices as one"
+                         % ob.name)
     n = len(me.vertices)
     if n == 0:
         raise ValueError("the point cloud '%s' has no points" % ob.name)
@@ -97,6 +108,46 @@ def _matrix(m) -> Matrix:
     return Matrix([[float(x) for x in row] for row in np.asarray(m, np.float64)])
 
 
+class FitMeasure:
+    """Fit RMS of found objects: the distance of each point an object explained to the nearest
+    point of its template's surface at the object's pose (Blender's BVH tree, exact), in scene
+    units. One tree per template, built on first use."""
+
+    def __init__(self, inputs: Inputs):
+        self._inputs = inputs
+        self._trees = {}
+        cloud_ob = bpy.data.objects[inputs.cloud_name]
+        # object -> world scale of the cloud (uniform scale assumed, as poses are similarities)
+        self._world_scale = float(abs(np.linalg.det(np.array(cloud_ob.matrix_world)[:3, :3])) ** (1.0 / 3.0))
+
+    def _tree(self, template):
+        if template not in self._trees:
+            tree = None
+            for name, v, f in self._inputs.templates:
+                if name == template and f is not None and len(f):
+                    tree = BVHTree.FromPolygons(np.asarray(v, np.float64).tolist(), np.asarray(f).tolist())
+            self._trees[template] = tree
+        return self._trees[template]
+
+    def rms(self, obj):
+        """The fit RMS of a core FoundObject in scene units, or None (no explained points, or a
+        point-cloud template: no surface to measure against)."""
+        idx = np.asarray(obj.removed_points)
+        tree = self._tree(obj.template)
+        if idx.size == 0 or tree is None:
+            return None
+        idx = idx[::max(1, -(-idx.size // FIT_POINTS))]
+        pose = np.asarray(obj.pose, np.float64)
+        inv = np.linalg.inv(pose)
+        q = self._inputs.positions[idx].astype(np.float64) @ inv[:3, :3].T + inv[:3, 3]
+        d2 = 0.0
+        for p in q:
+            hit = tree.find_nearest(Vector(p))[0]
+            d2 += (hit - Vector(p)).length_squared
+        # template units -> cloud units (the pose's scale) -> scene units
+        return float(np.sqrt(d2 / len(q))) * float(obj.scale) * self._world_scale
+
+
 def world_pose(cloud_ob, pose: np.ndarray) -> np.ndarray:
     """The object's world matrix: the cloud object's transform after the template -> cloud pose."""
     return np.array(cloud_ob.matrix_world, np.float64) @ np.asarray(pose, np.float64)
@@ -128,20 +179,29 @@ def remove_candidate():
             bpy.data.objects.remove(ob)
 
 
+def object_name(template: str, number: int) -> str:
+    """ "CrackerBox 1": the template's name and the object's number among the results, counted
+    from 1 (not "CrackerBox.00", which reads as one of Blender's duplicate suffixes)."""
+    return "%s %d" % (template, number)
+
+
 def build_output(context, inputs: Inputs, objects, output: str):
     """A new collection (COLLECTION_NAME, made unique by Blender) under the scene's with one
     mesh object per found object: origin at its pose, and either its solid (output "SOLID",
     the solid's vertices taken into the pose's local frame) or the template's own mesh data,
     shared (output "INSTANCE", and for an object whose solid could not be built). Returns
-    (collection, [objects])."""
+    (collection, [objects]); (None, []) when nothing was found, so no empty collection is left."""
+    if not objects:
+        return None, []
     cloud_ob = bpy.data.objects[inputs.cloud_name]
+    fit = FitMeasure(inputs)
     made = []
     try:
         coll = bpy.data.collections.new(COLLECTION_NAME)
         made.append((bpy.data.collections, coll))
         out = []
         for i, obj in enumerate(objects):
-            name = "%s.%02d" % (obj.template, i)
+            name = object_name(obj.template, i + 1)
             if output == 'SOLID' and obj.vertices is not None and len(obj.faces):
                 inv = np.linalg.inv(np.asarray(obj.pose, np.float64))
                 local = obj.vertices.astype(np.float64) @ inv[:3, :3].T + inv[:3, 3]
@@ -158,6 +218,10 @@ def build_output(context, inputs: Inputs, objects, output: str):
             ob[PROP_INFERRED] = int(obj.patches_inferred)
             ob[PROP_CONTRADICTED] = int(obj.patches_contradicted)
             ob[PROP_FOUND_BY] = obj.found_by
+            rms = fit.rms(obj)
+            if rms is not None:
+                ob[PROP_FIT_RMS] = rms
+            ob[PROP_SUPPORTED] = float(obj.supported_share)
             coll.objects.link(ob)
             out.append(ob)
         context.scene.collection.children.link(coll)

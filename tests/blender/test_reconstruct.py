@@ -134,6 +134,9 @@ def test_reconstruct_solids_at_the_true_poses(addon, setup):
     assert made[0].name in bpy.context.scene.collection.children
     obs = list(made[0].objects)
     assert len(obs) == len(scene.INSTANCES)
+    # readable names: the template's and a number from 1, no Blender-like ".00" suffix
+    assert sorted(int(o.name.rpartition(" ")[2]) for o in obs) == list(range(1, len(obs) + 1))
+    assert all(o.name.rpartition(" ")[0] == o["infer_template"] for o in obs)
     offset = np.array(cloud.matrix_world)
     found = [(o["infer_template"], np.linalg.inv(offset) @ np.array(o.matrix_world)) for o in obs]
     for ti, fi, err, align in scene.match_found(found):
@@ -149,6 +152,19 @@ def test_reconstruct_solids_at_the_true_poses(addon, setup):
         half = np.array(scene.BOXES[o["infer_template"]]) / 2
         assert np.linalg.norm(v.reshape(-1, 3).mean(axis=0)) < 0.1 * scene.diameter(o["infer_template"])
         assert (np.abs(v.reshape(-1, 3)).max(axis=0) < half * 1.3 + 0.01).all()
+    # the scores a user reads: fit RMS against the exact distance to the box at the found pose
+    result = importlib.import_module(addon[0] + ".blender.operators.reconstruct").last_result
+    P = np.empty(len(cloud.data.vertices) * 3, np.float32)
+    cloud.data.vertices.foreach_get("co", P)
+    for i, found in enumerate(result.objects):
+        o = next(o for o in obs if o.name == "%s %d" % (found.template, i + 1))
+        q = P.reshape(-1, 3)[found.removed_points].astype(np.float64)
+        inv = np.linalg.inv(np.asarray(found.pose, np.float64))
+        q = np.abs(q @ inv[:3, :3].T + inv[:3, 3]) - np.array(scene.BOXES[found.template]) / 2
+        d = np.where(q.max(axis=1) > 0, np.linalg.norm(np.maximum(q, 0), axis=1), -q.max(axis=1))
+        assert o["infer_fit_rms"] == pytest.approx(found.scale * np.sqrt(np.mean(d ** 2)), rel=1e-3, abs=1e-7)
+        assert o["infer_fit_rms"] < 0.01 * scene.diameter(found.template)
+        assert 0.2 < o["infer_supported_share"] <= 1.0
     # the inputs are unchanged
     after = snapshot()
     for name in before[0]:
@@ -281,3 +297,21 @@ def test_failures_leave_the_scene_unchanged(addon, setup):
     big = bpy.data.objects[list(scene.BOXES)[0]]
     big.data.transform(Matrix.Scale(1e7, 4))
     assert "no common unit makes it fit" in failing(collection=coll.name)
+
+
+def test_a_mesh_with_faces_is_refused_unless_its_vertices_are_asked_for(addon, setup, capfd):
+    cloud, coll = setup
+    cube = bpy.data.objects.new("infermod faced cloud", bpy.data.objects[list(scene.BOXES)[0]].data)
+    bpy.context.scene.collection.objects.link(cube)
+    bpy.context.view_layer.objects.active = cube
+    message = failing(collection=coll.name)
+    assert "is a mesh with faces, not a point cloud" in message and "Use Mesh Vertices" in message
+    # asked for: its 8 corners are the cloud; nothing is found there, and no empty collection is left
+    before = snapshot()
+    capfd.readouterr()
+    # (given tolerances skip the calibration scans, which only cost time here)
+    assert bpy.ops.infermod.reconstruct(collection=coll.name, use_vertices=True, tol_root=0.1, tol_ring=0.1,
+                                        sweep=False) == {'FINISHED'}
+    assert snapshot() == before
+    report = capfd.readouterr().out  # without a window Blender prints an operator's reports
+    assert "Reconstruct: 0 objects, 8 points unexplained" in report and "tolerance floor" not in report

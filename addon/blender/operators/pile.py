@@ -7,43 +7,21 @@ execute() (also what ``-b`` runs, even for INVOKE_DEFAULT). A cancel or any fail
 the scene (the job's snapshot), then reports once.
 """
 import bpy
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 from mathutils import Vector
 
 from ..modal_job import JobOperator
-from ..pile import decompose, sim
+from ..pile import decompose, logic, sim
+from ..pile_settings import pile_properties, shared_properties
+from ..wording import count
 
 #: The last run's PileResult (for tests and the panel).
 last_result = None
 
 
 def _shared_properties(cls):
-    """The physics options every operator here has, declared once for the three."""
-    ann = cls.__annotations__
-    ann["shape"] = EnumProperty(name="Collision", items=sim.SHAPES, default='CONVEX_HULL',
-                                description="Collision shape of each object (an object's "
-                                "'infermod_shape' custom property overrides it)")
-    ann["density"] = FloatProperty(name="Density", default=500.0, min=1e-3, unit='NONE',
-                                   description="kg/m^3; mass = mesh volume x density")
-    ann["friction"] = FloatProperty(name="Friction", default=0.5, min=0.0, max=1.0)
-    ann["restitution"] = FloatProperty(name="Bounciness", default=0.0, min=0.0, max=1.0)
-    ann["decompose_threshold"] = FloatProperty(name="Concavity", default=0.05, min=0.01, max=1.0,
-                                               description="CoACD concavity threshold (smaller = more pieces)")
-    ann["max_pieces"] = IntProperty(name="Max Pieces", default=12, min=1, max=64)
-    ann["rest_speed"] = FloatProperty(name="Rest Speed", default=0.05, min=0.0,
-                                      description="m/s: at rest when every object is slower for Rest Frames frames")
-    ann["rest_frames"] = IntProperty(name="Rest Frames", default=10, min=1)
-    ann["frame_limit"] = IntProperty(name="Frame Limit", default=250, min=2,
-                                     description="Frames per batch at most")
-    ann["linear_damping"] = FloatProperty(name="Damping", default=0.1, min=0.0, max=1.0,
-                                          description="Linear velocity lost per second")
-    ann["angular_damping"] = FloatProperty(name="Spin Damping", default=0.6, min=0.0, max=1.0,
-                                           description="Angular velocity lost per second (stops rocking)")
-    ann["substeps"] = IntProperty(name="Substeps", default=20, min=1, max=100,
-                                  description="Simulation steps per frame (fewer: faster, objects sink under load)")
-    ann["seed"] = IntProperty(name="Seed", default=0, min=0)
-    ann["collection"] = StringProperty(name="Collection", default="",
-                                       description="Use this collection's meshes instead of the selection")
+    """The physics options every operator here has (pile_settings.py), declared once for the three."""
+    cls.__annotations__.update(shared_properties())
     return cls
 
 
@@ -89,9 +67,12 @@ class _PileOperator(JobOperator):
         last_result = r = job.result
         for w in job.warnings:
             self.report({'WARNING'}, w)
-        self.report({'INFO'}, "%s: %d objects, %d frames in %.2f s, %s (max speed %.3f m/s)"
-                    % (self.bl_label, len(job.objects), r.frames, r.seconds,
-                       "at rest" if r.at_rest else "frame limit reached", r.max_speed))
+        if r.at_rest:
+            state = "at rest after %s" % count(r.frames, "frame")
+        else:
+            state = "still moving after %s (fastest %.2f m/s)" % (count(r.frames, "frame"), r.max_speed)
+        self.report({'INFO'}, "%s: %s %s, in %.1f s" % (self.bl_label, count(len(job.objects), "object"), state,
+                                                         r.seconds))
         return {'FINISHED'}
 
 
@@ -107,18 +88,7 @@ class INFERMOD_OT_pile(_PileOperator, bpy.types.Operator):
     """Drop the selected objects into a heap one by one (or in batches) above its current top, simulate until at rest, and keep the settled poses"""
     bl_idname = "infermod.pile"
     bl_label = "Pile"
-    __annotations__ = {
-        "batch_size": IntProperty(name="Batch Size", default=1, min=0,
-                                  description="Objects dropped together (0 = all at once)"),
-        "gap": FloatProperty(name="Drop Gap", default=0.1, min=0.0, unit='LENGTH',
-                             description="Height above the heap's top to drop from"),
-        "jitter": FloatProperty(name="Jitter", default=0.15, min=0.0, max=1.0,
-                                description="Random horizontal offset, fraction of the object size"),
-        "random_rotation": BoolProperty(name="Random Rotation", default=True),
-        "ground": BoolProperty(name="Add Ground", default=True,
-                               description="A temporary passive ground at Ground Height"),
-        "ground_z": FloatProperty(name="Ground Height", default=0.0, unit='LENGTH'),
-    }
+    __annotations__ = pile_properties()
 
     def make_job(self, context):
         return sim.Job(context, _targets(self, context), _settings(self), mode='PILE',
@@ -189,5 +159,7 @@ class INFERMOD_OT_export_physics(bpy.types.Operator):
         except (ValueError, RuntimeError) as e:
             self.report({'ERROR'}, str(e))
             return {'CANCELLED'}
-        self.report({'INFO'}, "wrote %d nodes to %s" % (len(names), self.filepath))
+        pieces = sum(n.startswith(logic.COLLISION_PREFIX) for n in names)
+        self.report({'INFO'}, "Exported %s with %s to %s" % (
+            count(len(names) - pieces, "object"), count(pieces, "collision shape"), bpy.path.basename(self.filepath)))
         return {'FINISHED'}

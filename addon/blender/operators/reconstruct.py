@@ -14,13 +14,15 @@ import time
 from functools import partial
 
 import bpy
-from bpy.props import FloatProperty, StringProperty
+from bpy.props import BoolProperty, FloatProperty, StringProperty
 
 from ... import core
 from .. import reconstruct_data as rs
 from ..modal_job import JobOperator, in_thread, wait_for_key
+from ..preferences import default_units
 from ..prior_cache import cache_path
 from ..reconstruct_settings import CORE_KEYS, with_options
+from ..wording import count, length_text, stop_reason
 
 #: The last run's core.ReconstructResult and seconds (for tests and the panel).
 last_result = None
@@ -43,6 +45,8 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
     time_limit: FloatProperty(name="Time Limit", default=0.0, min=0.0, soft_max=3600.0,
                               description="Seconds the setup and the search may take (0 = no limit); at the limit the objects "
                                           "found so far are kept and a note says the search stopped")
+    use_vertices: BoolProperty(name="Use Mesh Vertices", default=False,
+                               description="Accept an active mesh with faces and use its vertices as the point cloud")
 
     _inputs = None
 
@@ -55,7 +59,8 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
 
     def job(self, context):
         self._t0 = time.perf_counter()
-        inputs = self._inputs = rs.gather(context, self._template_collection(context), self.units)
+        units = default_units() if self.units == 'auto' else self.units
+        inputs = self._inputs = rs.gather(context, self._template_collection(context), units, self.use_vertices)
         options, prior_cache = self._options(), cache_path() if self.use_cache else ""
         if self.step:
             return self._step_mode(context.scene, partial(_reconstructor, inputs, options, prior_cache, self.time_limit))
@@ -70,8 +75,10 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
         for o in result.objects:
             if o.solid_error:
                 self.report({'WARNING'}, "%s: no solid (%s); the template's mesh is used" % (o.template, o.solid_error))
-        self.report({'INFO'}, "Reconstruct: %d objects into '%s', %d points unexplained, in %.1f s (%s%s)" % (
-            len(made), coll.name, len(result.leftover), last_seconds, result.stats.get("stop_reason", ""),
+        where = " into '%s'" % coll.name if coll is not None else ""
+        self.report({'INFO'}, "Reconstruct: %s%s, %s unexplained, in %.1f s (%s%s)" % (
+            count(len(made), "object"), where, count(len(result.leftover), "point"), last_seconds,
+            stop_reason(result.stats.get("stop_reason", "")),
             "; judged from the scan's viewpoint" if result.stats.get("viewpoint") else ""))
         return {'FINISHED'}
 
@@ -88,13 +95,14 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
         """The semi-automatic run: each candidate is shown and waits for Enter or Backspace."""
         rec = yield from in_thread(make_reconstructor)
         kept = []
+        fit = rs.FitMeasure(self._inputs)
         try:
             obj = yield from in_thread(rec.next)
             while obj is not None:  # None: the evidence has run out
                 rs.show_candidate(scene, self._inputs, obj)
-                accept = yield from wait_for_key(DECISION_KEYS, (
-                    "Candidate %d: %s, score %.2f (%d patches fitted). Enter accepts, Backspace rejects, "
-                    "Esc cancels" % (len(kept) + 1, obj.template, obj.score, obj.patches_fitted)))
+                accept = yield from wait_for_key(DECISION_KEYS, "Candidate %d: %s. Enter accepts, Backspace "
+                                                 "rejects, Esc cancels" % (len(kept) + 1, candidate_text(
+                                                     obj, fit.rms(obj), scene.unit_settings)))
                 rs.remove_candidate()
                 if accept:
                     kept.append(obj)
@@ -109,6 +117,14 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
         settings = getattr(context.scene, "infermod_reconstruct", None)
         coll = settings.templates if settings is not None else None
         return coll.name if coll is not None else ""
+
+
+def candidate_text(obj, rms, unit_settings):
+    """A found object's scores in words: "Bunny, fit 0.12 mm, 64% of its visible surface
+    supported (score 0.0016)"."""
+    fit = ", fit %s" % length_text(rms, unit_settings) if rms is not None else ""
+    return "%s%s, %d%% of its visible surface supported (score %.2g)" % (
+        obj.template, fit, round(100 * obj.supported_share), obj.score)
 
 
 # --- the native calls: they run in the worker thread, so they take plain data (no bpy) ---------
