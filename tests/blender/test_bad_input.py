@@ -9,6 +9,7 @@ import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 import box_scene as scene  # noqa: E402
+from test_reconstruct import datablocks, remove_added  # noqa: E402
 
 
 def snapshot():
@@ -28,16 +29,11 @@ def mesh_object(name, vertices, faces, collection):
 @pytest.fixture
 def place(addon):
     """A collection for the test's objects; everything added is removed afterwards."""
-    before = (set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.collections))
+    before = datablocks()
     coll = bpy.data.collections.new("infermod bad input")
     bpy.context.scene.collection.children.link(coll)
     yield coll
-    for ob in [o for o in bpy.data.objects if o not in before[0]]:
-        bpy.data.objects.remove(ob)
-    for me in [m for m in bpy.data.meshes if m not in before[1]]:
-        bpy.data.meshes.remove(me)
-    for c in [c for c in bpy.data.collections if c not in before[2]]:
-        bpy.data.collections.remove(c)
+    remove_added(before)
 
 
 def failing(op, **kw):
