@@ -9,7 +9,7 @@ import pytest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 import box_scene as scene  # noqa: E402
-from test_reconstruct import datablocks, remove_added  # noqa: E402
+from scene_datablocks import datablocks, remove_added  # noqa: E402
 
 
 def snapshot():

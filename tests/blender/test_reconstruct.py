@@ -14,6 +14,7 @@ from mathutils import Matrix
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 import box_scene as scene  # noqa: E402
+from scene_datablocks import datablocks, remove_added  # noqa: E402
 
 TEMPLATES = "infermod test templates"
 
@@ -60,18 +61,6 @@ def setup(addon, cloud_path):
     remove_added(before)
 
 
-def datablocks():
-    return set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.collections)
-
-
-def remove_added(before):
-    """Removes the objects, meshes and collections added since datablocks() gave before."""
-    for ob in [o for o in bpy.data.objects if o not in before[0]]:
-        bpy.data.objects.remove(ob)
-    for me in [m for m in bpy.data.meshes if m not in before[1]]:
-        bpy.data.meshes.remove(me)
-    for c in [c for c in bpy.data.collections if c not in before[2]]:
-        bpy.data.collections.remove(c)
 
 
 def new_collections(before):

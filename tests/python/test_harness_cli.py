@@ -93,10 +93,11 @@ def test_the_options_page_is_the_core_table():
 
 
 def test_reconstruct_help_shows_what_a_user_needs():
-    """--help keeps to about 20 options; --list-options shows the rest, by stage."""
+    """--help keeps to about 20 options; --list-options shows the rest, by stage. (23: issue 21
+    added --time-limit and --threads, which a user bounding a run on a shared machine needs.)"""
     help_text = run("reconstruct", "--help").stdout
     flags = [line.split()[0] for line in help_text.splitlines() if line.strip().startswith("-")]
-    assert len(flags) <= 21, flags
+    assert len(flags) <= 23, flags
     keys = [line.split()[0] for line in run("reconstruct", "--list-options").stdout.splitlines()]
     assert len(keys) > 100 and len(set(keys)) == len(keys)
     stages = {k.split(".")[0] for k in keys if "." in k}
