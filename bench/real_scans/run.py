@@ -180,7 +180,9 @@ def run_method(method, case, scene, models, folder, args, pcl_exe, pcl_why):
     result = os.path.join(folder, "RESULT.json")
     log = os.path.join(folder, "log.txt")
     if method == "infermod":
-        cmd = [args.infermod, "reconstruct", scene, "--out", folder, "--report", result]
+        # No prior cache: the peers compute their model features in every run, so infermod
+        # analyzes its templates in every run too (the per-user cache is on by default).
+        cmd = [args.infermod, "reconstruct", scene, "--out", folder, "--report", result, "--priors-cache", "none"]
         for t in case["templates"]:
             cmd += ["--template", "%s=%s" % (t["name"], rc.repo_path(t["path"]))]
         params = "defaults; templates as given"
