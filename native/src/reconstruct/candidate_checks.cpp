@@ -20,7 +20,7 @@ constexpr Eigen::Index kBelowGroundSamples = 500;
 VerificationOptions verification_options(const SceneView& scene, double delta) {
   const VerifyStageOptions& o = scene.options().verify;
   VerificationOptions vo;
-  vo.fit_distance = std::max(scene.wide(o.fit_distance_fraction * delta), o.fit_ground_sigmas * scene.prepared.ground_spread);
+  vo.fit_distance = std::max(scene.wide(o.fit_distance_fraction * delta), o.fit_ground_sigmas * scene.prepared.ground_spread());
   vo.inside_depth = scene.wide(o.inside_depth_fraction * delta);
   vo.shell_distance = o.purity_shell_fraction > 0.0 ? scene.wide(o.purity_shell_fraction * delta) : 0.0;
   const double density = scene.prepared.density;

@@ -102,7 +102,6 @@ void remove_ground(PreparedCloud& p, std::size_t input_points, double min_delta,
     return;
   orient_to_objects(plane, p.cloud);
   p.ground = plane.inliers;
-  p.ground_spread = plane.spread;
   p.ground_plane = std::move(plane);
 }
 

@@ -148,6 +148,25 @@ struct SceneLoop::State {
 
   void stop(const char* reason) { done = true, stats.stop_reason = reason; }
 
+  /// Which starts of a batch go on to the walk. Beyond the dissertation: many seeds on one
+  /// object that is not a template converge, after the coarse ICP, to the same wrong pose, and
+  /// the walk, the object ICP and the verification from there would fail again. A start that
+  /// repeats a failed one (since the cloud last changed) or an earlier start of the batch is
+  /// skipped; the comparison runs in batch order, so the choice does not depend on threads.
+  std::vector<char> walks_to_run(const std::vector<Hypothesis>& batch, const std::vector<StartPose>& starts) const {
+    std::vector<char> walk(batch.size(), 0);
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      if (!starts[k].ok) continue;
+      bool repeat = search.repeats_failed_start(batch[k], starts[k].pose, models);
+      const TemplateModel& m = models[static_cast<std::size_t>(batch[k].model)];
+      for (std::size_t e = 0; e < k && !repeat && !batch[k].voted; ++e)
+        repeat = walk[e] && batch[e].model == batch[k].model && starts[e].pose.scale == starts[k].pose.scale &&
+                 search.same_start(m, batch[k].scale, starts[e].pose, starts[k].pose);
+      walk[k] = !repeat;
+    }
+    return walk;
+  }
+
   /// Tries the pending hypotheses a batch at a time in parallel on the current cloud, and
   /// returns the first batch's best object; the batch's other objects go back to the front of
   /// the queue (once the object is kept the cloud changes, and their results would be stale).
@@ -156,14 +175,25 @@ struct SceneLoop::State {
       const std::vector<Hypothesis> batch = search.next_pending(octree, models, stats);
       const auto t0 = Clock::now();
       const SceneView scene = view();
+      std::vector<StartPose> starts(batch.size());
+      tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t k) { starts[k] = start_pose(scene, batch[k]); });
+      const std::vector<char> walk = walks_to_run(batch, starts);
       std::vector<Attempt> attempts(batch.size());
-      tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t k) { attempts[k] = try_hypothesis(scene, batch[k]); });
+      tbb::parallel_for(std::size_t{0}, batch.size(), [&](std::size_t k) {
+        if (walk[k]) attempts[k] = finish_hypothesis(scene, batch[k], starts[k]);
+      });
       timings.structure += since(t0);
       // The object explaining the most cloud points first; ties go to the earlier seed.
       std::size_t best = batch.size();
       for (std::size_t k = 0; k < batch.size(); ++k) {
+        if (starts[k].ok && !walk[k]) {
+          ++stats.repeats;
+          search.failed(batch[k]);
+          continue;
+        }
         count_outcome(attempts[k].outcome, stats);
         if (attempts[k].outcome != Outcome::Kept) search.failed(batch[k]);
+        if (walk[k] && attempts[k].outcome != Outcome::Kept) search.failed_from(batch[k], starts[k].pose);
         if (attempts[k].outcome == Outcome::Kept &&
             (best == batch.size() || attempts[k].object->verification.explained > attempts[best].object->verification.explained))
           best = k;
@@ -243,7 +273,7 @@ SceneLoop::SceneLoop(const PointCloud& cloud, const std::vector<TemplateModel>& 
   s.stats.recognition_points = p.cloud.size();
   s.stats.noise = p.noise;
   s.stats.noise_allowed = p.noise_allowed;
-  s.stats.ground_spread = p.ground_spread;
+  s.stats.ground_spread = p.ground_spread();
   s.stats.sparse_normals = p.sparse_normals;
   s.stats.viewpoint = p.visibility != nullptr;
   s.stats.ground_points = p.thinning.to_input(p.ground).size();

@@ -28,7 +28,7 @@ HypothesisOptions hypothesis_options(const ReconstructOptions& options) {
 }
 
 SeedSearch::SeedSearch(std::vector<Tolerances> start, const SearchStageOptions& options, std::uint64_t seed, std::size_t models)
-    : start_(std::move(start)), o_(options), seed_(seed), failed_starts_(models) {}
+    : start_(std::move(start)), o_(options), seed_(seed), failed_starts_(models), failed_poses_(models) {}
 
 std::vector<Tolerances> SeedSearch::current() const {
   std::vector<Tolerances> t = start_;
@@ -90,20 +90,34 @@ void SeedSearch::failed(const Hypothesis& h) {
   if (o_.repeat_distance_fraction > 0.0) failed_starts_[static_cast<std::size_t>(h.model)].push_back(h);
 }
 
+void SeedSearch::failed_from(const Hypothesis& h, const Similarity& start) {
+  if (o_.repeat_distance_fraction > 0.0) failed_poses_[static_cast<std::size_t>(h.model)].push_back(start);
+}
+
 void SeedSearch::cloud_changed() {
   for (auto& f : failed_starts_) f.clear();
+  for (auto& f : failed_poses_) f.clear();
+}
+
+bool SeedSearch::same_start(const TemplateModel& m, double scale, const Similarity& a, const Similarity& b) const {
+  const Eigen::Vector3d box_middle = 0.5 * (m.box_min + m.box_max);
+  return (a.apply(box_middle) - b.apply(box_middle)).norm() < o_.repeat_distance_fraction * m.diameter * scale &&
+         rotation_angle_degrees(a.rotation, b.rotation) < o_.repeat_angle_degrees;
 }
 
 bool SeedSearch::repeats_failure(const Hypothesis& h, const std::vector<TemplateModel>& models) const {
   if (o_.repeat_distance_fraction <= 0.0 || h.voted) return false;
   const TemplateModel& m = models[static_cast<std::size_t>(h.model)];
-  const Eigen::Vector3d box_middle = 0.5 * (m.box_min + m.box_max);
-  const Eigen::Vector3d c = h.root_to_cloud.apply(box_middle);
-  const double reach = o_.repeat_distance_fraction * m.diameter * h.scale;
   for (const Hypothesis& f : failed_starts_[static_cast<std::size_t>(h.model)])
-    if (f.scale == h.scale && (f.root_to_cloud.apply(box_middle) - c).norm() < reach &&
-        rotation_angle_degrees(f.root_to_cloud.rotation, h.root_to_cloud.rotation) < o_.repeat_angle_degrees)
-      return true;
+    if (f.scale == h.scale && same_start(m, h.scale, f.root_to_cloud, h.root_to_cloud)) return true;
+  return false;
+}
+
+bool SeedSearch::repeats_failed_start(const Hypothesis& h, const Similarity& start, const std::vector<TemplateModel>& models) const {
+  if (o_.repeat_distance_fraction <= 0.0 || h.voted) return false;
+  const TemplateModel& m = models[static_cast<std::size_t>(h.model)];
+  for (const Similarity& f : failed_poses_[static_cast<std::size_t>(h.model)])
+    if (f.scale == start.scale && same_start(m, h.scale, f, start)) return true;
   return false;
 }
 

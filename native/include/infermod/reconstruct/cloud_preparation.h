@@ -77,7 +77,7 @@ struct PreparedCloud {
   /// The removed plane's spread (DominantPlane::spread), 0 without one: the error a rigid fit
   /// meets at object scale (a depth camera's smooth ripple, a warped board), which the local
   /// noise estimate does not see.
-  double ground_spread = 0.0;
+  double ground_spread() const { return ground_plane ? ground_plane->spread : 0.0; }
   /// Single view: points whose normal is more than max_incidence_degrees off their view ray.
   /// A depth camera's mixed pixels between an edge and the background form such streaks along
   /// the rays; they stay observations (the visibility map has them) but seed and explain nothing.

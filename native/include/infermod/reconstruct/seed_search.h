@@ -78,6 +78,14 @@ class SeedSearch {
   std::vector<Hypothesis> next_pending(const SeedOctree& octree, const std::vector<TemplateModel>& models, ReconstructStats& stats);
   /// A patch hypothesis failed: later ones starting at the same pose are skipped.
   void failed(const Hypothesis& h);
+  /// A hypothesis whose walk and verification ran from start (its pose after the coarse ICP)
+  /// failed: later ones whose coarse ICP lands at the same pose skip the walk.
+  void failed_from(const Hypothesis& h, const Similarity& start);
+  /// Whether a start reached from h repeats a failed one (failed_from since the cloud changed).
+  bool repeats_failed_start(const Hypothesis& h, const Similarity& start, const std::vector<TemplateModel>& models) const;
+  /// Whether two poses of model m (at scale) start at the same place: box middles within
+  /// repeat_distance_fraction of the diameter and rotations within repeat_angle_degrees.
+  bool same_start(const TemplateModel& m, double scale, const Similarity& a, const Similarity& b) const;
   /// The cloud changed (an object was kept): a failed start may pass now.
   void cloud_changed();
 
@@ -94,6 +102,7 @@ class SeedSearch {
   std::uint64_t round_counter_ = 0;
   std::deque<Hypothesis> pending_;
   std::vector<std::vector<Hypothesis>> failed_starts_;  // per template, since the cloud last changed
+  std::vector<std::vector<Similarity>> failed_poses_;    // per template: failed starts after the coarse ICP, since then
 };
 
 }  // namespace infermod
