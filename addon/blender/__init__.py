@@ -3,7 +3,7 @@ import bpy
 
 from . import menus
 from .operators.analyze_template import INFERMOD_OT_analyze_template
-from .operators.import_cloud import INFERMOD_OT_import_cloud
+from .operators.import_cloud import FILE_HANDLERS, INFERMOD_OT_import_cloud
 from .operators.pile import (INFERMOD_OT_export_physics, INFERMOD_OT_pile, INFERMOD_OT_push,
                              INFERMOD_OT_settle)
 from .operators.generate import INFERMOD_OT_annotate, INFERMOD_OT_generate, INFERMOD_OT_make_curve
@@ -33,7 +33,7 @@ classes = (
     INFERMOD_PT_reconstruct,
     INFERMOD_PT_generate,
     INFERMOD_PT_pile,
-)
+) + FILE_HANDLERS
 
 
 def register():

@@ -14,8 +14,9 @@ import numpy as np
 
 from .. import core
 
-#: Progress sink for the whole import: (fraction in [0, 1], stage message).
-ProgressSink = Callable[[float, str], None]
+#: Progress sink for the whole import: (fraction in [0, 1], stage message); returning False
+#: (not None) asks the import to stop, as for the core's progress callbacks.
+ProgressSink = Callable[[float, str], Optional[bool]]
 
 
 @dataclass
@@ -60,19 +61,26 @@ class _Stages:
             acc += w
 
     def callback(self, stage: str):
-        """A core progress callback for one stage (never asks the core to cancel)."""
+        """A core progress callback for one stage; it returns False once the sink asked to stop."""
         start, span = self._start[stage]
 
-        def report(fraction: float, message: str = "") -> None:
+        def report(fraction: float, message: str = "") -> bool:
             # Never backwards, even if a stage's own fraction restarts.
             self._last = max(self._last, start + span * min(max(float(fraction), 0.0), 1.0))
-            if self._sink is not None:
-                self._sink(self._last, message or stage)
+            if self._sink is not None and self._sink(self._last, message or stage) is False:
+                self.stopped = True
+            return not self.stopped
 
         return report
 
+    stopped = False  #: the sink returned False: the import stops at the next stage boundary
+
     def done(self, stage: str) -> None:
+        """Ends a stage; raises core.Cancelled when the sink has asked to stop (the stages
+        without a progress callback of their own stop here)."""
         self.callback(stage)(1.0, stage)
+        if self.stopped:
+            raise core.Cancelled("import cancelled after %s" % stage.lower())
 
 
 def auto_point_radius(positions: np.ndarray) -> float:

@@ -104,6 +104,27 @@ def test_operator_is_registered(addon):
     assert {'REGISTER', 'UNDO'} <= set(bpy.types.INFERMOD_OT_import_cloud.bl_options)
 
 
+def test_drag_and_drop_imports_point_clouds_on_4_1(addon, clean_scene, tmp_path):
+    """Blender 4.1+ imports a .ply/.pcd/.xyz dropped on the 3D view through the add-on's file
+    handler; 3.4 has no file handlers, and the add-on loads without one."""
+    if not hasattr(bpy.types, "FileHandler"):
+        assert not hasattr(bpy.types, "INFERMOD_FH_import_cloud")
+        pytest.skip("Blender %s has no file handlers (4.1+)" % bpy.app.version_string)
+    handler = bpy.types.INFERMOD_FH_import_cloud
+    assert handler.bl_import_operator == "infermod.import_cloud"
+    assert set(handler.bl_file_extensions.split(";")) == {".ply", ".pcd", ".xyz"}
+    assert handler.poll_drop(types.SimpleNamespace(area=types.SimpleNamespace(type='VIEW_3D')))
+    assert not handler.poll_drop(types.SimpleNamespace(area=types.SimpleNamespace(type='IMAGE_EDITOR')))
+    assert not handler.poll_drop(types.SimpleNamespace(area=None))
+    # A drop invokes the operator with the file named; without a window it runs at once.
+    P, _ = sphere(500, 1.0, (0.0, 0.0, 0.0), seed=4)
+    path = tmp_path / "dropped.xyz"
+    np.savetxt(path, P, fmt="%.7f")
+    assert bpy.ops.infermod.import_cloud('INVOKE_DEFAULT', filepath=str(path)) == {'FINISHED'}
+    ob = bpy.context.view_layer.objects.active
+    assert ob.name == "dropped" and len(ob.data.vertices) == 500
+
+
 def test_description_names_the_three_tools(addon):
     """What Preferences shows: bl_info's description (legacy add-on) or the manifest's tagline (extension)."""
     import sys
@@ -337,10 +358,13 @@ def test_malformed_file_cancels_without_side_effects(addon, tmp_path, name):
 
     # The same execute() called directly, to see its return value and its report.
     reports = []
+    op = bpy.types.INFERMOD_OT_import_cloud
     fake_self = types.SimpleNamespace(filepath=str(path), estimate_normals=True, k=16, voxel_size=0.0,
-                                      remove_outliers=False, point_radius=0.0,
+                                      remove_outliers=False, point_radius=0.0, bl_label=op.bl_label, _browsed=False,
                                       report=lambda kind, message: reports.append((kind, message)))
-    assert bpy.types.INFERMOD_OT_import_cloud.execute(fake_self, bpy.context) == {'CANCELLED'}
+    for method in ("job", "job_done", "user_errors", "_failed", "_cancelled"):
+        setattr(fake_self, method, types.MethodType(getattr(op, method), fake_self))
+    assert op.execute(fake_self, bpy.context) == {'CANCELLED'}
     assert len(reports) == 1 and reports[0][0] == {'ERROR'} and name in reports[0][1]
     assert data_counts() == before
 
