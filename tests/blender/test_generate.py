@@ -1,5 +1,7 @@
 """Generate inside Blender (issue 7): annotate, make_curve, generate; the template and the curve
 stay untouched, failures report and change nothing."""
+import re
+
 import bpy
 import numpy as np
 import pytest
@@ -174,7 +176,8 @@ def test_generate_failure_reports_and_changes_nothing(addon, clean_scene):
     assert set(bpy.data.objects) == before
     tight = poly_curve("gen tight curve", [(0, 0, 0), (4, 0, 0), (4, 0.5, 0), (8, 0.5, 0)])
     activate(ob, tight)
-    with pytest.raises(RuntimeError, match="bends too tightly"):
+    # The poly curve's second piece (control points 2 and 3, 0.5 long) is the tight run.
+    with pytest.raises(RuntimeError, match="bends too tightly.*between control points 2 and 3 of 'gen tight curve'"):
         bpy.ops.infermod.generate()
     assert set(bpy.data.objects) == before | {tight}
 
@@ -202,3 +205,22 @@ def test_generate_along_a_bezier_with_right_angles(addon, clean_scene):
     p = positions(out)
     assert p[:, 2].max() == pytest.approx(4.5, abs=0.15)  # climbs the last, vertical run
     assert p[:, 0].max() == pytest.approx(11.0, abs=0.15)
+
+
+def test_generate_errors_name_the_users_control_points(addon, clean_scene):
+    """Blender's default Bezier (two control points, an S-bend evaluated into 12 samples per
+    piece) bends too tightly for the 1 x 1 block: the error names control points 1 and 2 and the
+    curve, never the internal samples (it said "from point 1 to point 2")."""
+    ob = lattice_block("gen block default bezier")
+    annotate_repeat(ob)
+    bpy.ops.curve.primitive_bezier_curve_add()
+    cu = bpy.context.view_layer.objects.active
+    before = set(bpy.data.objects)
+    activate(ob, cu)
+    with pytest.raises(RuntimeError) as info:
+        bpy.ops.infermod.generate()
+    text = str(info.value)
+    assert "bends too tightly" in text
+    assert "the straight run between control points 1 and 2 of '%s'" % cu.name in text
+    assert not re.search(r"\bpoints? \d+ to point \d+", text)
+    assert set(bpy.data.objects) == before

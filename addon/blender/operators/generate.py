@@ -7,6 +7,7 @@ calls core.generate (all native work; through modal_job, so from the UI it runs 
 thread and Esc cancels) and adds the result as a new mesh object. The template and the curve
 are never modified; nothing is created when generation fails or is cancelled.
 """
+import re
 import time
 
 import bpy
@@ -55,15 +56,18 @@ def template_annotations(ob) -> core.Annotations:
 
 
 def curve_polyline(ob):
-    """(points (N, 3) float64 in world space, tilt (N,)) of the first spline of a curve object.
-    Bezier splines are evaluated at their resolution; tilt is interpolated the same way."""
+    """(points (N, 3) float64 in world space, tilt (N,), where (N,)) of the first spline of a
+    curve object. Bezier splines are evaluated at their resolution; tilt is interpolated the
+    same way. where[i] places point i on the user's control points: 0-based control point
+    index plus the fraction of the way to the next one (what an error names, see
+    in_control_points)."""
     splines = ob.data.splines
     if len(splines) == 0:
         raise ValueError("curve '%s' has no spline" % ob.name)
     sp = splines[0]
     if sp.use_cyclic_u:
         raise ValueError("curve '%s' is closed (cyclic); generate needs an open curve" % ob.name)
-    pts, tilt = [], []
+    pts, tilt, where = [], [], []
     if sp.type == 'BEZIER':
         from mathutils.geometry import interpolate_bezier
         bp = sp.bezier_points
@@ -75,20 +79,51 @@ def curve_polyline(ob):
                 pts.append(tuple(p))
                 w = k / res
                 tilt.append((1 - w) * a.tilt + w * b.tilt)
+                where.append(i + w)
         if len(bp) == 1:
-            pts, tilt = [tuple(bp[0].co)], [bp[0].tilt]
+            pts, tilt, where = [tuple(bp[0].co)], [bp[0].tilt], [0.0]
     else:
-        for p in sp.points:
+        for i, p in enumerate(sp.points):
             pts.append(tuple(p.co)[:3])
             tilt.append(p.tilt)
+            where.append(float(i))
     p = np.asarray(pts, dtype=np.float64).reshape(-1, 3)
     m = np.array(ob.matrix_world, dtype=np.float64)
     p = p @ m[:3, :3].T + m[:3, 3]
     # Drop repeated points (Bezier handles on the knots can make zero-length pieces).
     keep = np.ones(len(p), dtype=bool)
     keep[1:] = np.linalg.norm(np.diff(p, axis=0), axis=1) > 1e-9 * max(1.0, float(np.ptp(p, axis=0).max()) if len(p) else 1.0)
-    return p[keep], np.asarray(tilt, dtype=np.float64)[keep]
+    return p[keep], np.asarray(tilt, dtype=np.float64)[keep], np.asarray(where, dtype=np.float64)[keep]
 
+
+def _control_points(where, first, last=None):
+    """Names the stretch of the curve from sample first to sample last (or at sample first) in
+    the user's 1-based control points."""
+    a = where[first] if 0 <= first < len(where) else None
+    b = where[last] if last is not None and 0 <= last < len(where) else a
+    if a is None or b is None:
+        return None
+    lo, hi = int(np.floor(a + 1e-9)), int(np.ceil(b - 1e-9))
+    if hi <= lo:
+        return "at control point %d" % (lo + 1) if abs(a - lo) < 1e-9 else \
+            "between control points %d and %d" % (lo + 1, lo + 2)
+    return "between control points %d and %d" % (lo + 1, hi + 1)
+
+
+def in_control_points(message, where, curve_name):
+    """The core's curve error with its sample indices (points of the evaluated polyline, which
+    the user never sees) replaced by the Bezier or poly control points they fall on."""
+    def run(m):
+        named = _control_points(where, int(m.group(1)), int(m.group(2)))
+        return "the straight run %s of '%s'" % (named, curve_name) if named else m.group(0)
+
+    def segments(m):
+        i, k = int(m.group(1)), int(m.group(2))
+        a, b = _control_points(where, i, i + 1), _control_points(where, k, k + 1)
+        return "(%s and %s)" % (a, b) if a and b else m.group(0)
+
+    message = re.sub(r"the straight run from point (\d+) to point (\d+)", run, message)
+    return re.sub(r"\(segments (\d+) and (\d+)\)", segments, message)
 
 class INFERMOD_OT_annotate(bpy.types.Operator):
     """Mark the selected vertices of the template as the repeatable region or as one part of an interchangeable set"""
@@ -224,12 +259,22 @@ class INFERMOD_OT_generate(JobOperator, bpy.types.Operator):
         if len(f) == 0:
             raise ValueError("'%s' has no faces" % template.name)
         ann = template_annotations(template)
-        pts, tilt = curve_polyline(curve)
+        pts, tilt, where = curve_polyline(curve)
         diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
         params = core.GenerateParams(sample_spacing=self.sample_fraction * diag,
                                      node_spacing=self.node_fraction * diag, seed=self.seed)
         self._names = template.name, curve.name
-        return in_thread(lambda progress: core.generate(v, f, pts, ann, tilt, params, progress))
+        return self._generate(v, f, pts, ann, tilt, params, where, curve.name)
+
+    @staticmethod
+    def _generate(v, f, pts, ann, tilt, params, where, curve_name):
+        try:
+            return (yield from in_thread(lambda progress: core.generate(v, f, pts, ann, tilt, params, progress)))
+        except core.InfermodError as e:
+            text = in_control_points(str(e), where, curve_name)
+            if text == str(e) or isinstance(e, core.Cancelled):
+                raise
+            raise core.InfermodError(text) from e
 
     def job_done(self, context, r):
         template, curve = self._names
