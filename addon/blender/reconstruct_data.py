@@ -153,30 +153,47 @@ def world_pose(cloud_ob, pose: np.ndarray) -> np.ndarray:
     return np.array(cloud_ob.matrix_world, np.float64) @ np.asarray(pose, np.float64)
 
 
+#: Step mode's candidate: a translucent solid in this color (RGBA); a wireframe of a dense
+#: template read as a black blob.
+CANDIDATE_COLOR = (1.0, 0.55, 0.1, 0.35)
+
+
 def show_candidate(scene, inputs: Inputs, obj):
-    """A temporary wireframe object showing a step-mode candidate (the template's mesh at its
-    pose), in the scene's master collection. Returns it; remove with remove_candidate."""
+    """A temporary translucent object showing a step-mode candidate (the template's mesh at its
+    pose, drawn in front), in the scene's master collection. Returns it; remove with
+    remove_candidate. The template's mesh is copied, so its material goes on the copy only."""
     remove_candidate()
     cloud_ob = bpy.data.objects[inputs.cloud_name]
-    me = bpy.data.meshes[inputs.template_meshes[obj.template]]
+    me = bpy.data.meshes[inputs.template_meshes[obj.template]].copy()
+    me.materials.clear()
+    mat = bpy.data.materials.new(CANDIDATE_NAME)
+    _candidates.append((bpy.data.meshes, me.name))
+    _candidates.append((bpy.data.materials, mat.name))
+    mat.diffuse_color = CANDIDATE_COLOR  # what Solid shading shows, alpha included
+    mat.blend_method = 'BLEND'  # and what Material Preview shows
+    mat.use_backface_culling = True
+    me.materials.append(mat)
     cand = bpy.data.objects.new(CANDIDATE_NAME, me)
+    _candidates.append((bpy.data.objects, cand.name))
     cand.matrix_world = _matrix(world_pose(cloud_ob, obj.pose))
-    cand.display_type = 'WIRE'
+    cand.display_type = 'SOLID'
+    cand.color = CANDIDATE_COLOR  # for a viewport that colors by object
     cand.show_in_front = True
+    cand.hide_select = True
     scene.collection.objects.link(cand)
-    _candidates.append(cand.name)
     return cand
 
 
-_candidates = []  # names of the preview objects show_candidate made and has not removed
+_candidates = []  # (bpy.data collection, name) of the preview datablocks show_candidate made and has not removed
 
 
 def remove_candidate():
-    """Removes the step-mode preview objects this module made (never a user's object)."""
+    """Removes the step-mode preview datablocks this module made (never a user's)."""
     while _candidates:
-        ob = bpy.data.objects.get(_candidates.pop())
-        if ob is not None:
-            bpy.data.objects.remove(ob)
+        where, name = _candidates.pop()
+        block = where.get(name)
+        if block is not None:
+            where.remove(block)
 
 
 def object_name(template: str, number: int) -> str:

@@ -6,6 +6,7 @@ import json
 import os
 import sys
 import time
+import types
 
 import bpy
 import numpy as np
@@ -304,3 +305,35 @@ def test_a_mesh_with_faces_is_refused_unless_its_vertices_are_asked_for(addon, s
     assert snapshot() == before
     report = capfd.readouterr().out  # without a window Blender prints an operator's reports
     assert "Reconstruct: 0 objects, 8 points unexplained" in report and "tolerance floor" not in report
+
+
+def test_step_mode_candidate_is_a_translucent_copy_and_leaves_nothing_behind(addon):
+    """Step mode's candidate: the template's mesh drawn as a translucent solid in front of the
+    cloud (a wireframe of a dense template was a black blob), at the candidate's pose; removing
+    it takes away every datablock it made and leaves the template's mesh as it was."""
+    rs = sys.modules[addon[0] + ".blender.reconstruct_data"]
+    name = "candidate box"
+    v, f = scene.box_mesh((0.2, 0.1, 0.05))
+    template_mesh = bpy.data.meshes.new(name)
+    template_mesh.from_pydata(v.tolist(), [], f.tolist())
+    cloud = bpy.data.objects.new("candidate cloud", bpy.data.meshes.new("candidate cloud"))
+    cloud.data.from_pydata([(0.0, 0.0, 0.0), (1.0, 0.0, 0.0)], [], [])
+    cloud.location = (1.0, 2.0, 0.5)
+    bpy.context.scene.collection.objects.link(cloud)
+    bpy.context.view_layer.update()
+    inputs = types.SimpleNamespace(cloud_name=cloud.name, template_meshes={name: template_mesh.name})
+    pose = np.eye(4)
+    pose[:3, 3] = (0.2, -0.1, 0.3)
+    before = (set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.materials))
+    cand = rs.show_candidate(bpy.context.scene, inputs, types.SimpleNamespace(template=name, pose=pose))
+    assert cand.display_type == 'SOLID' and cand.show_in_front and cand.hide_select
+    assert cand.data != template_mesh and len(cand.data.polygons) == len(template_mesh.polygons)
+    assert 0.0 < cand.active_material.diffuse_color[3] < 1.0  # translucent in Solid shading
+    assert len(template_mesh.materials) == 0  # the template is not touched
+    expected = np.array(cloud.matrix_world) @ pose
+    np.testing.assert_allclose(np.array(cand.matrix_world), expected, atol=1e-6)
+    rs.remove_candidate()
+    assert (set(bpy.data.objects), set(bpy.data.meshes), set(bpy.data.materials)) == before
+    bpy.data.objects.remove(cloud)
+    bpy.data.meshes.remove(bpy.data.meshes["candidate cloud"])
+    bpy.data.meshes.remove(template_mesh)

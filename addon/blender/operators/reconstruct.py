@@ -5,7 +5,7 @@ Thin by design: gather the cloud and the templates (reconstruct_data.gather), ru
 work through modal_job (a worker thread from the UI, Esc cancels through the progress
 callback; synchronous without a window), then write the found objects (reconstruct_data.
 build_output). Nothing is added to the scene until the work has succeeded, so a failure or a
-cancel leaves it unchanged (in step mode only a temporary wireframe candidate comes and goes).
+cancel leaves it unchanged (in step mode only a temporary translucent candidate comes and goes).
 
 Step mode: after each candidate the operator waits; Enter accepts it, Backspace or Delete
 rejects it, Esc cancels the whole run.
