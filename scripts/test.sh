@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs every test: C++ (GoogleTest via CTest), the Python binding (pytest), and the add-on in
-# Debian's Blender 3.4 and in the PyPI bpy module (Blender 4.5). Needs scripts/setup.sh first.
+# Runs every test: C++ (GoogleTest via CTest), the Python binding (pytest), the add-on in
+# Debian's Blender 3.4 and in the PyPI bpy module (Blender 4.5), and a short fuzz run of the
+# readers (scripts/fuzz.sh, which builds fuzz/ with clang). Needs scripts/setup.sh first.
 # Tests that need the team's real data in ../shared/data skip with a message when it is absent.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -10,6 +11,8 @@ run() { echo; echo "== $1"; shift; "$@" || status=1; }
 run "C++ core (ctest)" ctest --test-dir build --output-on-failure -j2
 run "Python binding (pytest)" .venv/bin/python -m pytest -q tests/python
 run "add-on in Blender 4.5 (PyPI bpy)" .venv/bin/python -m pytest -q tests/blender
+# Every reader's fuzz target for a few seconds (fuzz/README.md); the long runs are in docs/hardening.md.
+run "fuzz the readers (libFuzzer, ${INFERMOD_FUZZ_SECONDS:-8} s per target)" scripts/fuzz.sh "${INFERMOD_FUZZ_SECONDS:-8}"
 run "add-on in Debian's Blender 3.4" blender -b --factory-startup --python-exit-code 1 \
   --python tests/blender/run_in_blender.py -- -q tests/blender
 
