@@ -37,10 +37,10 @@ double thinning_target(const std::vector<TemplateModel>& models, const PrepareSt
 
 /// Normals over a wider neighborhood, for a noisy cloud: PCA over every point within radius,
 /// signed like the given normals around each point (those face the scanner).
-Points smoothed_normals(const PointCloud& cloud, double radius) {
+Points smoothed_normals(const PointCloud& cloud, double radius, Progress& progress) {
   NormalEstimationOptions ne;
   ne.radius = radius;
-  return orient_normals_like(cloud.positions, estimate_normals(cloud.positions, ne), cloud.normals);
+  return orient_normals_like(cloud.positions, estimate_normals(cloud.positions, ne, progress), cloud.normals);
 }
 
 /// Points the plane's normal to the side holding most of the cloud's other points.
@@ -71,7 +71,7 @@ void condition(PreparedCloud& p, const std::vector<TemplateModel>& models, const
   p.noise = scene_noise(p.cloud, models, o, seed);
   if (p.noise > 0.0) {
     progress.step(0.0, "smoothing a noisy cloud");
-    p.noise_allowed = prepare_noisy_cloud(p.cloud, p.noise, o);
+    p.noise_allowed = prepare_noisy_cloud(p.cloud, p.noise, o, progress);
     p.tree = std::make_unique<KdTree>(p.cloud.positions);
   } else {
     p.sparse_normals = renormal_sparse_cloud(p.cloud, p.input_density, models, o);
@@ -194,14 +194,14 @@ double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& mo
   return sigma >= o.noise_floor_fraction * min_delta ? sigma : 0.0;
 }
 
-double prepare_noisy_cloud(PointCloud& cloud, double sigma, const PrepareStageOptions& o) {
+double prepare_noisy_cloud(PointCloud& cloud, double sigma, const PrepareStageOptions& o, Progress& progress) {
   INFERMOD_CHECK(sigma > 0.0 && std::isfinite(sigma), "prepare_noisy_cloud: sigma must be > 0, got " << sigma);
   INFERMOD_CHECK(cloud.has_normals(), "prepare_noisy_cloud: the cloud needs (oriented) normals");
-  cloud.normals = smoothed_normals(cloud, o.noise_normal_sigmas * sigma);
+  cloud.normals = smoothed_normals(cloud, o.noise_normal_sigmas * sigma, progress);
   if (o.noise_smoothing_sigmas <= 0.0) return sigma;
-  cloud.positions = project_to_local_planes(cloud.positions, cloud.normals, o.noise_smoothing_sigmas * sigma);
+  cloud.positions = project_to_local_planes(cloud.positions, cloud.normals, o.noise_smoothing_sigmas * sigma, 1024, progress);
   const double left = o.noise_after_smoothing * sigma;
-  cloud.normals = smoothed_normals(cloud, o.noise_normal_sigmas * left);
+  cloud.normals = smoothed_normals(cloud, o.noise_normal_sigmas * left, progress);
   return left;
 }
 

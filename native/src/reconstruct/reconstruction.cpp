@@ -149,6 +149,10 @@ struct Reconstruction::State {
   std::string orientation;
   double time_limit = 0.0;
   Deadline deadline;
+  // Seconds of the limit the setup and the search have used so far. Only time inside the core
+  // counts: a caller that stops between objects (Step Mode waiting for the user's decision)
+  // does not spend the limit.
+  double used = 0.0;
   bool timed_out = false;
 
   void estimate_normals(Progress& progress) {
@@ -270,6 +274,7 @@ Reconstruction::Reconstruction(ReconstructionInput input, const ReconstructOptio
     throw;
   }
   s.setup.total = since(t0);
+  s.used = s.setup.total;
 }
 
 void Reconstruction::setup(ReconstructionInput input, const ReconstructOptions& options, Progress& progress) {
@@ -305,7 +310,14 @@ Reconstruction::~Reconstruction() = default;
 std::optional<ReconstructedObject> Reconstruction::next(Progress& caller) {
   State& s = *state_;
   if (s.timed_out) return std::nullopt;
-  DeadlineProgress progress(caller, s.deadline);
+  const auto t0 = Clock::now();
+  // The rest of the limit from now (a deadline of 0 s would mean none: a used-up limit gets 1 ns).
+  DeadlineProgress progress(caller, s.time_limit > 0.0 ? deadline_after(std::max(s.time_limit - s.used, 1e-9)) : Deadline());
+  struct Spent {
+    State& s;
+    Clock::time_point t0;
+    ~Spent() { s.used += since(t0); }
+  } spent{s, t0};
   std::optional<ReconstructedObject> o;
   try {
     o = s.loop->next(progress);

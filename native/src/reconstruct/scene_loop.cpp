@@ -151,8 +151,10 @@ struct SceneLoop::State {
   /// Tries the pending hypotheses a batch at a time in parallel on the current cloud, and
   /// returns the first batch's best object; the batch's other objects go back to the front of
   /// the queue (once the object is kept the cloud changes, and their results would be stale).
-  std::optional<ReconstructedObject> try_pending() {
+  std::optional<ReconstructedObject> try_pending(Progress& progress) {
     while (search.has_pending()) {
+      // Between batches, before one is taken from the queue, so a cancelled run loses no hypothesis.
+      if (progress.cancelled()) throw Cancelled();
       const std::vector<Hypothesis> batch = search.next_pending(octree, models, stats);
       const auto t0 = Clock::now();
       const SceneView scene = view();
@@ -271,7 +273,7 @@ std::optional<ReconstructedObject> SceneLoop::next(Progress& progress) {
       s.stop("too few points left");
       break;
     }
-    if (auto obj = s.try_pending()) return s.handed_out(std::move(obj));
+    if (auto obj = s.try_pending(progress)) return s.handed_out(std::move(obj));
     Indices seeds;
     if (s.search.should_step(s.octree) || !s.search.next_seeds(s.octree, seeds)) {
       s.step_tolerances();

@@ -60,6 +60,37 @@ TEST(ProjectToLocalPlanes, RemovesMostOfAPlanesNoise) {
   EXPECT_THROW(project_to_local_planes(p, up, 0.0), Error);
 }
 
+/// Counts progress reports and reports cancellation from the given poll on.
+class CancelFromPoll : public Progress {
+ public:
+  explicit CancelFromPoll(int polls) : remaining_(polls) {}
+  void report(double, const std::string&) override { ++reports; }
+  bool cancelled() override { return remaining_-- <= 0; }
+  int reports = 0;
+
+ private:
+  int remaining_;
+};
+
+TEST(ProjectToLocalPlanes, PollsCancellationBetweenChunks) {
+  // The time limit of Reconstruct reaches the noise pass through these polls: on a cloud that
+  // is no surface one pass takes minutes.
+  const double sigma = 0.01;
+  const Points p = noisy_plane(40000, sigma);
+  Points up(p.rows(), 3);
+  up.rowwise() = Eigen::RowVector3f(0, 0, 1);
+  CancelFromPoll at_once(0);
+  EXPECT_THROW(project_to_local_planes(p, up, 3 * sigma, 1024, at_once), Cancelled);
+  EXPECT_EQ(at_once.reports, 1);
+  CancelFromPoll second_chunk(1);
+  EXPECT_THROW(project_to_local_planes(p, up, 3 * sigma, 1024, second_chunk), Cancelled);
+  EXPECT_EQ(second_chunk.reports, 2);
+  // Polled, not cancelled: the same points as without progress (40,000 points are 3 chunks).
+  CancelFromPoll never(1000);
+  EXPECT_EQ(project_to_local_planes(p, up, 3 * sigma, 1024, never), project_to_local_planes(p, up, 3 * sigma));
+  EXPECT_EQ(never.reports, 3);
+}
+
 TEST(EstimateNormals, WiderRadiusAveragesNoiseOut) {
   const Points p = noisy_plane(40000, 0.005);
   const auto mean_error_degrees = [](const Points& n) {

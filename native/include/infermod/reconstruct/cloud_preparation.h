@@ -126,8 +126,9 @@ double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& mo
 /// Readies a cloud with position noise sigma: normals re-estimated over noise_normal_sigmas
 /// sigmas (signed like the given ones), points projected onto their local planes over
 /// noise_smoothing_sigmas sigmas, normals estimated again. Returns the sigma the distance tests
-/// then allow for. Calibration treats the templates' noisy scans the same way.
-double prepare_noisy_cloud(PointCloud& cloud, double sigma, const PrepareStageOptions& options);
+/// then allow for. Calibration treats the templates' noisy scans the same way. Cancelled via
+/// progress between chunks of each pass (on a cloud that is no surface a pass takes minutes).
+double prepare_noisy_cloud(PointCloud& cloud, double sigma, const PrepareStageOptions& options, Progress& progress = no_progress());
 
 /// Re-estimates the normals of a sparse cloud (sparse_normal_points) at cloud_density, its
 /// density as measured, signed like the given ones. Returns whether it did.

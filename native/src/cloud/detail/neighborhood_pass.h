@@ -22,7 +22,9 @@ void for_each_neighborhood(const Points& positions, int k, Progress& progress, c
   const KdTree tree(positions);
   const Indices order = spatial_order(positions);
   const std::size_t n = order.size();
-  constexpr std::size_t kChunk = 65536;
+  // Small enough that a pass over capped radius neighborhoods (a few hundred microseconds a
+  // point on a cloud that is no surface) still polls cancellation every few seconds.
+  constexpr std::size_t kChunk = 16384;
   for (std::size_t begin = 0; begin < n; begin += kChunk) {
     progress.step(0.1 + 0.9 * static_cast<double>(begin) / static_cast<double>(n), stage);
     const std::size_t end = std::min(begin + kChunk, n);
