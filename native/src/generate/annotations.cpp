@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "infermod/base/error.h"
+#include "infermod/base/printable_text.h"
 
 namespace infermod {
 
@@ -35,7 +36,8 @@ Annotations parse_annotations(const std::string& text, const std::string& what) 
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    INFERMOD_CHECK(false, what << ": not valid JSON (" << e.what() << ")");
+    // The parser quotes the bytes it stopped at, which need not be UTF-8 (found by fuzz_annotations).
+    INFERMOD_CHECK(false, what << ": not valid JSON (" << printable(e.what(), 200) << ")");
   }
   INFERMOD_CHECK(j.is_object(), what << ": expected a JSON object with axis, repeat, interchange");
   Annotations a;

@@ -1,6 +1,7 @@
 #include "infermod/tiling/tile_manifest.h"
 
 #include "base/detail/json_access.h"
+#include "infermod/base/printable_text.h"
 
 namespace infermod {
 namespace {
@@ -62,7 +63,8 @@ TileManifest parse_tile_manifest(const std::string& text, const std::string& wha
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    INFERMOD_CHECK(false, what << ": not JSON (" << e.what() << ")");
+    // The parser quotes the bytes it stopped at, which need not be UTF-8.
+    INFERMOD_CHECK(false, what << ": not JSON (" << printable(e.what(), 200) << ")");
   }
   INFERMOD_CHECK(detail::require_string(j, "format", what) == kFormat, what << ": not a tile manifest (format is not \"" << kFormat << "\")");
   const nlohmann::json& version = detail::require_key(j, "version", what);

@@ -70,6 +70,12 @@ TEST(GenerateAnnotations, SidecarRoundTripAndErrors) {
   EXPECT_NE(error_of([] { parse_annotations(R"({"repeat": [1, -2]})"); }).find("out of range"), std::string::npos);
   EXPECT_NE(error_of([] { parse_annotations(R"({"interchange": {"s": [[1]]}})"); }).find("at least 2"), std::string::npos);
   EXPECT_NE(error_of([] { parse_annotations(R"({"repaet": []})"); }).find("unknown key"), std::string::npos);
+  // Found by fuzz/fuzz_annotations: the JSON parser quotes the byte it stopped at, here 0xA2
+  // (no UTF-8 on its own); the message shows it escaped, so Python and terminals can show it.
+  const std::string bad_byte = error_of([] { parse_annotations("\xa2}"); });
+  EXPECT_NE(bad_byte.find("not valid JSON"), std::string::npos) << bad_byte;
+  EXPECT_EQ(bad_byte.find('\xa2'), std::string::npos) << bad_byte;
+  EXPECT_NE(bad_byte.find("\\xA2"), std::string::npos) << bad_byte;
 }
 
 TEST(GenerateAnnotations, ResolveLabelsAndBoundaryEdges) {
