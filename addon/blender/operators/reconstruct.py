@@ -43,8 +43,9 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
     collection: StringProperty(name="Templates", default="",
                                description="Collection whose mesh objects are the templates (empty: the Infer panel's Templates)")
     time_limit: FloatProperty(name="Time Limit", default=0.0, min=0.0, soft_max=3600.0,
-                              description="Seconds the setup and the search may take (0 = no limit); at the limit the objects "
-                                          "found so far are kept and a note says the search stopped")
+                              description="Seconds the setup and the search may compute (0 = no limit; in Step Mode the time you "
+                                          "take to decide does not count); at the limit the objects found so far "
+                                          "are kept and a note says the search stopped")
     use_vertices: BoolProperty(name="Use Mesh Vertices", default=False,
                                description="Accept an active mesh with faces and use its vertices as the point cloud")
 
