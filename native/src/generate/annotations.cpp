@@ -35,7 +35,8 @@ Annotations parse_annotations(const std::string& text, const std::string& what) 
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // A number beyond double range is out_of_range, not parse_error (found by fuzz_annotations).
     // The parser quotes the bytes it stopped at, which need not be UTF-8 (found by fuzz_annotations).
     INFERMOD_CHECK(false, what << ": not valid JSON (" << printable(e.what(), 200) << ")");
   }

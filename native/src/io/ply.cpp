@@ -445,7 +445,7 @@ class AsciiReader {
       }
       INFERMOD_CHECK(detail::is_blank_line(p, end), where() << element.singular() << " " << k_
                                                             << " has more values than its properties declare (extra \""
-                                                            << detail::next_token(p, end) << "\")");
+                                                            << printable(detail::next_token(p, end)) << "\")");
       if (is_vertex) {
         if (const char* what = t_.store_vertex(k_, values.data())) INFERMOD_CHECK(false, where() << "vertex " << k_ << " has " << what);
       }

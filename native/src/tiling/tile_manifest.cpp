@@ -62,8 +62,8 @@ TileManifest parse_tile_manifest(const std::string& text, const std::string& wha
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    // The parser quotes the bytes it stopped at, which need not be UTF-8.
+  } catch (const nlohmann::json::exception& e) {
+    // Also out_of_range (a number beyond double range). The parser quotes the bytes it stopped at, which need not be UTF-8.
     INFERMOD_CHECK(false, what << ": not JSON (" << printable(e.what(), 200) << ")");
   }
   INFERMOD_CHECK(detail::require_string(j, "format", what) == kFormat, what << ": not a tile manifest (format is not \"" << kFormat << "\")");

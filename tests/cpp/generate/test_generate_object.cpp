@@ -76,6 +76,8 @@ TEST(GenerateAnnotations, SidecarRoundTripAndErrors) {
   EXPECT_NE(bad_byte.find("not valid JSON"), std::string::npos) << bad_byte;
   EXPECT_EQ(bad_byte.find('\xa2'), std::string::npos) << bad_byte;
   EXPECT_NE(bad_byte.find("\\xA2"), std::string::npos) << bad_byte;
+  // Also found by it: a number beyond double range was nlohmann's out_of_range, not an Error.
+  EXPECT_NE(error_of([] { parse_annotations(R"({"repeat": [1e400]})"); }).find("not valid JSON"), std::string::npos);
 }
 
 TEST(GenerateAnnotations, ResolveLabelsAndBoundaryEdges) {

@@ -349,6 +349,8 @@ TEST(PlyMalformed, AsciiBodyErrorsNameTheLine) {
   const std::string head = std::string(kAsciiHead) + "end_header\n";  // data starts on line 8
   expect_ply_error("few.ply", head + "1 2 3\n4 5\n7 8 9\n", {"line 9", "vertex 1 has too few values", "property z"});
   expect_ply_error("many.ply", head + "1 2 3\n4 5 6 6.5\n7 8 9\n", {"line 9", "vertex 1 has more values", "\"6.5\""});
+  // Found by fuzz/fuzz_ply: the extra token is quoted escaped, not as its raw non-UTF-8 bytes.
+  expect_ply_error("extra_byte.ply", head + "1 2 3\n4 5 6 \xa2" "0\n7 8 9\n", {"line 9", "vertex 1 has more values", "\"\\xA20\""});
   expect_ply_error("nan_text.ply", head + "1 2 3\n4 abc 6\n7 8 9\n", {"line 9", "expected a number", "property y", "\"abc\""});
   expect_ply_error("short.ply", head + "1 2 3\n4 5 6\n", {"truncated", "expected 3 vertices", "after vertex 1", "line 9"});
   expect_ply_error("extra.ply", head + "1 2 3\n4 5 6\n7 8 9\n10 11 12\n", {"line 11", "unexpected data after the last element"});

@@ -67,6 +67,9 @@ inline nlohmann::json parse_json_text(const std::string& text, const std::string
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(what + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const nlohmann::json::out_of_range&) {
+    // nlohmann reports a number beyond double range (1e400) this way, not as a parse error.
+    throw Error(what + ": not valid JSON (a number beyond the range of a double)");
   }
 }
 
