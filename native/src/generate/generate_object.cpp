@@ -8,6 +8,7 @@
 
 #include "infermod/base/error.h"
 #include "infermod/generate/articulation.h"
+#include "infermod/generate/carry_faces.h"
 #include "infermod/generate/curve_room.h"
 #include "infermod/generate/fitting_net.h"
 #include "infermod/generate/fitting_process.h"
@@ -242,6 +243,7 @@ void validate_generate_options(const GenerateOptions& o) {
   INFERMOD_CHECK(o.relax_iterations >= 0 && o.relax_iterations <= 200, "generate: relax_iterations must be in 0..200");
   INFERMOD_CHECK(o.support_required >= 1, "generate: support_required must be >= 1");
   INFERMOD_CHECK(std::isfinite(o.strip_width) && o.strip_width >= 0, "generate: strip_width must be >= 0");
+  INFERMOD_CHECK(o.solid == GenerateSolid::Samples || o.solid == GenerateSolid::Faces, "generate: unknown solid mode");
 }
 
 double default_curve_step(const Points& vertices, const Annotations& annotations) {
@@ -266,6 +268,11 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
 
   // Setup (Ch. IV B.1): annotations, surface samples, patches, neighbor graph.
   const ResolvedAnnotations ra = resolve_annotations(vertices, faces, annotations);
+  // Refused before any work: the faces solid cannot place swapped parts (no silent fallback).
+  INFERMOD_CHECK(!(o.build_mesh && o.solid == GenerateSolid::Faces && !ra.set_names.empty()),
+                 "generate: the faces solid does not carry interchange parts (the template has "
+                     << ra.set_names.size() << " interchange set(s), the first '" << ra.set_names[0]
+                     << "'); use the samples solid or remove the interchange annotations");
   const SurfaceMesh sm = build_surface_mesh(vertices, faces);
   const PatchGraphOptions go = patch_graph_options(o, sm.diagonal);
   const PatchGraph graph = build_patch_graph(sm, ra, go);
@@ -296,7 +303,13 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
   res.timings.articulation = laps.next();
 
   // Solid (Ch. IV B.5).
-  if (o.build_mesh) {
+  if (o.build_mesh && o.solid == GenerateSolid::Faces) {
+    progress.step(0.6, "generate: carrying the template's faces");
+    const CarriedFaces cf = carry_faces(vertices, faces, ra, plan, axis_layout(ra, plan.stretch), curve);
+    res.mesh = cf.mesh;
+    res.counts.cut_triangles = cf.cut_triangles;
+    res.counts.split_edges = cf.split_edges;
+  } else if (o.build_mesh) {
     progress.step(0.6, "generate: solid");
     res.solid =
         mesh_from_samples(res.samples, res.normals, solid_options(o, go.sample_spacing, plan.stretch), progress);

@@ -13,6 +13,12 @@
 
 namespace infermod {
 
+/// How generate_object builds its solid.
+enum class GenerateSolid : std::uint8_t {
+  Samples,  ///< the placed samples meshed with MLS + OpenVDB (Ch. IV B.5, the dissertation's)
+  Faces,    ///< the template's own triangles carried along the curve (carry_faces.h)
+};
+
 /// Parameters of generate_object. Lengths of 0 take the default fraction of the template's
 /// bounding-box diagonal.
 struct GenerateOptions {
@@ -23,6 +29,7 @@ struct GenerateOptions {
   double strip_width = 0.0;        ///< articulation strip width on each side of a crease (length); 0 = 1.5 x sample spacing
   std::uint64_t seed = 1;          ///< sampling and interchange picks derive from this seed
   bool build_mesh = true;          ///< false: stop after the placed samples (no solid)
+  GenerateSolid solid = GenerateSolid::Samples;  ///< samples (MLS + OpenVDB, rounded edges) or faces (the template's triangles, crisp)
   /// The solid stage (voxel 0 = 1.5 x sample spacing x stretch). The MLS projection stays on:
   /// the samples lie on the template surface, but without it the signed distance along sharp
   /// template edges and joint chamfers left stray bubbles and an occasional self-intersection
@@ -41,7 +48,7 @@ struct GenerateTimings {
   double sampling = 0.0;      ///< template samples, patch samples, graph, annotation labels
   double fitting = 0.0;       ///< Petri net loop of Algorithm 5 including patch mapping (Algorithm 6)
   double articulation = 0.0;  ///< Algorithm 7
-  double solid = 0.0;         ///< mesh_from_samples
+  double solid = 0.0;         ///< mesh_from_samples, or carry_faces for the faces solid
   double total = 0.0;
 };
 
@@ -61,6 +68,8 @@ struct GenerateCounts {
   std::int64_t removed_samples = 0;   ///< removed at joints (Algorithm 7)
   std::int64_t filler_samples = 0;    ///< added at joints (Algorithm 7)
   std::int32_t joints = 0;            ///< interior curve vertices
+  std::int32_t cut_triangles = 0;     ///< faces solid: triangles split at region and joint planes
+  std::int32_t split_edges = 0;       ///< faces solid: seam edges split at T-junctions
 };
 
 struct GenerateResult {
@@ -84,10 +93,12 @@ struct GenerateResult {
 /// fired seeds trial tokens at the validation transition with the most support, until every
 /// node of every needed repetition and part is fitted. Each fitting maps the node's samples on
 /// the curve (Algorithm 6); the joints are cleaned (Algorithm 7); the samples become one closed
-/// mesh (mesh_from_samples). Deterministic for a given seed.
+/// mesh (mesh_from_samples), or, with solid = Faces, the template's own triangles are carried
+/// along the curve instead (carry_faces). Deterministic for a given seed.
 /// Throws Error for a bad template, annotations naming missing vertices, a template without
 /// anchor samples, a curve shorter than the template, a curve bending tighter than the
-/// template's cross-section or passing too close to itself, and bad options; Cancelled via
+/// template's cross-section or passing too close to itself, bad options, and for the faces
+/// solid a template with interchange parts, a twisted curve or an open result; Cancelled via
 /// progress.
 GenerateResult generate_object(const Points& vertices, const Faces& faces, const Annotations& annotations,
                                const Parameterization& curve, const GenerateOptions& options = {},
