@@ -71,6 +71,7 @@ class GenerateParams:
     voxel_size: float = 0.0  #: voxel of the solid; 0 = 1.5 x sample spacing x stretch
     seed: int = 1  #: sampling and interchange picks
     build_mesh: bool = True  #: False: only the placed samples
+    solid: str = "samples"  #: "samples" (MLS + OpenVDB, rounded edges) or "faces" (the template's own triangles, crisp edges)
 
 
 @dataclass
@@ -117,8 +118,14 @@ def generate(vertices, faces, curve_points, annotations: Optional[Annotations] =
     (Algorithm 7), the repeat region repeated (Algorithm 8, rounding rule in docs/generate.md)
     and interchangeable parts picked at random per repetition (Algorithm 9).
 
+    params.solid picks the solid: "samples" meshes the placed samples (MLS + OpenVDB, the
+    dissertation's), "faces" carries the template's own triangles along the curve (sharp edges
+    and flat faces kept; docs/generate.md).
+
     Raises InfermodError for a curve shorter than the template, a degenerate, self-overlapping or
-    too tight curve, annotations naming missing vertices, a template without anchor samples."""
+    too tight curve, annotations naming missing vertices, a template without anchor samples, and
+    for the faces solid a template with interchange parts, a twisted curve or a result that
+    would not be closed."""
     v = _points(vertices, "vertices")
     f = _faces(faces, "faces", len(v))
     c = _curve(curve_points)
@@ -127,7 +134,7 @@ def generate(vertices, faces, curve_points, annotations: Optional[Annotations] =
     r = native().generate_object(v, f, a["axis"], a["repeat"], a["interchange"], c, _tilt(tilt, len(c)),
                                  float(p.node_spacing), float(p.sample_spacing), int(p.relax_iterations),
                                  int(p.support_required), float(p.strip_width), float(p.voxel_size), int(p.seed),
-                                 bool(p.build_mesh), progress)
+                                 bool(p.build_mesh), str(p.solid), progress)
     return Generated(**r)
 
 

@@ -68,6 +68,7 @@ nlohmann::json stats(const GenerateResult& r) {
                  {"fitted_patches", c.fitted_patches}, {"petri_steps", c.petri_steps}, {"trial_seeds", c.trial_seeds},
                  {"places", c.places}, {"transitions", c.transitions}, {"placed_samples", c.placed_samples},
                  {"removed_samples", c.removed_samples}, {"filler_samples", c.filler_samples}, {"joints", c.joints},
+                 {"cut_triangles", c.cut_triangles}, {"split_edges", c.split_edges},
                  {"mesh_vertices", r.mesh.vertices.rows()}, {"mesh_faces", r.mesh.faces.rows()}};
   const auto& t = r.timings;
   j["seconds"] = {{"sampling", t.sampling}, {"fitting", t.fitting}, {"articulation", t.articulation},
@@ -118,7 +119,8 @@ int run_generate(const GenerateArgs& a) {
   std::printf("articulate  %9lld removed %7.3f s  (%lld filler samples, %d joints)\n",
               static_cast<long long>(c.removed_samples), r.timings.articulation,
               static_cast<long long>(c.filler_samples), c.joints);
-  std::printf("solid       %9zu faces   %7.3f s\n", static_cast<std::size_t>(r.mesh.faces.rows()), r.timings.solid);
+  std::printf("solid       %9zu faces   %7.3f s  (%s)\n", static_cast<std::size_t>(r.mesh.faces.rows()), r.timings.solid,
+              a.options.solid == GenerateSolid::Faces ? "template faces" : "samples, MLS + OpenVDB");
   std::printf("total                         %7.3f s\n", r.timings.total);
   const std::string lower = [&] {
     std::string s = a.out;
@@ -171,6 +173,12 @@ Verb add_generate_verb(CLI::App& app) {
   sub->add_option("--voxel", a->options.mesh.grid.voxel_size, "Voxel size of the solid (0 = 1.5 x sample spacing x stretch)")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-projection", [a](std::int64_t) { a->options.mesh.project = false; },
                 "Skip the MLS projection before meshing (faster; sharp edges may leave small artefacts)");
+  sub->add_option_function<std::string>(
+         "--solid", [a](const std::string& v) { a->options.solid = v == "faces" ? GenerateSolid::Faces : GenerateSolid::Samples; },
+         "Solid: samples (MLS + OpenVDB, the dissertation's; rounded edges) or faces (the template's own triangles carried "
+         "along the curve; crisp edges)")
+      ->check(CLI::IsMember({"samples", "faces"}))
+      ->default_str("samples");
   sub->add_option("--out", a->out, "Output mesh (.ply or .obj)")->required();
   sub->add_option("--samples-out", a->samples_out, "Also write the placed samples with normals (.ply)");
   sub->add_option("--json", a->json, "Also write counts, timings and interchange picks as JSON");

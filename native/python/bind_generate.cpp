@@ -91,7 +91,8 @@ void bind_generate(py::module_& m) {
                               const py::object& interchange,
                               const py::array& curve_points, std::vector<double> tilt, double node_spacing,
                               double sample_spacing, int relax_iterations, int support_required, double strip_width,
-                              float voxel_size, std::uint64_t seed, bool build_mesh, py::object progress) {
+                              float voxel_size, std::uint64_t seed, bool build_mesh, const std::string& solid,
+                              py::object progress) {
     const Points v = points_from_array(vertices, "vertices");
     const Faces f = faces_from_array(faces, "faces");
     // Ids are checked here, not by pybind11's conversion: 2**40 must be an InfermodError naming it.
@@ -119,6 +120,8 @@ void bind_generate(py::module_& m) {
     o.mesh.grid.voxel_size = voxel_size;
     o.seed = seed;
     o.build_mesh = build_mesh;
+    INFERMOD_CHECK(solid == "samples" || solid == "faces", "solid must be 'samples' or 'faces', got '" << solid << "'");
+    o.solid = solid == "faces" ? GenerateSolid::Faces : GenerateSolid::Samples;
     PyProgress prog(std::move(progress));
     GenerateResult r;
     {
@@ -148,6 +151,8 @@ void bind_generate(py::module_& m) {
     counts["removed_samples"] = c.removed_samples;
     counts["filler_samples"] = c.filler_samples;
     counts["joints"] = c.joints;
+    counts["cut_triangles"] = c.cut_triangles;
+    counts["split_edges"] = c.split_edges;
     out["counts"] = counts;
     py::dict t;
     t["sampling"] = r.timings.sampling;
@@ -175,7 +180,7 @@ void bind_generate(py::module_& m) {
      py::arg("sample_spacing") = d.sample_spacing, py::arg("relax_iterations") = d.relax_iterations,
      py::arg("support_required") = d.support_required, py::arg("strip_width") = d.strip_width,
      py::arg("voxel_size") = d.mesh.grid.voxel_size, py::arg("seed") = d.seed, py::arg("build_mesh") = d.build_mesh,
-     py::arg("progress") = py::none());
+     py::arg("solid") = std::string(d.solid == GenerateSolid::Faces ? "faces" : "samples"), py::arg("progress") = py::none());
 }
 
 }  // namespace infermod::python

@@ -202,3 +202,30 @@ def test_generate_along_a_bezier_with_right_angles(addon, clean_scene):
     p = positions(out)
     assert p[:, 2].max() == pytest.approx(4.5, abs=0.15)  # climbs the last, vertical run
     assert p[:, 0].max() == pytest.approx(11.0, abs=0.15)
+
+
+def test_generate_faces_solid_is_the_mitered_l_selected_and_active(addon, clean_scene):
+    """solid='FACES' carries the template's faces: along (0,0,0) -> (6,0,0) -> (6,6,0) every
+    vertex lies on the surface of the L [0, 6.5] x [-0.5, 0.5] u [5.5, 6.5] x [-0.5, 6] (z in
+    [-0.5, 0.5]; the miter keeps the outer corner square), the mesh is closed, it has far fewer
+    faces than the samples solid, and it is the selected, active object."""
+    ob = lattice_block("gen block faces")
+    annotate_repeat(ob)
+    curve = poly_curve("gen L faces", [(0, 0, 0), (6, 0, 0), (6, 6, 0)])
+    before = set(bpy.data.objects)
+    activate(ob, curve)
+    assert bpy.ops.infermod.generate(solid='FACES') == {'FINISHED'}
+    out = [o for o in bpy.data.objects if o not in before][0]
+    assert bpy.context.view_layer.objects.active is out and out.select_get()
+    assert not ob.select_get() and not curve.select_get()
+    assert (edge_uses(out) == 2).all()
+    p = positions(out).astype(float)
+
+    def box_sdf(lo, hi):
+        q = np.maximum(lo - p, p - hi)
+        return np.where((q > 0).any(axis=1), np.linalg.norm(np.maximum(q, 0), axis=1), q.max(axis=1))
+
+    sdf = np.minimum(box_sdf(np.array([0, -0.5, -0.5]), np.array([6.5, 0.5, 0.5])),
+                     box_sdf(np.array([5.5, -0.5, -0.5]), np.array([6.5, 6.0, 0.5])))
+    assert np.abs(sdf).max() < 1e-4
+    assert len(out.data.polygons) < 3 * (2 * 96 + 11 * 128)  # the template tiled: head, tail, 11 slabs

@@ -205,6 +205,11 @@ class INFERMOD_OT_generate(JobOperator, bpy.types.Operator):
         name="Patch Spacing", description="Patch (graph node) spacing as a fraction of the template's diagonal",
         default=0.1, min=0.01, max=0.5, precision=3)
     seed: IntProperty(name="Seed", description="Seed of the sampling and the interchange picks", default=1, min=0)
+    solid: EnumProperty(name="Solid", description="How the new mesh is built", default='SAMPLES', items=(
+        ('SAMPLES', "Samples", "Mesh the placed surface samples (MLS + OpenVDB, the dissertation's method): "
+                               "rounded edges, dense triangles"),
+        ('FACES', "Faces", "Carry the template's own faces along the curve: sharp edges and flat faces kept; "
+                           "not for templates with interchangeable parts or twisted curves")))
 
     @staticmethod
     def curve_of(context):
@@ -227,7 +232,8 @@ class INFERMOD_OT_generate(JobOperator, bpy.types.Operator):
         pts, tilt = curve_polyline(curve)
         diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
         params = core.GenerateParams(sample_spacing=self.sample_fraction * diag,
-                                     node_spacing=self.node_fraction * diag, seed=self.seed)
+                                     node_spacing=self.node_fraction * diag, seed=self.seed,
+                                     solid=self.solid.lower())
         self._names = template.name, curve.name
         return in_thread(lambda progress: core.generate(v, f, pts, ann, tilt, params, progress))
 
@@ -237,6 +243,10 @@ class INFERMOD_OT_generate(JobOperator, bpy.types.Operator):
         ob = bpy.data.objects.new(me.name, me)
         ob[GENERATED_TAG] = "%s/%s/%d" % (template, curve, self.seed)
         context.collection.objects.link(ob)
+        for other in context.selected_objects:
+            other.select_set(False)
+        ob.select_set(True)
+        context.view_layer.objects.active = ob
         self.report({'INFO'}, "Generated '%s' in %.1f s: %s, %s" % (
             ob.name, time.perf_counter() - self._t0, count(r.counts["repetitions"], "repetition"),
             count(len(r.faces), "face")))

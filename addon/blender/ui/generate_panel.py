@@ -23,4 +23,7 @@ class INFERMOD_PT_generate(bpy.types.Panel):
         row = layout.row(align=True)
         for kind, text in (('HILBERT', "Hilbert"), ('TURTLE', "Turtle"), ('RANDOM', "Random")):
             row.operator("infermod.make_curve", text=text).kind = kind
-        layout.operator("infermod.generate", text="Generate", icon='MOD_CURVE')
+        layout.label(text="Generate")
+        row = layout.row(align=True)
+        row.operator("infermod.generate", text="Samples", icon='MOD_CURVE').solid = 'SAMPLES'
+        row.operator("infermod.generate", text="Faces", icon='MOD_CURVE').solid = 'FACES'
