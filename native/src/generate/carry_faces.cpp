@@ -148,35 +148,44 @@ CarriedFaces carry_faces(const Points& vertices, const Faces& faces, const Resol
   }
   auto reach = [&](std::int32_t j) { return r * std::tan(0.5 * curve.turn_angles[static_cast<std::size_t>(j)]) + tol; };
 
+  // Runs between bending joints (Algorithm 7's joints): a collinear vertex (a straight Bezier
+  // piece given as many points) does not cut, since the inner overlap of a neighboring bend
+  // may reach past it; inside a run each vertex follows its own segment's frame, which agree
+  // there up to kJointAngle.
+  std::vector<std::int32_t> cuts{0};
+  for (std::int32_t j = 1; j < segs; ++j)
+    if (curve.turn_angles[static_cast<std::size_t>(j)] >= kJointAngle) cuts.push_back(j);
+  cuts.push_back(segs);
   TriangleMeshD all;
-  for (std::int32_t seg = 0; seg < segs; ++seg) {
-    const double from = seg > 0 ? curve.arc[static_cast<std::size_t>(seg)] - reach(seg)
-                                : -std::numeric_limits<double>::infinity();
-    const double to = seg + 1 < segs ? curve.arc[static_cast<std::size_t>(seg) + 1] + reach(seg + 1)
-                                     : std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+    const std::int32_t first = cuts[k], last = cuts[k + 1] - 1;  // the run's segments; its end vertices first, last + 1
+    const bool cut_start = first > 0, cut_end = last + 1 < segs;
+    const double from = cut_start ? curve.arc[static_cast<std::size_t>(first)] - reach(first)
+                                  : -std::numeric_limits<double>::infinity();
+    const double to = cut_end ? curve.arc[static_cast<std::size_t>(last) + 1] + reach(last + 1)
+                              : std::numeric_limits<double>::infinity();
     std::vector<std::size_t> ids;
     for (std::size_t fi = 0; fi < s.faces.size(); ++fi)
       if (hi[fi] >= from && lo[fi] <= to) ids.push_back(fi);
     if (ids.empty()) continue;
-    // Step 3: the segment's own frame, extended past its ends (frame_at extends the line).
+    // Step 3: the run's frames, extended past its ends (frame_at extends a segment's line).
     TriangleMeshD piece;
     append_mapped(piece, s, ids, [&](const Eigen::Vector3d& p) {
+      const std::int32_t seg = std::clamp(curve.segment_at(p.x()), first, last);
       Eigen::Vector3d origin;
       Eigen::Matrix3d frame;
       frame_at(curve, seg, p.x(), origin, frame);
       return Eigen::Vector3d(origin + p.y() * frame.col(1) + p.z() * frame.col(2));
     });
-    // Every interior vertex cuts, bent or not: a collinear one cuts at the perpendicular plane,
-    // where both segments' frames agree.
-    if (seg > 0) {
-      const Eigen::Vector3d n = -curve.joint_normals.row(seg).transpose();
-      const double d = n.dot(curve.points.row(seg).transpose());
+    if (cut_start) {
+      const Eigen::Vector3d n = -curve.joint_normals.row(first).transpose();
+      const double d = n.dot(curve.points.row(first).transpose());
       out.cut_triangles += cut_by_plane(piece, n, d, tol);
       keep_below_plane(piece, n, d, tol);
     }
-    if (seg + 1 < segs) {
-      const Eigen::Vector3d n = curve.joint_normals.row(seg + 1).transpose();
-      const double d = n.dot(curve.points.row(seg + 1).transpose());
+    if (cut_end) {
+      const Eigen::Vector3d n = curve.joint_normals.row(last + 1).transpose();
+      const double d = n.dot(curve.points.row(last + 1).transpose());
       out.cut_triangles += cut_by_plane(piece, n, d, tol);
       keep_below_plane(piece, n, d, tol);
     }

@@ -161,31 +161,40 @@ TEST(CarryFaces, StraightLineGivesTheAnalyticBox) {
 // section. Volume = section area x curve length (the inner and outer wedges of a miter through
 // the section's center cancel); every non-flat edge is a right angle; the right-angle edges
 // total 4 corner lines x 17 (each inner line loses what the outer gains) + 2 per joint (the
-// inner and outer walls' seams) + the two end squares' 8.
+// inner and outer walls' seams) + the two end squares' 8. The same curve given as many
+// collinear points per run (a Bezier with vector handles, evaluated) gives the same solid: the
+// inner overlap of a bend (0.5 at the walls) reaches past the 0.5-long pieces next to it.
 TEST(CarryFaces, BentPolylineIsTheClosedMiteredSweep) {
   const Mesh m = block_template();
-  const Parameterization c = make_parameterization(pts({{0, 0, 0}, {5, 0, 0}, {5, 4, 0}, {9, 4, 0}, {9, 4, 4}}));
-  const GenerateResult r = generate_object(m.vertices, m.faces, block_annotations(m), c, faces_options());
-  const MeshTopology t = mesh_topology(r.mesh);
-  EXPECT_TRUE(t.watertight) << "boundary " << t.boundary_edges << ", non-manifold " << t.nonmanifold_edges;
-  EXPECT_EQ(t.components, 1u);
-  EXPECT_EQ(count_self_intersections(r.mesh), 0u);
-  EXPECT_NEAR(volume(r.mesh), 17.0, 1e-4);
-  double sharp_length = 0;
-  int other = 0;
-  for (const EdgeTurn& e : edge_turns(r.mesh)) {
-    if (e.turn < 1e-3) continue;
-    if (std::abs(e.turn - 90) < 1e-3) sharp_length += (e.b - e.a).norm();
-    else ++other;
+  const PointsD corners = pts({{0, 0, 0}, {5, 0, 0}, {5, 4, 0}, {9, 4, 0}, {9, 4, 4}});
+  PointsD dense(1 + 4 * 8, 3);
+  dense.row(0) = corners.row(0);
+  for (int run = 0; run < 4; ++run)
+    for (int k = 1; k <= 8; ++k)
+      dense.row(1 + run * 8 + (k - 1)) = corners.row(run) + (corners.row(run + 1) - corners.row(run)) * (k / 8.0);
+  for (const auto& [name, p] : std::vector<std::pair<std::string, PointsD>>{{"corners", corners}, {"dense", dense}}) {
+    const GenerateResult r = generate_object(m.vertices, m.faces, block_annotations(m), make_parameterization(p), faces_options());
+    const MeshTopology t = mesh_topology(r.mesh);
+    EXPECT_TRUE(t.watertight) << name << ": boundary " << t.boundary_edges << ", non-manifold " << t.nonmanifold_edges;
+    EXPECT_EQ(t.components, 1u) << name;
+    EXPECT_EQ(count_self_intersections(r.mesh), 0u) << name;
+    EXPECT_NEAR(volume(r.mesh), 17.0, 1e-4) << name;
+    double sharp_length = 0;
+    int other = 0;
+    for (const EdgeTurn& e : edge_turns(r.mesh)) {
+      if (e.turn < 1e-3) continue;
+      if (std::abs(e.turn - 90) < 1e-3) sharp_length += (e.b - e.a).norm();
+      else ++other;
+    }
+    EXPECT_EQ(other, 0) << name << ": edges neither flat nor right-angled";
+    EXPECT_NEAR(sharp_length, 4 * 17 + 2 * 3 + 8, 1e-4) << name;
+    // Face count: the template tiled (head and tail 96, each of the 16 slabs 128 triangles)
+    // plus what the three joint planes split; within 3x the tiling (the target).
+    const int tiled = 2 * 96 + r.counts.repetitions * 128;
+    EXPECT_EQ(r.counts.repetitions, 16) << name;
+    EXPECT_GE(r.mesh.faces.rows(), tiled) << name;
+    EXPECT_LE(r.mesh.faces.rows(), 3 * tiled) << name;
   }
-  EXPECT_EQ(other, 0) << "edges neither flat nor right-angled";
-  EXPECT_NEAR(sharp_length, 4 * 17 + 2 * 3 + 8, 1e-4);
-  // Face count: the template tiled (head and tail 96, each of the 16 slabs 128 triangles) plus
-  // what the three joint planes split; within 3x the tiling (the target).
-  const int tiled = 2 * 96 + r.counts.repetitions * 128;
-  EXPECT_EQ(r.counts.repetitions, 16);
-  EXPECT_GE(r.mesh.faces.rows(), tiled);
-  EXPECT_LE(r.mesh.faces.rows(), 3 * tiled);
 }
 
 TEST(CarryFaces, RefusesWhatItCannotCarry) {

@@ -15,7 +15,7 @@ namespace infermod {
 struct CarriedFaces {
   Mesh mesh;                        ///< one closed, manifold, consistently oriented mesh
   std::int32_t copies = 0;          ///< region copies laid along the axis (head, repeats, tail)
-  std::int32_t pieces = 0;          ///< curve segments that carry a piece of the object
+  std::int32_t pieces = 0;          ///< runs of the curve between bending joints that carry a piece of the object
   std::int32_t cut_triangles = 0;   ///< triangles split by a region, tilt or joint plane
   std::int32_t welded_vertices = 0; ///< vertices merged into a coincident one at a seam
   std::int32_t split_edges = 0;     ///< seam edges split at the other side's vertices (T-junctions)
@@ -28,10 +28,11 @@ struct CarriedFaces {
 /// 2. where the curve's tilt changes along a segment, the copies are cut at planes u = const
 ///    so no triangle spans more than a few degrees of twist (without tilt each segment maps
 ///    rigidly and needs no refinement: the bend is only at the joints);
-/// 3. every segment maps the triangles near its run with its own frame, extended past its ends,
-///    and keeps what lies between the bisection planes of its two end vertices (Algorithm 7's
-///    removal rule; the extension fills the opened outer side of a bend with a miter, where the
-///    samples solid fills it with stretched lines);
+/// 3. every run of the curve between two bending joints (Algorithm 7's joints; collinear
+///    vertices do not cut) maps the triangles near it with its segments' frames, extended past
+///    its ends, and keeps what lies between the bisection planes of its two end joints
+///    (Algorithm 7's removal rule; the extension fills the opened outer side of a bend with a
+///    miter, where the samples solid fills it with stretched lines);
 /// 4. coincident vertices of neighboring pieces are welded and seam edges split at the other
 ///    side's vertices, so the two sides of a joint (and of a copy boundary) share one loop.
 /// Throws Error for a template with interchange parts (not supported by this solid), a
