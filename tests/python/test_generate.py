@@ -129,3 +129,29 @@ def test_annotation_sidecar_round_trip():
     assert core.annotations_to_json(a) == {"axis": "x", "repeat": [1, 2], "interchange": {"s": [[1], [2]]}}
     with pytest.raises(ValueError, match="unknown"):
         core.annotations_from_json({"repaet": []})
+
+
+def test_faces_solid_is_the_exact_mitered_l_and_refuses_what_it_cannot_carry():
+    """solid="faces" along the L (0,0,0) -> (6,0,0) -> (6,6,0): volume = section x length (12),
+    every vertex on the L [0, 6.5] x [-0.5, 0.5] u [5.5, 6.5] x [-0.5, 6] (z in [-0.5, 0.5]), and
+    far fewer faces than the samples solid; interchange parts and a bad mode name are refused."""
+    v, f, a = block()
+    faces = core.GenerateParams(sample_spacing=0.07, node_spacing=0.25, solid="faces")
+    r = core.generate(v, f, L_CURVE, a, params=faces)
+    assert closed_and_oriented(r.faces)
+    assert volume(r.vertices, r.faces) == pytest.approx(12.0, abs=1e-4)
+    p = r.vertices.astype(float)
+
+    def box_sdf(lo, hi):
+        q = np.maximum(np.array(lo) - p, p - np.array(hi))
+        return np.where((q > 0).any(axis=1), np.linalg.norm(np.maximum(q, 0), axis=1), q.max(axis=1))
+
+    sdf = np.minimum(box_sdf([0, -0.5, -0.5], [6.5, 0.5, 0.5]), box_sdf([5.5, -0.5, -0.5], [6.5, 6.0, 0.5]))
+    assert np.abs(sdf).max() < 1e-5
+    rounded = core.generate(v, f, L_CURVE, a, params=COARSE)
+    assert len(r.faces) < len(rounded.faces) / 2
+    pv, pf, pa = pegged()
+    with pytest.raises(core.InfermodError, match="faces solid does not carry interchange parts"):
+        core.generate(pv, pf, L_CURVE, pa, params=faces)
+    with pytest.raises(core.InfermodError, match="solid must be 'samples' or 'faces'"):
+        core.generate(v, f, L_CURVE, a, params=core.GenerateParams(solid="crisp"))
