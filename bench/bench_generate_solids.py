@@ -219,6 +219,7 @@ def main():
             n = r.counts["repetitions"]
             row = measure(solid, r.vertices, r.faces, pts, (ideal_v, ideal_f), probes, rng, s, tiled_faces(v, f, ann, n), n)
             row["curve"] = curve
+            row["solid_stage"] = r.seconds["solid"]
             rows.append(row)
             print(json.dumps(row))
         if bpy is not None:
@@ -231,12 +232,12 @@ def main():
             row["curve"] = curve
             rows.append(row)
             print(json.dumps(row))
-    lines = ["| curve | solid | wall s | faces (x template tiled) | closed | Hausdorff / p99 / mean to the ideal | "
+    lines = ["| curve | solid | wall s (solid stage) | faces (x template tiled) | closed | Hausdorff / p99 / mean to the ideal | "
              "dihedral at corners away from joints: median, worst deviation from 90, share within 5 deg (probes) |",
              "|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append("| %s | %s | %.3f | %d (%.2fx of %d) | %s | %.3g / %.3g / %.3g | %.1f, %.1f, %.0f%% (%d) |" % (
-            r["curve"], r["solid"], r["seconds"], r["faces"], r["face_ratio"], r["tiled_faces"],
+        lines.append("| %s | %s | %.3f%s | %d (%.2fx of %d) | %s | %.3g / %.3g / %.3g | %.1f, %.1f, %.0f%% (%d) |" % (
+            r["curve"], r["solid"], r["seconds"], " (%.3f)" % r["solid_stage"] if "solid_stage" in r else "", r["faces"], r["face_ratio"], r["tiled_faces"],
             "yes" if r["closed"] else "no (%d boundary, %d non-manifold edges)" % (r["boundary"], r["nonmanifold"]),
             r["hausdorff"], r["p99"], r["mean"], r["dihedral_median"], r["dihedral_worst_dev"], 100 * r["within_5deg"],
             r["probes"]))

@@ -79,3 +79,24 @@ def test_errors_name_the_problem(tmp_path, block_files):
     r = run("generate", "--template", obj, "--annotations", side, "--curve", short, "--out", out, ok=False)
     assert r.returncode == 1 and "shorter than one template" in r.stderr
     assert not out.exists()
+
+
+def test_solid_faces_carries_the_template_faces(tmp_path, block_files):
+    """--solid faces: the template's own triangles along the L, closed, with about the tiled
+    template's face count (head and tail 384 triangles, 11 slabs of 512, plus the joint's cuts),
+    far below the samples solid's; an unknown mode is refused by name."""
+    obj, side, _ = block_files
+    curve = tmp_path / "curve.json"
+    curve.write_text(json.dumps({"points": [[0, 0, 0], [6, 0, 0], [6, 6, 0]]}))
+    out, stats = tmp_path / "out.ply", tmp_path / "st.json"
+    r = run("generate", "--template", obj, "--annotations", side, "--curve", curve, "--solid", "faces", "--out", out,
+            "--json", stats)
+    assert "template faces" in r.stdout
+    v, f = core.read_mesh(str(out))[:2]
+    assert core.mesh_quality(v, f, self_intersections=False)["watertight"]
+    tiled = 2 * 384 + 11 * 512
+    assert tiled <= len(f) <= 1.2 * tiled
+    assert json.loads(stats.read_text())["counts"]["cut_triangles"] > 0
+    r = run("generate", "--template", obj, "--annotations", side, "--curve", curve, "--solid", "crisp", "--out", out,
+            ok=False)
+    assert r.returncode != 0 and "--solid" in r.stderr and "crisp" in r.stderr
