@@ -10,8 +10,9 @@ section placed on the bisection plane). Per result:
 - Hausdorff distance (and the 99th percentile of both one-sided distances) between the surfaces,
   from 200k area-weighted samples on each, with Open3D's RaycastingScene;
 - face count over the template tiled along the curve (head + n slabs + tail, its own faces);
-- dihedral angle at the ideal's four corner lines away from joints (farther than the section
-  radius from any vertex where the curve turns by 30 degrees or more, and 0.25 from the ends):
+- dihedral angle at the ideal's four corner lines away from joints (farther than the section's
+  half-diagonal + half its side from any vertex where the curve turns by 30 degrees or more, and
+  the half-diagonal + 0.25 from the ends):
   at each probe, 180 minus the largest normal turn over the mesh edges within 0.1 of it.
 
 Run: .venv/bin/python bench/bench_generate_solids.py [--markdown bench/out/generate_solids.md]
