@@ -87,18 +87,19 @@ TriangleMeshD straightened_copies(const Points& vertices, const Faces& faces, co
 /// Where the result is open or pinched: the curve point nearest the first bad edge.
 void check_closed(const TriangleMeshD& m, const Parameterization& curve) {
   std::unordered_set<std::uint64_t> directed;
-  std::size_t repeated = 0;
-  auto key = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
-  for (const Eigen::Vector3i& f : m.faces)
-    for (int k = 0; k < 3; ++k) repeated += !directed.insert(key(f[k], f[(k + 1) % 3])).second;
-  std::size_t open = 0;
+  std::size_t repeated = 0, open = 0;
   Eigen::Vector3d where = Eigen::Vector3d::Zero();
+  auto key = [](int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); };
+  auto note = [&](const Eigen::Vector3i& f, int k) {
+    if (open + repeated == 1)
+      where = 0.5 * (m.vertices[static_cast<std::size_t>(f[k])] + m.vertices[static_cast<std::size_t>(f[(k + 1) % 3])]);
+  };
   for (const Eigen::Vector3i& f : m.faces)
     for (int k = 0; k < 3; ++k)
-      if (!directed.count(key(f[(k + 1) % 3], f[k]))) {
-        if (open++ == 0)
-          where = 0.5 * (m.vertices[static_cast<std::size_t>(f[k])] + m.vertices[static_cast<std::size_t>(f[(k + 1) % 3])]);
-      }
+      if (!directed.insert(key(f[k], f[(k + 1) % 3])).second) ++repeated, note(f, k);
+  for (const Eigen::Vector3i& f : m.faces)
+    for (int k = 0; k < 3; ++k)
+      if (!directed.count(key(f[(k + 1) % 3], f[k]))) ++open, note(f, k);
   if (open == 0 && repeated == 0) return;
   Eigen::Index nearest = 0;
   (curve.points.rowwise() - where.transpose()).rowwise().squaredNorm().minCoeff(&nearest);
@@ -111,22 +112,26 @@ void check_closed(const TriangleMeshD& m, const Parameterization& curve) {
 
 }  // namespace
 
-CarriedFaces carry_faces(const Points& vertices, const Faces& faces, const ResolvedAnnotations& ra,
-                         const RepetitionPlan& plan, const AxisLayout& layout, const Parameterization& curve) {
-  INFERMOD_CHECK(vertices.rows() > 0 && faces.rows() > 0, "generate: the template mesh is empty");
+void check_carry_faces(const ResolvedAnnotations& ra, const Parameterization& curve) {
   INFERMOD_CHECK(ra.set_names.empty(),
                  "generate: the faces solid does not carry interchange parts (the template has "
                      << ra.set_names.size() << " interchange set(s), the first '" << (ra.set_names.empty() ? "" : ra.set_names[0])
                      << "'); use the samples solid or remove the interchange annotations");
-  const std::int32_t segs = curve.segment_count();
-  INFERMOD_CHECK(segs >= 1, "generate: the curve has no segment");
-  for (std::int32_t s = 0; s < segs; ++s) {
+  INFERMOD_CHECK(curve.segment_count() >= 1, "generate: the curve has no segment");
+  for (std::int32_t s = 0; s < curve.segment_count(); ++s) {
     const double a = curve.tilt[static_cast<std::size_t>(s)], b = curve.tilt[static_cast<std::size_t>(s) + 1];
     INFERMOD_CHECK(std::abs(a - b) <= kTiltEpsilon,
                    "generate: the faces solid needs a curve without twist, but the tilt changes from "
                        << a * 180 / kPi << " to " << b * 180 / kPi << " degrees between curve points " << s << " and "
                        << s + 1 << "; use the samples solid or a constant tilt");
   }
+}
+
+CarriedFaces carry_faces(const Points& vertices, const Faces& faces, const ResolvedAnnotations& ra,
+                         const RepetitionPlan& plan, const AxisLayout& layout, const Parameterization& curve) {
+  INFERMOD_CHECK(vertices.rows() > 0 && faces.rows() > 0, "generate: the template mesh is empty");
+  check_carry_faces(ra, curve);
+  const std::int32_t segs = curve.segment_count();
   CarriedFaces out;
   const double scale = std::max(
       {1.0, curve.points.cwiseAbs().maxCoeff(), static_cast<double>(vertices.cwiseAbs().maxCoeff())});

@@ -268,11 +268,8 @@ GenerateResult generate_object(const Points& vertices, const Faces& faces, const
 
   // Setup (Ch. IV B.1): annotations, surface samples, patches, neighbor graph.
   const ResolvedAnnotations ra = resolve_annotations(vertices, faces, annotations);
-  // Refused before any work: the faces solid cannot place swapped parts (no silent fallback).
-  INFERMOD_CHECK(!(o.build_mesh && o.solid == GenerateSolid::Faces && !ra.set_names.empty()),
-                 "generate: the faces solid does not carry interchange parts (the template has "
-                     << ra.set_names.size() << " interchange set(s), the first '" << ra.set_names[0]
-                     << "'); use the samples solid or remove the interchange annotations");
+  // Refused before any work, with no silent fallback to the samples solid.
+  if (o.build_mesh && o.solid == GenerateSolid::Faces) check_carry_faces(ra, curve);
   const SurfaceMesh sm = build_surface_mesh(vertices, faces);
   const PatchGraphOptions go = patch_graph_options(o, sm.diagonal);
   const PatchGraph graph = build_patch_graph(sm, ra, go);

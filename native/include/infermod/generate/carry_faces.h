@@ -35,10 +35,16 @@ struct CarriedFaces {
 ///    miter, where the samples solid fills it with stretched lines);
 /// 4. coincident vertices of neighboring pieces are welded and seam edges split at the other
 ///    side's vertices, so the two sides of a joint (and of a copy boundary) share one loop.
-/// Throws Error for a template with interchange parts (not supported by this solid), a
-/// template whose cross-sections at the seams differ so the result is not closed (the error
-/// names the open edges' place), or bad input.
+/// Throws Error for what check_carry_faces refuses, a template whose cross-sections at the
+/// seams differ so the result is not closed (the error names the open edges' place), or bad
+/// input.
 CarriedFaces carry_faces(const Points& vertices, const Faces& faces, const ResolvedAnnotations& annotations,
                          const RepetitionPlan& plan, const AxisLayout& layout, const Parameterization& curve);
+
+/// What carry_faces refuses before any work: a template with interchange parts (swapped parts'
+/// faces would need their rims stitched to the hole they fill) and a curve whose tilt changes
+/// along a segment (a twist the rigid per-segment mapping cannot follow). Throws Error naming
+/// the set or the curve points, suggesting the samples solid.
+void check_carry_faces(const ResolvedAnnotations& annotations, const Parameterization& curve);
 
 }  // namespace infermod
