@@ -75,4 +75,21 @@ inline Annotations block_annotations(const Mesh& m) {
   return a;
 }
 
+/// The block with two interchangeable patches on its top face, one per half of the repeat slab
+/// (the set is named "top").
+inline Annotations pegged_block_annotations(const Mesh& m) {
+  Annotations a = block_annotations(m);
+  InterchangeSet s;
+  s.name = "top";
+  auto patch = [&](float x0) {
+    return vertices_where(m, [x0](const Eigen::Vector3f& p) {
+      return p.z() > 1 - 1e-5f && p.x() >= x0 - 1e-5f && p.x() <= x0 + 0.25f + 1e-5f && p.y() >= 0.25f - 1e-5f &&
+             p.y() <= 0.75f + 1e-5f;
+    });
+  };
+  s.parts = {patch(0.5f), patch(1.0f)};
+  a.interchange.push_back(s);
+  return a;
+}
+
 }  // namespace infermod::test

@@ -201,17 +201,7 @@ TEST(CarryFaces, RefusesWhatItCannotCarry) {
   const Mesh m = block_template();
   const Parameterization bent = make_parameterization(pts({{0, 0, 0}, {5, 0, 0}, {5, 4, 0}}));
   // Interchange parts: refused before any work, naming the set.
-  Annotations pegged = block_annotations(m);
-  InterchangeSet s;
-  s.name = "top";
-  auto patch = [&](float x0) {
-    return vertices_where(m, [x0](const Eigen::Vector3f& p) {
-      return p.z() > 1 - 1e-5f && p.x() >= x0 - 1e-5f && p.x() <= x0 + 0.25f + 1e-5f && p.y() >= 0.25f - 1e-5f &&
-             p.y() <= 0.75f + 1e-5f;
-    });
-  };
-  s.parts = {patch(0.5f), patch(1.0f)};
-  pegged.interchange.push_back(s);
+  const Annotations pegged = test::pegged_block_annotations(m);
   EXPECT_NE(error_of([&] { generate_object(m.vertices, m.faces, pegged, bent, faces_options()); })
                 .find("faces solid does not carry interchange parts (the template has 1 interchange set(s), the first 'top')"),
             std::string::npos);

@@ -280,25 +280,10 @@ TEST(GenerateObject, ClosedSolidAlongHilbertTurtleAndBentPolyline) {
   }
 }
 
-/// The block with two interchangeable patches on its top face, one per half of the repeat slab.
-Annotations pegged(const Mesh& m) {
-  Annotations a = block_annotations(m);
-  InterchangeSet s;
-  s.name = "top";
-  auto patch = [&](float x0) {
-    return vertices_where(m, [x0](const Eigen::Vector3f& p) {
-      return p.z() > 1 - 1e-5f && p.x() >= x0 - 1e-5f && p.x() <= x0 + 0.25f + 1e-5f && p.y() >= 0.25f - 1e-5f &&
-             p.y() <= 0.75f + 1e-5f;
-    });
-  };
-  s.parts = {patch(0.5f), patch(1.0f)};
-  a.interchange.push_back(s);
-  return a;
-}
 
 TEST(GenerateObject, SameSeedBitIdenticalDifferentSeedsDifferentPicks) {
   const Mesh m = block_template();
-  const Annotations a = pegged(m);
+  const Annotations a = test::pegged_block_annotations(m);
   const Parameterization c = make_parameterization(pts({{0, 0, 0}, {7, 0, 0}, {7, 5, 0}}));
   GenerateOptions o = coarse();
   o.sample_spacing = 0.08;
