@@ -4,8 +4,10 @@
 #include <array>
 #include <functional>
 #include <map>
+#include <string>
 #include <vector>
 
+#include "infermod/base/error.h"
 #include "infermod/generate/annotations.h"
 #include "infermod/geometry/mesh.h"
 
@@ -56,6 +58,16 @@ inline Mesh lattice_box(Eigen::Vector3d size, std::array<int, 3> n,
   m.faces.resize(static_cast<Eigen::Index>(faces.size()), 3);
   for (std::size_t i = 0; i < faces.size(); ++i) m.faces.row(static_cast<Eigen::Index>(i)) = faces[i].transpose();
   return m;
+}
+
+/// The message of the infermod::Error f throws, or "" when it throws none.
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 /// Vertex ids whose position satisfies pred.

@@ -20,6 +20,7 @@ namespace {
 using test::block_annotations;
 using test::block_template;
 using test::lattice_box;
+using test::error_of;
 using test::vertices_where;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -78,15 +79,6 @@ std::vector<EdgeTurn> edge_turns(const Mesh& m) {
     out.push_back(t);
   }
   return out;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

@@ -19,6 +19,7 @@ namespace {
 using test::block_annotations;
 using test::block_template;
 using test::lattice_box;
+using test::error_of;
 using test::vertices_where;
 
 PointsD pts(std::initializer_list<std::array<double, 3>> p) {
@@ -35,15 +36,6 @@ GenerateOptions coarse() {
   o.node_spacing = 0.25;
   o.mesh.min_component_volume_fraction = 0.0;  // keep every component: an interior shell would show
   return o;
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 void expect_closed_solid(const Mesh& m, const std::string& what) {
