@@ -69,6 +69,8 @@ float parse_header_float(const std::string& path, std::size_t line, std::string_
   return v;
 }
 
+constexpr std::size_t kMaxFieldCount = std::size_t{1} << 20;
+
 void check_field_types(const std::string& path, const PcdHeader& h) {
   for (const auto& f : h.fields) {
     const bool ok = f.type == 'F' ? (f.size == 4 || f.size == 8)
@@ -76,6 +78,10 @@ void check_field_types(const std::string& path, const PcdHeader& h) {
     INFERMOD_CHECK(ok, path << ": field '" << printable(f.name) << "' has TYPE " << f.type << " SIZE " << f.size
                             << "; expected TYPE F with SIZE 4 or 8, or TYPE I/U with SIZE 1, 2, 4 or 8");
     INFERMOD_CHECK(f.count >= 1, path << ": field '" << printable(f.name) << "' has COUNT 0");
+    // Descriptor fields hold a few hundred values (SHOT: 352); a count far beyond any would only
+    // make the reader lay out columns for values the file cannot hold.
+    INFERMOD_CHECK(f.count <= kMaxFieldCount, path << ": field '" << printable(f.name) << "' has COUNT " << f.count
+                                                   << "; at most " << kMaxFieldCount << " values per field are read");
   }
 }
 

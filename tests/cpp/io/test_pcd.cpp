@@ -177,6 +177,11 @@ TEST(PcdErrors, HeaderProblemsAreNamed) {
                   "SIZE has 2 entries for 3 FIELDS");
   EXPECT_CONTAINS(read_error(write_bytes("3.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\nDATA ascii\n")),
                   "COUNT has 2 entries");
+  // Found by fuzz_pcd: an unused field of COUNT 1888888888888888888 made the ASCII reader lay out
+  // that many columns (minutes, then out of memory) instead of refusing it.
+  EXPECT_CONTAINS(read_error(write_bytes("3b.pcd", "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1888888888888888888\n"
+                                                   "WIDTH 1\nHEIGHT 1\nDATA ascii\n0 0 0 1\n")),
+                  "field 'rgb' has COUNT 1888888888888888888; at most 1048576 values per field are read");
   EXPECT_CONTAINS(read_error(write_bytes("4.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\nPOINTS 3\nDATA ascii\n")),
                   "POINTS 3 differs from WIDTH 2 x HEIGHT 2");
   EXPECT_CONTAINS(read_error(write_bytes("5.pcd", "FIELDS x y w\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nDATA ascii\n1 2 3\n")),
