@@ -29,6 +29,13 @@ find_package(nlohmann_json 3 REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 
+# Precompiled headers (per target, INFERMOD_COMMON_PCH plus each target's heavy headers): Eigen,
+# the standard library, CLI11, pybind11 and GoogleTest are parsed once per target instead of once
+# per source file, the larger part of a fresh build (CI builds from scratch). Every source still
+# includes what it uses, so the build is the same with the option off.
+option(INFERMOD_PRECOMPILED_HEADERS "Precompile the headers most sources include" ON)
+set(INFERMOD_COMMON_PCH <algorithm> <cmath> <memory> <optional> <string> <vector> <Eigen/Core> <Eigen/Geometry>)
+
 add_subdirectory(native)
 
 if(INFERMOD_BUILD_TESTS)

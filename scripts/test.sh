@@ -6,7 +6,13 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 status=0
-run() { echo; echo "== $1"; shift; "$@" || status=1; }
+run() {
+  local name=$1 start=$SECONDS
+  shift
+  echo; echo "== $name"
+  "$@" || status=1
+  echo "== $name: $((SECONDS - start)) s"
+}
 
 run "C++ core (ctest)" ctest --test-dir build --output-on-failure -j2
 run "Python binding (pytest)" .venv/bin/python -m pytest -q tests/python
