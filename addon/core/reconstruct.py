@@ -147,6 +147,9 @@ class FoundObject:
     #: fraction of the posed template's surface visible from the scan's viewpoint that cloud points
     #: support (the whole surface's, i.e. coverage, when the cloud has no viewpoint)
     supported_share: float = 0.0
+    #: RMS distance of the points it explains to its posed template surface (cloud units; the
+    #: core measures it as its verification does, against the template's dense samples)
+    fit_rms: float = 0.0
     removed_points: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))  #: cloud indices it explains
     scale: float = 1.0  #: the pose's uniform scale
     vertices: Optional[np.ndarray] = None  #: (V, 3) float32 closed solid in cloud coordinates, when built

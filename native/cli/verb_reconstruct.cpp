@@ -149,7 +149,7 @@ void print_run(const ReconstructResult& r) {
   std::printf("search      %9zu seeds   %7.3f s  (%zu hypotheses, %zu failed structure, %zu failed verification, %zu repeats skipped, %d tolerance steps: %s)\n",
               s.seeds, t.search, s.hypotheses, s.structure_failures, s.verification_failures, s.repeats, s.tolerance_steps, s.stop_reason.c_str());
   std::printf("structure                     %7.3f s\n", t.structure);
-  std::printf("competition                   %7.3f s\n", t.challenge);
+  std::printf("competition                   %7.3f s  (%zu objects half-turned to fit the side the scanner saw)\n", t.challenge, s.turns);
   std::printf("sweep       %9zu objects %7.3f s  (%zu point-pair voting passes over leftover clusters)\n", s.sweep_objects, t.sweep, s.sweep_clusters);
   std::printf("solids      %9zu objects %7.3f s\n", r.objects.size(), t.solids);
   for (std::size_t i = 0; i < r.objects.size(); ++i) {

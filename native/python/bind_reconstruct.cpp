@@ -291,10 +291,8 @@ class Reconstructor {
     d["patches_contradicted"] = o.patches_contradicted;
     d["removed_points"] = array_from_indices(Indices(o.removed_points));
     d["coverage"] = o.verification.coverage;
-    // The share of the surface the scanner could see that the scan supports; the whole surface
-    // when there is no viewpoint to judge visibility from.
-    const Verification& v = o.verification;
-    d["supported_share"] = v.visibility_tested > 0 ? v.visible_coverage() : v.coverage;
+    d["supported_share"] = o.verification.supported_share();
+    d["fit_rms"] = o.fit_rms;
     d["solid"] = solid_tuple(o.solid);
     d["solid_error"] = o.solid_error;
     return d;

@@ -97,6 +97,10 @@ def test_noise_is_measured_and_allowed_for(tmp_path, templates):
     assert len(r.objects) == len(scene.INSTANCES)
     for ti, fi, err, _ in scene.match_found([(o.template, o.pose) for o in r.objects]):
         assert fi is not None and err < 0.1, "truth object %d: %s" % (ti, "not found" if fi is None else "%.3f off" % err)
+    # The fit RMS of each object's points reads the scanner's noise (8 mm - 1 cm per coordinate;
+    # the points it takes lie within its removal distance, so their spread is somewhat cut off).
+    for o in r.objects:
+        assert 0.003 < o.fit_rms < 0.015, (o.template, o.fit_rms)
     clean = core.reconstruct(noisy, templates, options=core.ReconstructOptions(build_solids=False, noise=0.0))
     assert clean.stats["noise"] == 0.0 and len(clean.objects) < len(scene.INSTANCES)
 

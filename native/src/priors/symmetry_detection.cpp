@@ -195,6 +195,22 @@ std::vector<Eigen::Vector3d> perpendicular_flips(const SurfaceMatch& match, cons
 
 }  // namespace
 
+Eigen::Matrix3d surface_principal_axes(const Points& vertices, const Faces& faces, const Eigen::Vector3d& center) {
+  // The integral of x x^T over a triangle of area A is A / 12 (sum v v^T + (sum v)(sum v)^T).
+  Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    Eigen::Vector3d v[3], sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      v[k] = vertices.row(faces(f, k)).transpose().cast<double>() - center;
+      sum += v[k], outer += v[k] * v[k].transpose();
+    }
+    const double area = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).norm();
+    moment += area / 12.0 * (outer + sum * sum.transpose());
+  }
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(moment).eigenvectors();
+}
+
 Symmetries detect_symmetries(const Points& vertices, const Faces& faces, const SymmetryOptions& o) {
   INFERMOD_CHECK(vertices.rows() > 0 && faces.rows() > 0, "detect_symmetries: the mesh is empty");
   INFERMOD_CHECK(o.samples >= 100, "detect_symmetries: samples must be >= 100, got " << o.samples);
@@ -204,8 +220,7 @@ Symmetries detect_symmetries(const Points& vertices, const Faces& faces, const S
   const SurfaceMesh mesh = build_surface_mesh(vertices, faces);
   INFERMOD_CHECK(mesh.total_area > 0, "detect_symmetries: the mesh has no area");
 
-  // Center and second moments of the surface, exact per triangle: the integral of x x^T over a
-  // triangle of area A is A / 12 (sum v v^T + (sum v)(sum v)^T).
+  // The center of the surface, exact per triangle.
   Symmetries s;
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (std::int32_t f = 0; f < mesh.face_count(); ++f) {
@@ -214,16 +229,6 @@ Symmetries detect_symmetries(const Points& vertices, const Faces& faces, const S
     c += mesh.face_areas[f] * sum / 3.0;
   }
   s.center = c / mesh.total_area;
-  Eigen::Matrix3d moment = Eigen::Matrix3d::Zero();
-  for (std::int32_t f = 0; f < mesh.face_count(); ++f) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d v = vertices.row(faces(f, k)).transpose().cast<double>() - s.center;
-      sum += v, outer += v * v.transpose();
-    }
-    moment += mesh.face_areas[f] / 12.0 * (outer + sum * sum.transpose());
-  }
   double r = 0;
   for (Eigen::Index i = 0; i < vertices.rows(); ++i) r = std::max(r, (vertices.row(i).transpose().cast<double>() - s.center).norm());
   s.extent = 2 * r;
@@ -231,8 +236,8 @@ Symmetries detect_symmetries(const Points& vertices, const Faces& faces, const S
 
   const SurfaceMatch match(mesh, o, s.center, s.extent);
   std::vector<Eigen::Vector3d> axes;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(moment);
-  for (int k = 0; k < 3; ++k) add_axis(axes, eig.eigenvectors().col(k));
+  const Eigen::Matrix3d principal = surface_principal_axes(vertices, faces, s.center);
+  for (int k = 0; k < 3; ++k) add_axis(axes, principal.col(k));
   for (const auto& n : dominant_normals(mesh)) add_axis(axes, n);
 
   // Continuous axes first: five unrelated angles all passing leave no discrete order <= 12.
@@ -271,7 +276,7 @@ Symmetries detect_symmetries(const Points& vertices, const Faces& faces, const S
       break;  // k passing implies its divisors
     }
   }
-  if (best_order == 1) s.axis = eig.eigenvectors().col(0);
+  if (best_order == 1) s.axis = principal.col(0);
   for (const auto& d : perpendicular_flips(match, s.axis, axes, s.tests))
     if (!contains(s.discrete, turn(d, kPi))) s.discrete.push_back(turn(d, kPi));
 

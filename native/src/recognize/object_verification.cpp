@@ -103,6 +103,21 @@ Verification verify_object(const CloudView& cloud, const TemplateModel& model, c
   return v;
 }
 
+double fit_rms(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, const Indices& points) {
+  if (points.empty()) return 0.0;
+  const Similarity inv = pose.inverse();
+  Indices nn;
+  std::vector<float> d2;
+  double sum = 0.0;
+  for (const std::int32_t i : points) {
+    const Eigen::Vector3d q = inv.apply(cloud.positions.row(i).cast<double>().transpose());
+    model.dense_tree->knn(q.cast<float>(), 1, nn, d2);
+    const double d = surface_distance(model, q - model.dense.row(nn[0]).transpose(), model.dense_normals.row(nn[0]).transpose()) * pose.scale;
+    sum += d * d;
+  }
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
 Indices points_near_posed_template(const CloudView& cloud, const TemplateModel& model, const Similarity& pose,
                                    double distance, double cos_normal) {
   const Similarity inv = pose.inverse();

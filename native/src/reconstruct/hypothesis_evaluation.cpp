@@ -92,6 +92,15 @@ void count_outcome(Outcome outcome, ReconstructStats& stats) {
   }
 }
 
+IcpOptions object_icp_options(const SceneView& scene, double delta) {
+  const StructureStageOptions& o = scene.options().structure;
+  IcpOptions icp = walk_options(scene, delta).icp;
+  icp.iterations = o.object_icp_iterations;
+  icp.initial_max_distance = scene.wide(o.icp_initial_fraction * delta);
+  icp.initial_iterations = o.object_icp_iterations / kObjectInitialDivisor;
+  return icp;
+}
+
 StartPose start_pose(const SceneView& scene, const Hypothesis& h, double beat_quality) {
   StartPose st;
   const StructureStageOptions& o = scene.options().structure;
@@ -161,10 +170,7 @@ Attempt finish_hypothesis(const SceneView& scene, const Hypothesis& h, const Sta
   if (!h.voted && s.fitted < o.min_fitted_patches) return at;
   ObjectPoseOptions po;
   po.estimate_scale = o.estimate_scale;
-  po.icp = so.icp;
-  po.icp.iterations = o.object_icp_iterations;
-  po.icp.initial_max_distance = scene.wide(o.icp_initial_fraction * delta);
-  po.icp.initial_iterations = o.object_icp_iterations / kObjectInitialDivisor;
+  po.icp = object_icp_options(scene, delta);
   ObjectPose pose = estimate_object_pose(scene.cloud, model, s, h.scale, po);
   // The walk's patch centers can pull the pose off when few patches had data; keep the coarse
   // pose when the cloud supports it better.

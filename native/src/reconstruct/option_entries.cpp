@@ -151,6 +151,8 @@ std::vector<Entry> compete_entries() {
       real("compete.same_place_fraction", FIELD(compete.same_place_fraction), above(0), "two candidates share a place when their centers lie within this fraction of the larger diameter"),
       real("compete.shared_points_fraction", FIELD(compete.shared_points_fraction), closed(0, 1), "... or when one takes this share of the other's points"),
       real("compete.better_factor", FIELD(compete.better_factor), at_least(1), "a rival replaces the candidate when it ranks this many times higher"),
+      flag("compete.half_turns", FIELD(compete.half_turns), "with a viewpoint, try the candidate's half turns about its template's axes (turn_choice.h; off: docs/reconstruct.md)"),
+      real("compete.turn_margin", FIELD(compete.turn_margin), closed(0, 1), "... and keep one that covers this much more of what the scanner could see"),
   };
 }
 

@@ -11,6 +11,7 @@
 #include "infermod/reconstruct/hypothesis_evaluation.h"
 #include "infermod/reconstruct/reconstruct_result.h"
 #include "infermod/reconstruct/rival_challenge.h"
+#include "infermod/reconstruct/turn_choice.h"
 #include "infermod/reconstruct/scene_view.h"
 
 namespace infermod {
@@ -173,7 +174,8 @@ std::optional<ReconstructedObject> PointPairSweep::best_voted(const SceneView& s
   ReconstructedObject best = std::move(*attempts[passed.front()].object);
   const SweepChallenge when = scene.options().sweep.challenge;
   if (when == SweepChallenge::Always || (when == SweepChallenge::Noisy && scene.noisy())) best = challenge(scene, std::move(best));
-  best = polished(scene, std::move(best));
+  best = polished(scene, choose_turn(scene, std::move(best)));
+  stats.turns += best.turned;
   best.found_by = "point pairs";
   ++stats.sweep_objects;
   return best;

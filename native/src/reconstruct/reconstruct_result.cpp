@@ -14,6 +14,7 @@ ResultFields stat_fields(const ReconstructStats& s) {
           {"verification_failures", count(s.verification_failures)},
           {"duplicates", count(s.duplicates)},
           {"repeats", count(s.repeats)},
+          {"turns", count(s.turns)},
           {"rejected", count(s.rejected)},
           {"sweep_clusters", count(s.sweep_clusters)},
           {"sweep_objects", count(s.sweep_objects)},

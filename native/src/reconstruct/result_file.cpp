@@ -11,12 +11,15 @@ namespace {
 ResultFields object_details(const ReconstructedObject& o) {
   const Verification& v = o.verification;
   ResultFields d = {{"found_by", o.found_by},
+                    {"turned", o.turned},
                     {"root_score", o.root_score},
                     {"ring_score", o.ring_score},
                     {"patches_fitted", std::int64_t{o.patches_fitted}},
                     {"patches_inferred", std::int64_t{o.patches_inferred}},
                     {"patches_contradicted", std::int64_t{o.patches_contradicted}},
                     {"points", static_cast<std::int64_t>(o.removed_points.size())},
+                    {"fit_rms", o.fit_rms},
+                    {"supported_share", v.supported_share()},
                     {"coverage", v.coverage},
                     {"purity", v.purity()},
                     {"explained", std::int64_t{v.explained}},

@@ -12,6 +12,7 @@
 #include "infermod/reconstruct/hypothesis_evaluation.h"
 #include "infermod/reconstruct/point_pair_sweep.h"
 #include "infermod/reconstruct/rival_challenge.h"
+#include "infermod/reconstruct/turn_choice.h"
 #include "infermod/reconstruct/scene_view.h"
 #include "infermod/reconstruct/seed_search.h"
 
@@ -142,7 +143,9 @@ struct SceneLoop::State {
   }
 
   std::optional<ReconstructedObject> handed_out(std::optional<ReconstructedObject> obj) const {
-    if (obj) obj->removed_points = prepared.thinning.to_input(obj->removed_points);
+    if (!obj) return obj;
+    obj->fit_rms = fit_rms(view().cloud, models[static_cast<std::size_t>(obj->model)], obj->pose, obj->removed_points);
+    obj->removed_points = prepared.thinning.to_input(obj->removed_points);
     return obj;
   }
 
@@ -204,7 +207,8 @@ struct SceneLoop::State {
       for (std::size_t r = batch.size(); r-- > 0;)
         if (r != best && attempts[r].outcome == Outcome::Kept) search.requeue_front(batch[r]);
       const auto tc = Clock::now();
-      ReconstructedObject winner = polished(scene, challenge(scene, std::move(*attempts[best].object)));
+      ReconstructedObject winner = polished(scene, choose_turn(scene, challenge(scene, std::move(*attempts[best].object))));
+      stats.turns += winner.turned;
       timings.challenge += since(tc);
       return winner;
     }

@@ -131,6 +131,28 @@ TEST(ObjectVerification, PoseAwayFromTheCloudExplainsNothing) {
   EXPECT_EQ(v.purity(), 0.0);
 }
 
+TEST(ObjectVerification, FitRmsIsTheRmsOfTheKnownOffsets) {
+  // One face sampled 2 mm outside the surface, another 1 mm inside: the RMS is sqrt(2.5) mm
+  // when both grids hold as many points. The same points under a pose of twice the size lie
+  // twice as far in cloud units.
+  for (const double scale : {1.0, 2.0}) {
+    Similarity pose = test::tilted_pose();
+    pose.scale = scale;
+    test::TestCloud cloud;
+    const test::OrientedPoints out = test::box_face_grid(kBoxLo, kBoxHi, 5, kSpacing, kInset, -0.002);
+    const test::OrientedPoints in = test::box_face_grid(kBoxLo, kBoxHi, 3, kSpacing, kInset, 0.001);
+    cloud.add(out, pose);
+    cloud.add(in, pose);
+    Indices all(static_cast<std::size_t>(cloud.size()));
+    for (std::int32_t i = 0; i < cloud.size(); ++i) all[static_cast<std::size_t>(i)] = i;
+    const double n_out = static_cast<double>(out.size()), n_in = static_cast<double>(in.size());
+    const double expected = scale * std::sqrt((n_out * 4e-6 + n_in * 1e-6) / (n_out + n_in));
+    EXPECT_NEAR(fit_rms(cloud.view(), box_model(), pose, all), expected, 1e-4 * scale) << "scale " << scale;
+  }
+  VerificationScene s = verification_scene();
+  EXPECT_EQ(fit_rms(s.cloud.view(), box_model(), s.pose, {}), 0.0);
+}
+
 TEST(ObjectVerification, RejectsZeroDistances) {
   VerificationScene s = verification_scene();
   VerificationOptions o = options();

@@ -39,6 +39,7 @@ ReconstructResult hand_made_result() {
   box.verification.in_box = 520;
   box.verification.violations = 2;
   box.verification.coverage = 0.4;
+  box.fit_rms = 0.0012;
   box.removed_points = {4, 5, 6, 7, 8, 9, 10, 11, 12, 13};
   ObjectSolid solid;
   solid.mesh = test::box_mesh(Eigen::Vector3f(0.1f, 0.2f, 0.3f), Eigen::Vector3f(0.4f, 0.5f, 0.7f));
@@ -166,6 +167,9 @@ TEST(ResultFile, WrittenRunReadsBackAsItWasFilledIn) {
   expect_field(box, "explained", std::int64_t{500});
   expect_field(box, "violations", std::int64_t{2});
   expect_field(box, "coverage", 0.4);
+  expect_field(box, "fit_rms", 0.0012);
+  expect_field(box, "supported_share", 0.4);  // no viewpoint: the whole surface's coverage
+  expect_field(box, "turned", false);
   expect_field(box, "purity", 500.0 / 520.0);
   expect_field(box, "solid_source", std::string("patches"));
   EXPECT_EQ(find_field(box, "solid_error"), nullptr);

@@ -15,30 +15,9 @@
 namespace infermod {
 namespace {
 
-/// A prism of a counter-clockwise (x, z) profile extruded along y, outward wound; the caps are
-/// fanned from vertex 0 (which must see every other vertex).
-Mesh prism_mesh(const std::vector<Eigen::Vector2f>& profile, float depth) {
-  const int n = static_cast<int>(profile.size());
-  Mesh m;
-  m.vertices.resize(2 * n, 3);
-  for (int i = 0; i < n; ++i) {
-    m.vertices.row(i) << profile[static_cast<std::size_t>(i)].x(), -depth / 2, profile[static_cast<std::size_t>(i)].y();
-    m.vertices.row(n + i) << profile[static_cast<std::size_t>(i)].x(), depth / 2, profile[static_cast<std::size_t>(i)].y();
-  }
-  std::vector<Eigen::Vector3i> f;
-  for (int i = 0; i < n; ++i) {
-    const int j = (i + 1) % n;
-    f.push_back({i, n + j, j}), f.push_back({i, n + i, n + j});
-  }
-  for (int i = 1; i < n - 1; ++i) f.push_back({0, i, i + 1}), f.push_back({n, n + i + 1, n + i});
-  m.faces.resize(static_cast<Eigen::Index>(f.size()), 3);
-  for (std::size_t k = 0; k < f.size(); ++k) m.faces.row(static_cast<Eigen::Index>(k)) = f[k].transpose();
-  return m;
-}
-
-Mesh box_template() { return prism_mesh({{-0.1f, 0}, {0.1f, 0}, {0.1f, 0.08f}, {-0.1f, 0.08f}}, 0.12f); }
+Mesh box_template() { return test::prism_mesh({{-0.1f, 0}, {0.1f, 0}, {0.1f, 0.08f}, {-0.1f, 0.08f}}, 0.12f); }
 Mesh notched_template() {
-  return prism_mesh({{0.04f, 0.04f}, {0.04f, 0.08f}, {-0.1f, 0.08f}, {-0.1f, 0}, {0.1f, 0}, {0.1f, 0.04f}}, 0.12f);
+  return test::prism_mesh({{0.04f, 0.04f}, {0.04f, 0.08f}, {-0.1f, 0.08f}, {-0.1f, 0}, {0.1f, 0}, {0.1f, 0.04f}}, 0.12f);
 }
 
 /// A tube of radius r bent along an arc of radius R over `sweep` radians, lying on the floor

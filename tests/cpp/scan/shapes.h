@@ -1,6 +1,7 @@
 #pragma once
 // Closed analytic meshes for the scan and eval tests.
 #include <cmath>
+#include <vector>
 
 #include "infermod/geometry/mesh.h"
 
@@ -41,6 +42,27 @@ inline Mesh cylinder_mesh(float r, float h, int n = 64) {
     m.faces.row(4 * i + 2) << 2 * n, j, i;
     m.faces.row(4 * i + 3) << 2 * n + 1, n + i, n + j;
   }
+  return m;
+}
+
+/// A prism of a counter-clockwise (x, z) profile extruded along y, outward wound; the caps are
+/// fanned from vertex 0 (which must see every other vertex).
+inline Mesh prism_mesh(const std::vector<Eigen::Vector2f>& profile, float depth) {
+  const int n = static_cast<int>(profile.size());
+  Mesh m;
+  m.vertices.resize(2 * n, 3);
+  for (int i = 0; i < n; ++i) {
+    m.vertices.row(i) << profile[static_cast<std::size_t>(i)].x(), -depth / 2, profile[static_cast<std::size_t>(i)].y();
+    m.vertices.row(n + i) << profile[static_cast<std::size_t>(i)].x(), depth / 2, profile[static_cast<std::size_t>(i)].y();
+  }
+  std::vector<Eigen::Vector3i> f;
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    f.push_back({i, n + j, j}), f.push_back({i, n + i, n + j});
+  }
+  for (int i = 1; i < n - 1; ++i) f.push_back({0, i, i + 1}), f.push_back({n, n + i + 1, n + i});
+  m.faces.resize(static_cast<Eigen::Index>(f.size()), 3);
+  for (std::size_t k = 0; k < f.size(); ++k) m.faces.row(static_cast<Eigen::Index>(k)) = f[k].transpose();
   return m;
 }
 

@@ -57,6 +57,10 @@ struct Symmetries {
 /// spherical. Throws Error for an empty mesh, a mesh without area, or bad options.
 Symmetries detect_symmetries(const Points& vertices, const Faces& faces, const SymmetryOptions& options = {});
 
+/// The principal axes of a mesh's surface about center (columns, unit, smallest second moment
+/// first), from its area-weighted second moments, exact per triangle.
+Eigen::Matrix3d surface_principal_axes(const Points& vertices, const Faces& faces, const Eigen::Vector3d& center);
+
 /// Every element of the symmetry set as a rotation about the center, with continuous axes
 /// sampled every 360 / steps degrees (steps >= 1; ignored without a continuous axis). A
 /// spherical set gives its discrete part only.

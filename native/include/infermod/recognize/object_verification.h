@@ -44,6 +44,9 @@ struct Verification {
   /// the ones the scanner looked through (it observed a surface behind them).
   std::int32_t visibility_tested = 0, visible = 0, visible_covered = 0, seen_through = 0;
   double visible_coverage() const { return visible ? static_cast<double>(visible_covered) / visible : 0.0; }
+  /// The share of what the scanner could see of the posed template that the cloud supports:
+  /// visible_coverage with a viewpoint, coverage of the whole surface without one.
+  double supported_share() const { return visibility_tested > 0 ? visible_coverage() : coverage; }
   /// explained / in_box, at most 1 (explained also counts points just outside the box, within
   /// the fit distance): a wrong template laid over part of another object leaves most of the
   /// points around it unexplained.
@@ -58,6 +61,10 @@ struct Verification {
 /// outward normal. Thread-safe.
 Verification verify_object(const CloudView& cloud, const TemplateModel& model, const Similarity& pose,
                            const VerificationOptions& options);
+
+/// RMS distance of the cloud points (indices) to the posed template's surface, measured as the
+/// verification measures it (nearest dense sample and its tangent plane); length. 0 for no points.
+double fit_rms(const CloudView& cloud, const TemplateModel& model, const Similarity& pose, const Indices& points);
 
 /// Active cloud points within `distance` of the posed template surface (nearest dense sample),
 /// optionally also requiring agreeing normals (cos_normal > -1).

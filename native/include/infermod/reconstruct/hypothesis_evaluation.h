@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "infermod/recognize/hypothesis_search.h"
+#include "infermod/recognize/icp_refine.h"
 #include "infermod/recognize/point_pair_voting.h"
 #include "infermod/reconstruct/reconstructed_object.h"
 
@@ -35,6 +36,9 @@ struct StructureStageOptions {
   int object_icp_iterations = 15;     ///< whole-template ICP after the patch-center fit; 0 = none
   bool estimate_scale = false;        ///< refine each object's scale (else the matched sphere's)
 };
+
+/// The whole-template ICP after the walk, for an instance of support radius delta.
+IcpOptions object_icp_options(const SceneView& scene, double delta);
 
 /// Where a hypothesis's walk would start: the root fit, the whole-template ICP and the checks
 /// before the walk (ok false when one fails). quality is the quick verification's (-inf when

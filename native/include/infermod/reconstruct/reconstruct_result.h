@@ -19,6 +19,7 @@ struct ReconstructStats {
   std::size_t verification_failures = 0;
   std::size_t duplicates = 0;
   std::size_t repeats = 0;             ///< hypotheses skipped: one starting at the same pose had failed
+  std::size_t turns = 0;               ///< objects kept half-turned from their first pose (turn_choice.h)
   std::size_t rejected = 0;            ///< rejected by the caller (step mode)
   std::size_t sweep_clusters = 0;      ///< voting passes of the sweep over clusters of leftover points
   std::size_t sweep_objects = 0;       ///< objects the sweep found

@@ -19,6 +19,8 @@ struct ReconstructedObject {
   double root_score = 0.0, ring_score = 0.0;
   std::int32_t patches_fitted = 0, patches_inferred = 0, patches_contradicted = 0;
   Verification verification;
+  double fit_rms = 0.0;             ///< RMS distance of its explained points to its posed surface (length; fit_rms in object_verification.h)
+  bool turned = false;              ///< a half turn of the first pose fit the side the scanner saw better (turn_choice.h)
   Indices removed_points;           ///< cloud indices this object explained (removed when kept)
   StructureResult structure;
   std::optional<ObjectSolid> solid; ///< when built

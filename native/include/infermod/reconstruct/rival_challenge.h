@@ -19,6 +19,8 @@ struct CompeteStageOptions {
   double same_place_fraction = 0.2;   ///< two candidates share a place when their centers lie within this fraction of the larger diameter
   double shared_points_fraction = 0.5;  ///< ... or when one takes this share of the other's points
   double better_factor = 1.1;         ///< a rival replaces the candidate when it ranks this many times higher
+  bool half_turns = false;            ///< with a viewpoint, try the candidate's half turns about its template's axes (turn_choice.h; off: docs/reconstruct.md)
+  double turn_margin = 0.01;          ///< ... and keep one that covers this much more of what the scanner could see
 };
 
 /// Whether two candidates stand at the same place by their centers and diameters.
