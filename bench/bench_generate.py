@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from common import OUT, REPO, best_of_with_cpu, git_revision, machine
+from common import OUT, REPO, best_of_with_cpu, bpy_or_none, core_from, git_revision, machine, write_report
 from mesh_checks import exact_self_intersections
 
 sys.path.insert(0, os.path.join(REPO, "blend_examples"))
@@ -84,13 +84,8 @@ def main():
     ap.add_argument("--stage", default=None, help="add-on staging folder holding infermod/ (default build/addon_stage)")
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
-    if args.stage:
-        sys.path.insert(0, os.path.abspath(args.stage))
-    from infermod import core  # noqa: E402
-    try:
-        import bpy
-    except ImportError:
-        bpy = None
+    core = core_from(args.stage)
+    bpy = bpy_or_none()
     os.makedirs(OUT, exist_ok=True)
     load = os.getloadavg()[0]
     v, f, ann = generate_templates.block()
@@ -142,11 +137,7 @@ def main():
               "target here: under 0.5 s.\n\n" % (
                   machine(), git_revision(), args.repeats,
                   " %s" % rows[0]["blender_version"] if rows and "blender_version" in rows[0] else "", args.repeats, load))
-    with open(args.markdown, "w") as fh:
-        fh.write(header + "\n".join(lines) + "\n")
-    with open(os.path.join(OUT, "generate.json"), "w") as fh:
-        json.dump(rows, fh, indent=1)
-    print(header + "\n".join(lines))
+    write_report(args.markdown, "generate.json", header, lines, rows)
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ import time
 
 import numpy as np
 
-from common import OUT, REPO, git_revision, machine
+from common import OUT, REPO, bpy_or_none, core_from, git_revision, machine, write_report
 
 sys.path.insert(0, os.path.join(REPO, "blend_examples"))
 import generate_templates  # noqa: E402
@@ -193,14 +193,10 @@ def main():
     ap.add_argument("--markdown", default=os.path.join(OUT, "generate_solids.md"))
     ap.add_argument("--stage", default=None, help="add-on staging folder holding infermod/ (default build/addon_stage)")
     args = ap.parse_args()
-    if args.stage:
-        sys.path.insert(0, os.path.abspath(args.stage))
-    from infermod import core
-    try:
-        import bpy
+    core = core_from(args.stage)
+    bpy = bpy_or_none()
+    if bpy:
         from bench_generate import blender_array_curve
-    except ImportError:
-        bpy = None
     os.makedirs(OUT, exist_ok=True)
     load = os.getloadavg()[0]
     v, f, ann = generate_templates.block()
@@ -249,11 +245,7 @@ def main():
               "1 x 1 section swept along the same polyline, mitered (built in the script). Blender's copies are "
               "counted as its faces over the template's; its template is centered on the curve like infermod's.\n\n" % (
                   machine(), git_revision(), load))
-    with open(args.markdown, "w") as fh:
-        fh.write(header + "\n".join(lines) + "\n")
-    with open(os.path.join(OUT, "generate_solids.json"), "w") as fh:
-        json.dump(rows, fh, indent=1)
-    print(header + "\n".join(lines))
+    write_report(args.markdown, "generate_solids.json", header, lines, rows)
 
 
 if __name__ == "__main__":

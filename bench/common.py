@@ -53,6 +53,36 @@ def git_revision() -> str:
         return "unknown"
 
 
+def core_from(stage=None):
+    """The add-on's core module, from the add-on staging folder `stage` (holding infermod/) when
+    given, else from build/addon_stage."""
+    if stage:
+        sys.path.insert(0, os.path.abspath(stage))
+    from infermod import core
+    return core
+
+
+def bpy_or_none():
+    """Blender's bpy module when this Python has it (the PyPI bpy in .venv), else None."""
+    try:
+        import bpy
+        return bpy
+    except ImportError:
+        return None
+
+
+def write_report(markdown, json_name, header, lines, rows):
+    """Writes a benchmark's table (header, then the table lines) to markdown and its rows to
+    bench/out/json_name, and prints the table."""
+    import json
+    text = header + "\n".join(lines)
+    with open(markdown, "w") as fh:
+        fh.write(text + "\n")
+    with open(os.path.join(OUT, json_name), "w") as fh:
+        json.dump(rows, fh, indent=1)
+    print(text)
+
+
 def open3d_or_none():
     try:
         import open3d  # noqa: F401

@@ -3,13 +3,14 @@
 // that vertex groups (repeat slabs, interchange patches) can be picked by position.
 #include <array>
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <string>
 #include <vector>
 
-#include "infermod/base/error.h"
 #include "infermod/generate/annotations.h"
 #include "infermod/geometry/mesh.h"
+#include "infermod/sampling/surface_mesh.h"
 
 namespace infermod::test {
 
@@ -60,14 +61,12 @@ inline Mesh lattice_box(Eigen::Vector3d size, std::array<int, 3> n,
   return m;
 }
 
-/// The message of the infermod::Error f throws, or "" when it throws none.
-inline std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+/// Rows of points, written as a list of {x, y, z}.
+inline PointsD pts(std::initializer_list<std::array<double, 3>> p) {
+  PointsD m(static_cast<Eigen::Index>(p.size()), 3);
+  Eigen::Index i = 0;
+  for (const auto& q : p) m.row(i++) << q[0], q[1], q[2];
+  return m;
 }
 
 /// Vertex ids whose position satisfies pred.

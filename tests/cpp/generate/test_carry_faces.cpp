@@ -13,6 +13,7 @@
 #include "infermod/generate/generate_object.h"
 #include "infermod/geometry/cut_by_plane.h"
 #include "infermod/geometry/weld_seams.h"
+#include "test_helpers.h"
 
 namespace infermod {
 namespace {
@@ -20,17 +21,11 @@ namespace {
 using test::block_annotations;
 using test::block_template;
 using test::lattice_box;
-using test::error_of;
+using test::error_message;
+using test::pts;
 using test::vertices_where;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-PointsD pts(std::initializer_list<std::array<double, 3>> p) {
-  PointsD m(static_cast<Eigen::Index>(p.size()), 3);
-  Eigen::Index i = 0;
-  for (const auto& q : p) m.row(i++) << q[0], q[1], q[2];
-  return m;
-}
 
 GenerateOptions faces_options() {
   GenerateOptions o;
@@ -194,12 +189,12 @@ TEST(CarryFaces, RefusesWhatItCannotCarry) {
   const Parameterization bent = make_parameterization(pts({{0, 0, 0}, {5, 0, 0}, {5, 4, 0}}));
   // Interchange parts: refused before any work, naming the set.
   const Annotations pegged = test::pegged_block_annotations(m);
-  EXPECT_NE(error_of([&] { generate_object(m.vertices, m.faces, pegged, bent, faces_options()); })
+  EXPECT_NE(error_message([&] { generate_object(m.vertices, m.faces, pegged, bent, faces_options()); })
                 .find("faces solid does not carry interchange parts (the template has 1 interchange set(s), the first 'top')"),
             std::string::npos);
   // A twisted curve.
   const Parameterization twisted = make_parameterization(pts({{0, 0, 0}, {5, 0, 0}, {5, 4, 0}}), {0.0, 0.0, 0.5});
-  EXPECT_NE(error_of([&] { generate_object(m.vertices, m.faces, block_annotations(m), twisted, faces_options()); })
+  EXPECT_NE(error_message([&] { generate_object(m.vertices, m.faces, block_annotations(m), twisted, faces_options()); })
                 .find("needs a curve without twist"),
             std::string::npos);
   // A bump on the slab's top (0.75 <= x <= 1.25) that a joint cuts through: the two sides'
@@ -209,7 +204,7 @@ TEST(CarryFaces, RefusesWhatItCannotCarry) {
       p.z() += 0.2;
     return p;
   });
-  const std::string open = error_of([&] {
+  const std::string open = error_message([&] {
     generate_object(bumpy.vertices, bumpy.faces, block_annotations(bumpy),
                     make_parameterization(pts({{0, 0, 0}, {5, 0, 0}, {5, 4, 0}})), faces_options());
   });

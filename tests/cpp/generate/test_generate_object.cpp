@@ -12,6 +12,7 @@
 #include "infermod/generate/interchange.h"
 #include "infermod/generate/repetition.h"
 #include "infermod/spatial/kd_tree.h"
+#include "test_helpers.h"
 
 namespace infermod {
 namespace {
@@ -19,15 +20,9 @@ namespace {
 using test::block_annotations;
 using test::block_template;
 using test::lattice_box;
-using test::error_of;
+using test::error_message;
+using test::pts;
 using test::vertices_where;
-
-PointsD pts(std::initializer_list<std::array<double, 3>> p) {
-  PointsD m(static_cast<Eigen::Index>(p.size()), 3);
-  Eigen::Index i = 0;
-  for (const auto& q : p) m.row(i++) << q[0], q[1], q[2];
-  return m;
-}
 
 /// Coarse settings for the tests (sample spacing 0.06 on the 2 x 1 x 1 block).
 GenerateOptions coarse() {
@@ -57,19 +52,19 @@ TEST(GenerateAnnotations, SidecarRoundTripAndErrors) {
   EXPECT_EQ(b.repeat, a.repeat);
   EXPECT_EQ(b.interchange[0].parts, a.interchange[0].parts);
   EXPECT_EQ(parse_annotations("{}").axis, -1);
-  EXPECT_NE(error_of([] { parse_annotations("{"); }).find("not valid JSON"), std::string::npos);
-  EXPECT_NE(error_of([] { parse_annotations(R"({"axis": "w"})"); }).find("axis"), std::string::npos);
-  EXPECT_NE(error_of([] { parse_annotations(R"({"repeat": [1, -2]})"); }).find("out of range"), std::string::npos);
-  EXPECT_NE(error_of([] { parse_annotations(R"({"interchange": {"s": [[1]]}})"); }).find("at least 2"), std::string::npos);
-  EXPECT_NE(error_of([] { parse_annotations(R"({"repaet": []})"); }).find("unknown key"), std::string::npos);
+  EXPECT_NE(error_message([] { parse_annotations("{"); }).find("not valid JSON"), std::string::npos);
+  EXPECT_NE(error_message([] { parse_annotations(R"({"axis": "w"})"); }).find("axis"), std::string::npos);
+  EXPECT_NE(error_message([] { parse_annotations(R"({"repeat": [1, -2]})"); }).find("out of range"), std::string::npos);
+  EXPECT_NE(error_message([] { parse_annotations(R"({"interchange": {"s": [[1]]}})"); }).find("at least 2"), std::string::npos);
+  EXPECT_NE(error_message([] { parse_annotations(R"({"repaet": []})"); }).find("unknown key"), std::string::npos);
   // Found by fuzz/fuzz_annotations: the JSON parser quotes the byte it stopped at, here 0xA2
   // (no UTF-8 on its own); the message shows it escaped, so Python and terminals can show it.
-  const std::string bad_byte = error_of([] { parse_annotations("\xa2}"); });
+  const std::string bad_byte = error_message([] { parse_annotations("\xa2}"); });
   EXPECT_NE(bad_byte.find("not valid JSON"), std::string::npos) << bad_byte;
   EXPECT_EQ(bad_byte.find('\xa2'), std::string::npos) << bad_byte;
   EXPECT_NE(bad_byte.find("\\xA2"), std::string::npos) << bad_byte;
   // Also found by it: a number beyond double range was nlohmann's out_of_range, not an Error.
-  EXPECT_NE(error_of([] { parse_annotations(R"({"repeat": [1e400]})"); }).find("not valid JSON"), std::string::npos);
+  EXPECT_NE(error_message([] { parse_annotations(R"({"repeat": [1e400]})"); }).find("not valid JSON"), std::string::npos);
 }
 
 TEST(GenerateAnnotations, ResolveLabelsAndBoundaryEdges) {
@@ -121,7 +116,7 @@ TEST(GenerateRepetition, RoundingRuleAndStretch) {
     EXPECT_EQ(p.count, c.n) << "L = " << c.L;
     EXPECT_NEAR(p.stretch * (1 + c.n * 2 + 1), c.L, 1e-12);
   }
-  EXPECT_NE(error_of([] { plan_repetition(3.9, 1, 2, 1); }).find("shorter than one template"), std::string::npos);
+  EXPECT_NE(error_message([] { plan_repetition(3.9, 1, 2, 1); }).find("shorter than one template"), std::string::npos);
   const RepetitionPlan none = plan_repetition(8, 4, 0, 0);
   EXPECT_EQ(none.count, 0);
   EXPECT_DOUBLE_EQ(none.stretch, 2.0);
@@ -306,7 +301,7 @@ TEST(GenerateObject, BadInputGivesClearErrors) {
   const Annotations a = block_annotations(m);
   const GenerateOptions o = coarse();
   auto run = [&](const Annotations& ann, const PointsD& p) {
-    return error_of([&] { generate_object(m.vertices, m.faces, ann, make_parameterization(p), o); });
+    return error_message([&] { generate_object(m.vertices, m.faces, ann, make_parameterization(p), o); });
   };
   EXPECT_NE(run(a, pts({{0, 0, 0}, {1.5, 0, 0}})).find("shorter than one template"), std::string::npos);
   Annotations missing = a;
@@ -317,10 +312,10 @@ TEST(GenerateObject, BadInputGivesClearErrors) {
   EXPECT_NE(run(everything, pts({{0, 0, 0}, {8, 0, 0}})).find("no anchor samples"), std::string::npos);
   EXPECT_NE(run(a, pts({{0, 0, 0}, {4, 0, 0}, {4, 0.6, 0}, {8, 0.6, 0}})).find("bends too tightly"), std::string::npos);
   EXPECT_NE(run(a, pts({{0, 0, 0}, {6, 0, 0}, {6, 4, 0}, {3, 4, 0}, {3, 1, 0}})).find("passes within"), std::string::npos);
-  EXPECT_NE(error_of([] { make_parameterization(pts({{0, 0, 0}, {0, 0, 0}})); }).find("zero length"), std::string::npos);
+  EXPECT_NE(error_message([] { make_parameterization(pts({{0, 0, 0}, {0, 0, 0}})); }).find("zero length"), std::string::npos);
   GenerateOptions bad = o;
   bad.support_required = 0;
-  EXPECT_NE(error_of([&] { generate_object(m.vertices, m.faces, a, make_parameterization(pts({{0, 0, 0}, {8, 0, 0}})), bad); })
+  EXPECT_NE(error_message([&] { generate_object(m.vertices, m.faces, a, make_parameterization(pts({{0, 0, 0}, {8, 0, 0}})), bad); })
                 .find("support_required"), std::string::npos);
 }
 
