@@ -12,6 +12,8 @@ STOP_REASONS = {
     "tolerance floor reached": "searched the whole cloud",
     "max_objects reached": "stopped at Max Objects",
     "too few points left": "too few points left",
+    "time limit reached": "stopped at the Time Limit",
+    "not a surface": "not a surface (its points fill a volume): nothing searched",
 }
 
 

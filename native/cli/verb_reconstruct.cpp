@@ -136,9 +136,13 @@ void print_setup(const ReconstructResult& r) {
                 t.holes_filled ? ("  (" + std::to_string(t.holes_filled) + " holes closed)").c_str() : "");
   for (const std::string& note : r.notes) std::printf("note        %s\n", note.c_str());
   if (s.noise > 0.0) std::printf("noise       sigma %.4g measured: normals and points smoothed, distance tests widened\n", s.noise);
-  for (const TemplateSummary& t : r.templates)
-    std::printf("tolerance   %-16s root %.4f ring %.4f  (%d correct of %d seeds on its own scan)\n", t.name.c_str(), t.start.root,
-                t.start.ring, t.calibration_matches, t.calibration_seeds);
+  for (const TemplateSummary& t : r.templates) {
+    std::printf("tolerance   %-16s root %.4f ring %.4f", t.name.c_str(), t.start.root, t.start.ring);
+    if (t.calibration_seeds > 0)
+      std::printf("  (%d correct of %d seeds on its own scan)\n", t.calibration_matches, t.calibration_seeds);
+    else
+      std::printf("  (not calibrated)\n");
+  }
   std::printf("calibration                   %7.3f s\n", r.timings.calibration);
 }
 

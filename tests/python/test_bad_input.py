@@ -1,7 +1,8 @@
 """Bad input, case by case (issue 21): each case must raise (or report) a message that names its
 problem, and every message must arrive as readable text. The cases stop before the expensive
 work (analysis, calibration), so the whole matrix takes a few seconds; the one run that goes
-further (random points in a volume) is bounded by its time limit."""
+further (random points in a volume) ends by itself with a report, and a search forced on
+them is bounded by its time limit."""
 import os
 import sys
 
@@ -161,16 +162,35 @@ def test_nan_points_of_an_unorganized_pcd_are_counted(tmp_path):
     assert len(cloud) == 2 and cloud.dropped_invalid == 1
 
 
-def test_random_points_in_a_volume_end_at_the_time_limit():
-    # A cube of random points has no surface: the noise measured on it makes every normal
-    # neighborhood huge (bounded by the caps) and the search never runs out of seeds. The time
-    # limit ends it, in the setup (an error) or in the search (a note), with a message either way.
+def random_volume(n):
     rng = np.random.default_rng(4)
-    p = rng.random((20000, 3)).astype(np.float32)
-    n = rng.normal(size=(20000, 3))
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    p = rng.random((n, 3)).astype(np.float32)
+    normals = rng.normal(size=(n, 3))
+    return p, normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
+def test_random_points_in_a_volume_end_by_themselves_with_a_report():
+    # A cube of random points has no surface: the spread off local planes keeps up with every
+    # wider ball, so the run says so and searches nothing, instead of running for minutes.
+    p, n = random_volume(20000)
+    r = reconstruct(p, {"Box": BOX}, n, options={"solid.build": False})
+    assert len(r.objects) == 0
+    assert r.stats["stop_reason"] == "not a surface"
+    assert any("the cloud is not a surface at the templates' scale" in note for note in r.notes)
+    # A plane of as many points with the same box is searched.
+    flat = p.copy()
+    flat[:, 2] = 0.0
+    up = np.tile(np.float32([0, 0, 1]), (len(flat), 1))
+    kept = reconstruct(flat, {"Box": BOX}, up, options={"solid.build": False, "prepare.ground": "off"})
+    assert kept.stats["stop_reason"] != "not a surface"
+
+
+def test_a_search_forced_on_random_points_ends_at_the_time_limit():
+    # With the noise given (0), the volume check is skipped and the search never runs out of
+    # seeds. The time limit ends it, in the setup (an error) or in the search (a note).
+    p, n = random_volume(20000)
     try:
-        r = reconstruct(p, {"Box": BOX}, n, time_limit=2.0, options={"solid.build": False})
+        r = reconstruct(p, {"Box": BOX}, n, time_limit=2.0, options={"solid.build": False, "prepare.noise": 0.0})
     except core.InfermodError as e:
         assert "the time limit of 2 s ran out during the setup" in str(e)
         return

@@ -29,6 +29,14 @@ double normal_spread(const Points& positions, const Indices& neighbors, std::int
   return std::sqrt(std::max(0.0, eig.eigenvalues()[0]));
 }
 
+// How wide a ball really was: its radius, unless the point cap kept only the nearest points.
+double ball_reach(const Points& positions, std::int32_t center, const Indices& neighbors, double radius) {
+  if (static_cast<int>(neighbors.size()) < kMaxBallPoints) return radius;
+  double far2 = 0.0;
+  for (const std::int32_t j : neighbors) far2 = std::max(far2, static_cast<double>((positions.row(j) - positions.row(center)).squaredNorm()));
+  return std::sqrt(far2);
+}
+
 double quantile(std::vector<double> v, double q) {
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
@@ -51,19 +59,25 @@ NoiseEstimate estimate_noise(const Points& positions, const NoiseEstimationOptio
     sample.push_back(n <= o.samples ? k : static_cast<std::int32_t>(rng.next() % static_cast<std::uint64_t>(n)));
   NoiseEstimate est;
   est.radius = o.radius;
+  est.sampled = static_cast<std::int32_t>(sample.size());
   for (int round = 0;; ++round) {
-    std::vector<double> spread(sample.size());
+    std::vector<double> spread(sample.size()), reach(sample.size());
     tbb::parallel_for(std::size_t{0}, sample.size(), [&](std::size_t k) {
-      spread[k] = normal_spread(positions, tree.radius(positions.row(sample[k]).transpose(), static_cast<float>(est.radius), kMaxBallPoints),
-                                o.min_neighbors);
+      const Indices ball = tree.radius(positions.row(sample[k]).transpose(), static_cast<float>(est.radius), kMaxBallPoints);
+      spread[k] = normal_spread(positions, ball, o.min_neighbors);
+      reach[k] = ball_reach(positions, sample[k], ball, est.radius);
     });
+    std::vector<double> measured_reach;
+    for (std::size_t k = 0; k < sample.size(); ++k)
+      if (spread[k] >= 0.0) measured_reach.push_back(reach[k]);
     spread.erase(std::remove_if(spread.begin(), spread.end(), [](double s) { return s < 0.0; }), spread.end());
     est.measured = static_cast<std::int32_t>(spread.size());
     est.sigma = spread.empty() ? 0.0 : quantile(spread, o.quantile);
+    est.reach = measured_reach.empty() ? est.radius : quantile(measured_reach, 0.5);
     // Too few neighbors in most balls also means a ball narrower than the noise (the points
     // spread through a slab), or a sparse cloud.
-    const bool wide_enough = 2 * est.measured >= static_cast<std::int32_t>(sample.size()) && est.radius >= o.radius_sigmas * est.sigma;
-    if (wide_enough || round == 5) break;
+    est.settled = 2 * est.measured >= est.sampled && est.reach >= o.radius_sigmas * est.sigma;
+    if (est.settled || round == 5) break;
     // A ball narrower than the noise caps the spread near a quarter of its radius: double it.
     est.radius *= 2.0;
   }

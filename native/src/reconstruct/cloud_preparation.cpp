@@ -68,7 +68,7 @@ void thin(PreparedCloud& p, const std::vector<TemplateModel>& models, const Prep
 /// The noise allowance, or new normals for a sparse cloud (a noisy one gets them anyway).
 void condition(PreparedCloud& p, const std::vector<TemplateModel>& models, const PrepareStageOptions& o, std::uint64_t seed,
                Progress& progress) {
-  p.noise = scene_noise(p.cloud, models, o, seed);
+  p.noise = scene_noise(p.cloud, models, o, seed).sigma;
   if (p.noise > 0.0) {
     progress.step(0.0, "smoothing a noisy cloud");
     p.noise_allowed = prepare_noisy_cloud(p.cloud, p.noise, o, progress);
@@ -181,16 +181,26 @@ double recognition_density(double cloud_density, const std::vector<TemplateModel
   return target > 0.0 && cloud_density > o.thin_above * target ? target : cloud_density;
 }
 
-double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& models, const PrepareStageOptions& o,
-                   std::uint64_t seed) {
-  if (o.noise >= 0.0) return o.noise;
+SceneNoise scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& models, const PrepareStageOptions& o,
+                       std::uint64_t seed) {
+  SceneNoise n;
+  if (o.noise >= 0.0) {
+    n.sigma = o.noise;
+    return n;
+  }
   const double min_delta = smallest_delta(models);
-  if (cloud.size() < kMinPointsToMeasure) return 0.0;
+  if (cloud.size() < kMinPointsToMeasure) return n;
   NoiseEstimationOptions no;
   no.radius = min_delta;
   no.seed = seed;
-  const double sigma = estimate_noise(cloud.positions, no).sigma;
-  return sigma >= o.noise_floor_fraction * min_delta ? sigma : 0.0;
+  const NoiseEstimate e = estimate_noise(cloud.positions, no);
+  // Unsettled with too few neighbors in most balls is a sparse cloud, not a volume.
+  if (!e.settled && 2 * e.measured >= e.sampled) {
+    n.surface = false, n.spread = e.sigma, n.reach = e.reach;
+    return n;
+  }
+  n.sigma = e.sigma >= o.noise_floor_fraction * min_delta ? e.sigma : 0.0;
+  return n;
 }
 
 double prepare_noisy_cloud(PointCloud& cloud, double sigma, const PrepareStageOptions& o, Progress& progress) {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -154,6 +155,7 @@ struct Reconstruction::State {
   // does not spend the limit.
   double used = 0.0;
   bool timed_out = false;
+  bool not_a_surface = false;  // nothing is searched
 
   void estimate_normals(Progress& progress) {
     if (input.cloud.has_normals()) return;
@@ -244,14 +246,31 @@ struct Reconstruction::State {
     return o;
   }
 
+  /// Points that fill a volume leave no surface to recognize on: calibration would find no
+  /// correct seed and the noise pass would fill every neighborhood (docs/robustness.md).
+  void give_up_on_a_volume(const SceneNoise& noise) {
+    not_a_surface = true;
+    // The loop is still built, for the result's ground and leftover points; it needs tolerances.
+    for (TemplateModel& m : models) m.tol_root = m.tol_ring = options.calibrate.fallback_tolerance;
+    std::ostringstream note;
+    note << std::setprecision(3) << "the cloud is not a surface at the templates' scale: its points spread " << noise.spread << " off their local planes in balls "
+         << noise.reach << " wide, and the spread grew with every wider ball, as points filling a volume do; nothing was searched"
+         << " (--set prepare.noise=0 searches anyway)";
+    notes.push_back(note.str());
+  }
+
   void calibrate(double density, Progress& progress) {
     const auto t = Clock::now();
     progress.step(0.3, "calibrating tolerances");
     // Calibration scans the templates with the cloud's noise: it is measured once, here.
-    options.prepare.noise = scene_noise(input.cloud, models, options.prepare, options.seed);
-    calibrate_tolerances(models, density, options, progress);
+    const SceneNoise noise = scene_noise(input.cloud, models, options.prepare, options.seed);
+    options.prepare.noise = noise.sigma;
+    if (!noise.surface)
+      give_up_on_a_volume(noise);
+    else
+      calibrate_tolerances(models, density, options, progress);
     for (const TemplateModel& m : models)
-      if (m.calibration_matches < options.calibrate.min_matches)
+      if (!not_a_surface && m.calibration_matches < options.calibrate.min_matches)
         notes.push_back("template " + m.name + ": calibration found " + std::to_string(m.calibration_matches) + " correct of " +
                         std::to_string(m.calibration_seeds) + " seeds on its own scan (needs " + std::to_string(options.calibrate.min_matches) +
                         "); its tolerances fell back to calibrate.fallback_tolerance " + option_text(get_option(options, "calibrate.fallback_tolerance")));
@@ -309,7 +328,7 @@ Reconstruction::~Reconstruction() = default;
 
 std::optional<ReconstructedObject> Reconstruction::next(Progress& caller) {
   State& s = *state_;
-  if (s.timed_out) return std::nullopt;
+  if (s.timed_out || s.not_a_surface) return std::nullopt;
   const auto t0 = Clock::now();
   // The rest of the limit from now (a deadline of 0 s would mean none: a used-up limit gets 1 ns).
   DeadlineProgress progress(caller, s.time_limit > 0.0 ? deadline_after(std::max(s.time_limit - s.used, 1e-9)) : Deadline());
@@ -367,6 +386,7 @@ ReconstructResult Reconstruction::result() const {
   }
   r.notes = s.notes;
   if (s.timed_out) r.stats.stop_reason = "time limit reached";
+  if (s.not_a_surface) r.stats.stop_reason = "not a surface";
   r.cloud_source = s.input.cloud_source;
   r.cache_problem = s.cache_problem;
   r.stats.normals_estimated = s.normals_estimated;

@@ -1,6 +1,8 @@
 // Noise measurement and the noise-robust normal and position steps, against analytic shapes.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "../test_helpers.h"
 #include "infermod/cloud/estimate_noise.h"
 #include "infermod/cloud/estimate_normals.h"
@@ -21,6 +23,27 @@ TEST(EstimateNoise, RecoversTheSigmaOfANoisyPlane) {
     EXPECT_NEAR(e.sigma, sigma, 0.15 * sigma) << "sigma " << sigma;
     EXPECT_GE(e.radius, o.radius_sigmas * e.sigma);
   }
+}
+
+TEST(EstimateNoise, PointsFillingAVolumeNeverSettle) {
+  // Uniform points in a unit cube: in any ball the spread along the least axis is about 0.45 of
+  // the ball's radius (a uniform ball's variance per axis is r^2 / 5; less in the balls the
+  // cube's faces cut), so no ball is ever five spreads wide. A plane with as many points, with
+  // noise, settles.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  Points cube(50000, 3);
+  for (Eigen::Index i = 0; i < cube.rows(); ++i) cube.row(i) << u(rng), u(rng), u(rng);
+  NoiseEstimationOptions o;
+  o.radius = 0.02;
+  const NoiseEstimate v = estimate_noise(cube, o);
+  EXPECT_FALSE(v.settled);
+  EXPECT_EQ(v.measured, v.sampled) << "every ball was full: not a sparse cloud";
+  EXPECT_GT(v.sigma, 0.2 * v.reach);
+  EXPECT_LT(v.reach, v.radius) << "the point cap cut the widest balls";
+  const NoiseEstimate p = estimate_noise(noisy_plane(50000, 0.01), o);
+  EXPECT_TRUE(p.settled);
+  EXPECT_NEAR(p.sigma, 0.01, 0.0015);
 }
 
 TEST(EstimateNoise, CleanCurvedSurfaceMeasuresAlmostNothing) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numeric>
+#include <random>
 
 #include "../test_helpers.h"
 #include "infermod/base/error.h"
@@ -156,9 +157,9 @@ TEST(CloudPreparation, SceneNoiseTakesAGivenSigmaAsIs) {
   PointCloud c;
   c.positions = test::noisy_plane(500, 0.01);
   o.noise = 0.003;
-  EXPECT_EQ(scene_noise(c, models, o, 1), 0.003);
+  EXPECT_EQ(scene_noise(c, models, o, 1).sigma, 0.003);
   o.noise = 0.0;
-  EXPECT_EQ(scene_noise(c, models, o, 1), 0.0);
+  EXPECT_EQ(scene_noise(c, models, o, 1).sigma, 0.0);
 }
 
 TEST(CloudPreparation, SceneNoiseMeasuresAPlanesGaussianNoise) {
@@ -168,17 +169,42 @@ TEST(CloudPreparation, SceneNoiseMeasuresAPlanesGaussianNoise) {
   ASSERT_LT(o.noise, 0.0);  // measured
   PointCloud c;
   c.positions = floor_grid(0.3, 0.0025).positions.cast<float>();
-  EXPECT_EQ(scene_noise(c, models, o, 1), 0.0) << "a noise-free plane";
+  EXPECT_EQ(scene_noise(c, models, o, 1).sigma, 0.0) << "a noise-free plane";
   // A point every 2 mm: the first radius, delta, holds about 120 points (a sparser scan's
   // fewer points measure less spread).
   const double sigma = 0.003;
   ASSERT_GT(sigma, o.noise_floor_fraction * delta);
   c.positions = test::noisy_plane(62500, sigma, 2, 0.5f);
-  EXPECT_NEAR(scene_noise(c, models, o, 1), sigma, 0.15 * sigma);
+  EXPECT_NEAR(scene_noise(c, models, o, 1).sigma, sigma, 0.15 * sigma);
   // Below the floor (a tenth of delta, 1.2 mm) the noise counts as none.
   const double faint = 0.6 * o.noise_floor_fraction * delta;
   c.positions = test::noisy_plane(62500, faint, 2, 0.5f);
-  EXPECT_EQ(scene_noise(c, models, o, 1), 0.0);
+  EXPECT_EQ(scene_noise(c, models, o, 1).sigma, 0.0);
+}
+
+TEST(CloudPreparation, SceneNoiseTellsAVolumeFromASurface) {
+  const std::vector<TemplateModel> models{box_model()};
+  PrepareStageOptions o;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  PointCloud c;
+  c.positions.resize(50000, 3);
+  for (Eigen::Index i = 0; i < c.positions.rows(); ++i) c.positions.row(i) << u(rng), u(rng), u(rng);
+  const SceneNoise v = scene_noise(c, models, o, 1);
+  EXPECT_FALSE(v.surface);
+  EXPECT_EQ(v.sigma, 0.0);
+  EXPECT_GT(v.spread, 0.2 * v.reach) << "a surface settles once the ball is five spreads wide";
+  // As sparse as the cube but flat: a surface.
+  c.positions = test::noisy_plane(50000, 0.003, 2, 0.5f);
+  EXPECT_TRUE(scene_noise(c, models, o, 1).surface);
+  // Too sparse to measure is not a volume either.
+  c.positions = test::noisy_plane(300, 0.003, 2, 5.0f);
+  EXPECT_TRUE(scene_noise(c, models, o, 1).surface);
+  // A given sigma is taken as it is, without a look at the points.
+  o.noise = 0.0;
+  c.positions.resize(50000, 3);
+  for (Eigen::Index i = 0; i < c.positions.rows(); ++i) c.positions.row(i) << u(rng), u(rng), u(rng);
+  EXPECT_TRUE(scene_noise(c, models, o, 1).surface);
 }
 
 TEST(CloudPreparation, FloorIsRemovedWhenItHoldsEnoughOfTheCloud) {

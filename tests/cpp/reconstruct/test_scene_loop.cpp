@@ -373,7 +373,7 @@ TEST(SceneLoop, NoisyScanIsMeasuredAndItsObjectsFound) {
   std::vector<TemplateModel> models;
   for (std::size_t t = 0; t < s.templates.size(); ++t) models.push_back(prepare_template(s.names[t], s.templates[t], {}));
   // The ground holds most points; its noise is the median object's: the box's 1 cm.
-  o.prepare.noise = scene_noise(s.scan.cloud, models, o.prepare, o.seed);
+  o.prepare.noise = scene_noise(s.scan.cloud, models, o.prepare, o.seed).sigma;
   EXPECT_NEAR(o.prepare.noise, 0.01, 0.0025);
   const KdTree tree(s.scan.cloud.positions);
   calibrate_tolerances(models, measure_cloud_density(s.scan.cloud.positions, tree), o);

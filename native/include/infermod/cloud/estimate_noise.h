@@ -21,6 +21,9 @@ struct NoiseEstimate {
   double sigma = 0.0;           ///< estimated per-coordinate sigma (length)
   double radius = 0.0;          ///< the neighborhood radius the estimate settled at
   std::int32_t measured = 0;    ///< sample points with enough neighbors
+  std::int32_t sampled = 0;     ///< sample points tried
+  double reach = 0.0;           ///< median width of the last balls: radius, or the farthest kept neighbor where the point cap cut a ball
+  bool settled = false;         ///< most balls measured and reach at least radius_sigmas sigmas: the spread stopped growing with the ball
 };
 
 /// For each sample point, the spread of its neighbors (within radius) along their least
@@ -28,8 +31,9 @@ struct NoiseEstimate {
 /// sigma. The quantile of those spreads is the estimate; while the radius is below
 /// radius_sigmas estimated sigmas it doubles and the estimate is taken again (at most 5 times).
 /// Curved parts only add spread, so quantile < 0.5 keeps them out as long as a quarter of the
-/// surface is flat at the radius's scale (a floor, a box's faces). Throws Error for fewer than 3
-/// points, non-finite positions or bad options.
+/// surface is flat at the radius's scale (a floor, a box's faces). On points that fill a volume
+/// the spread keeps up with the ball (a fifth of its width and more) and the estimate never
+/// settles. Throws Error for fewer than 3 points, non-finite positions or bad options.
 NoiseEstimate estimate_noise(const Points& positions, const NoiseEstimationOptions& options);
 
 }  // namespace infermod

@@ -117,11 +117,19 @@ bool in_sensor_frame(const Points& positions);
 /// max_patch_points thins the cloud.
 double recognition_density(double cloud_density, const std::vector<TemplateModel>& models, const PrepareStageOptions& options);
 
+struct SceneNoise {
+  double sigma = 0.0;    ///< the position noise recognition assumes (length)
+  bool surface = true;   ///< false: the points fill a volume at the templates' scale (the estimate never settled)
+  double spread = 0.0;   ///< measured spread off the local planes, when not a surface
+  double reach = 0.0;    ///< ... and the width of the widest balls it was measured in
+};
+
 /// The position noise recognition assumes: options.noise when >= 0, otherwise estimate_noise on
 /// the cloud (first radius: the smallest delta), 0 when that is below noise_floor_fraction of
-/// the smallest delta.
-double scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& models, const PrepareStageOptions& options,
-                   std::uint64_t seed);
+/// the smallest delta. A measured cloud whose spread keeps up with the ball through every
+/// doubling (up to 32 smallest deltas) is no surface at the templates' scale: surface is false.
+SceneNoise scene_noise(const PointCloud& cloud, const std::vector<TemplateModel>& models, const PrepareStageOptions& options,
+                       std::uint64_t seed);
 
 /// Readies a cloud with position noise sigma: normals re-estimated over noise_normal_sigmas
 /// sigmas (signed like the given ones), points projected onto their local planes over
