@@ -16,11 +16,21 @@ run() {
 
 run "C++ core (ctest)" ctest --test-dir build --output-on-failure -j2
 run "Python binding (pytest)" .venv/bin/python -m pytest -q tests/python
+# Every reader's fuzz target for a few seconds (fuzz/README.md; the long runs are in
+# docs/hardening.md). Its clang build runs beside the two add-on suites, which leave a core
+# idle much of the time; its output is shown after them.
+fuzz_name="fuzz the readers (libFuzzer, ${INFERMOD_FUZZ_SECONDS:-8} s per target)"
+fuzz_log=$(mktemp)
+fuzz_start=$SECONDS
+scripts/fuzz.sh "${INFERMOD_FUZZ_SECONDS:-8}" > "$fuzz_log" 2>&1 &
+fuzz_pid=$!
 run "add-on in Blender 4.5 (PyPI bpy)" .venv/bin/python -m pytest -q tests/blender
-# Every reader's fuzz target for a few seconds (fuzz/README.md); the long runs are in docs/hardening.md.
-run "fuzz the readers (libFuzzer, ${INFERMOD_FUZZ_SECONDS:-8} s per target)" scripts/fuzz.sh "${INFERMOD_FUZZ_SECONDS:-8}"
 run "add-on in Debian's Blender 3.4" blender -b --factory-startup --python-exit-code 1 \
   --python tests/blender/run_in_blender.py -- -q tests/blender
+echo; echo "== $fuzz_name"
+wait "$fuzz_pid" || status=1
+cat "$fuzz_log"; rm -f "$fuzz_log"
+echo "== $fuzz_name: $((SECONDS - fuzz_start)) s, beside the add-on suites"
 
 echo
 if [ "$status" -eq 0 ]; then echo "ALL TEST SUITES PASSED"; else echo "SOME TEST SUITES FAILED"; fi
