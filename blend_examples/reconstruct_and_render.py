@@ -14,7 +14,7 @@ import time
 
 import bpy
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from render_common import install_addon, render  # noqa: E402
+from render_common import install_addon, render, template_collection  # noqa: E402
 from mathutils import Vector
 
 COLORS = [(0.8, 0.35, 0.1, 1), (0.15, 0.45, 0.8, 1), (0.3, 0.7, 0.3, 1), (0.75, 0.7, 0.2, 1)]
@@ -25,33 +25,6 @@ def args():
     if len(argv) != 5:
         raise SystemExit("usage: ... -- ADDON.zip CLOUD TEMPLATE_DIR PNG BLEND")
     return [os.path.abspath(a) for a in argv]
-
-
-def read_obj(path):
-    vertices, faces = [], []
-    for line in open(path):
-        p = line.split()
-        if p and p[0] == "v":
-            vertices.append(tuple(float(x) for x in p[1:4]))
-        elif p and p[0] == "f":
-            faces.append(tuple(int(x.split("/")[0]) - 1 for x in p[1:]))
-    return vertices, faces
-
-
-def template_collection(folder):
-    """One mesh object per OBJ in folder, in a collection left out of the render."""
-    coll = bpy.data.collections.new("Templates")
-    bpy.context.scene.collection.children.link(coll)
-    for i, name in enumerate(sorted(f for f in os.listdir(folder) if f.endswith(".obj"))):
-        me = bpy.data.meshes.new(name[:-4])
-        vertices, faces = read_obj(os.path.join(folder, name))
-        me.from_pydata(vertices, [], faces)
-        me.update()
-        ob = bpy.data.objects.new(name[:-4], me)
-        ob.location = (1.0 + 0.4 * i, 1.0, 0.0)
-        coll.objects.link(ob)
-    coll.hide_render = True
-    return coll
 
 
 def material(name, color):
