@@ -36,6 +36,14 @@ find_package(OpenVDB REQUIRED)
 option(INFERMOD_PRECOMPILED_HEADERS "Precompile the headers most sources include" ON)
 set(INFERMOD_COMMON_PCH <algorithm> <cmath> <memory> <optional> <string> <vector> <Eigen/Core> <Eigen/Geometry>)
 
+# AddressSanitizer and UndefinedBehaviorSanitizer over the core, the CLI and the C++ tests
+# (scripts/sanitize.sh). Any report aborts the process, so ctest counts it as a failure.
+option(INFERMOD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(INFERMOD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(native)
 
 if(INFERMOD_BUILD_TESTS)
