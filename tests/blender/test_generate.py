@@ -251,3 +251,62 @@ def test_generate_faces_solid_is_the_mitered_l_selected_and_active(addon, clean_
                      box_sdf(np.array([5.5, -0.5, -0.5]), np.array([6.5, 6.0, 0.5])))
     assert np.abs(sdf).max() < 1e-4
     assert len(out.data.polygons) < 3 * (2 * 96 + 11 * 128)  # the template tiled: head, tail, 11 slabs
+
+
+def sketch(name, points):
+    """A Grease Pencil object with one stroke through points (frame 1), in either Blender's API."""
+    if hasattr(bpy.data, "grease_pencils_v3"):  # Blender 4.3+
+        gp = bpy.data.grease_pencils_v3.new(name)
+        frame = gp.layers.new("sketch").frames.new(1)
+        if len(points):
+            frame.drawing.add_strokes([len(points)])
+            for p, q in zip(frame.drawing.strokes[0].points, points):
+                p.position = tuple(q)
+    else:
+        gp = bpy.data.grease_pencils.new(name)
+        frame = gp.layers.new("sketch").frames.new(1)
+        if len(points):
+            stroke = frame.strokes.new()
+            stroke.points.add(len(points))
+            for p, q in zip(stroke.points, points):
+                p.co = tuple(q)
+    ob = bpy.data.objects.new(name, gp)
+    bpy.context.collection.objects.link(ob)
+    return ob
+
+
+def test_generate_follows_a_grease_pencil_sketch(addon, clean_scene):
+    """A hand-drawn L (a point every 5 cm with a 3 cm tremor) as a Grease Pencil stroke: the block
+    follows it as it follows the poly L, a closed mesh within the block's half-size of the L."""
+    ob = lattice_block("gen block sketch")
+    annotate_repeat(ob)
+    rng = np.random.default_rng(2)
+    run = np.linspace(0.0, 8.0, 161)
+    corners = np.concatenate([np.stack([run, 0 * run, 0 * run], axis=1),
+                              np.stack([0 * run[1:] + 8.0, run[1:], 0 * run[1:]], axis=1)])
+    drawn = corners + rng.normal(scale=0.03, size=corners.shape) * [1, 1, 0]
+    gp = sketch("gen sketch", drawn)
+    gp.location = (0.0, 20.0, 0.0)
+    before = set(bpy.data.objects)
+    activate(ob, gp)
+    assert bpy.ops.infermod.generate(sample_fraction=0.03) == {'FINISHED'}
+    out = [o for o in bpy.data.objects if o not in before][0]
+    assert (edge_uses(out) == 2).all()
+    p = positions(out).astype(float) - [0.0, 20.0, 0.0]
+    assert p[:, 0].min() == pytest.approx(0.0, abs=0.25) and p[:, 0].max() == pytest.approx(8.5, abs=0.25)
+    assert p[:, 1].max() == pytest.approx(8.0, abs=0.25) and p[:, 2].max() == pytest.approx(0.5, abs=0.1)
+    # Distance of every vertex to the L's two runs: within the block's half-diagonal section.
+    to_first = np.hypot(np.maximum(np.abs(p[:, 0] - 4.0) - 4.0, 0.0), p[:, 1])
+    to_second = np.hypot(np.maximum(np.abs(p[:, 1] - 4.0) - 4.0, 0.0), p[:, 0] - 8.0)
+    assert np.max(np.hypot(np.minimum(to_first, to_second), p[:, 2])) < 0.75
+
+
+def test_generate_refuses_a_sketch_without_a_stroke(addon, clean_scene):
+    ob = lattice_block("gen block empty sketch")
+    annotate_repeat(ob)
+    gp = sketch("gen empty sketch", [])
+    before = set(bpy.data.objects)
+    activate(ob, gp)
+    with pytest.raises(RuntimeError, match="Grease Pencil object 'gen empty sketch' has no stroke"):
+        bpy.ops.infermod.generate()
+    assert set(bpy.data.objects) == before

@@ -2,7 +2,8 @@
 
 infermod.annotate puts the selected vertices (Edit Mode) into the vertex group `infer_repeat`
 or `infer_swap.<set>.<part>`; infermod.make_curve creates a poly curve (Hilbert, turtle walk,
-random walk); infermod.generate reads the active template mesh and the selected curve,
+random walk); infermod.generate reads the active template mesh and the selected curve (or a
+Grease Pencil sketch, sketch_curve.py),
 calls core.generate (all native work; through modal_job, so from the UI it runs in a worker
 thread and Esc cancels) and adds the result as a new mesh object. The template and the curve
 are never modified; nothing is created when generation fails or is cancelled.
@@ -18,12 +19,15 @@ from ... import core
 from ..errors import error_text, user_error_types
 from ..mesh_data import mesh_arrays, new_mesh
 from ..modal_job import JobOperator, in_thread
+from ..sketch_curve import is_sketch, sketch_polyline
 from ..wording import count
 
 REPEAT_GROUP = "infer_repeat"
 SWAP_PREFIX = "infer_swap."
 #: Custom property on generated objects: "<template>/<curve>/<seed>".
 GENERATED_TAG = "infermod_generated"
+#: A sketched stroke is simplified to within this share of the template's diagonal (sketch_curve.py).
+SKETCH_TOLERANCE = 0.1
 
 
 def template_annotations(ob) -> core.Annotations:
@@ -96,13 +100,21 @@ def curve_polyline(ob):
     return p[keep], np.asarray(tilt, dtype=np.float64)[keep], np.asarray(where, dtype=np.float64)[keep]
 
 
-def _control_points(where, first, last=None):
+#: Kinds of curve position a `where` holds: control point index (and fraction), or the share of
+#: a sketched stroke's length.
+CONTROL_POINTS, STROKE_SHARE = "control points", "stroke share"
+
+
+def _control_points(where, first, last=None, kind=CONTROL_POINTS):
     """Names the stretch of the curve from sample first to sample last (or at sample first) in
-    the user's 1-based control points."""
+    the user's 1-based control points, or in percent of a sketched stroke."""
     a = where[first] if 0 <= first < len(where) else None
     b = where[last] if last is not None and 0 <= last < len(where) else a
     if a is None or b is None:
         return None
+    if kind == STROKE_SHARE:
+        return "from %d%% to %d%% of the stroke" % (round(100 * a), round(100 * b)) if b > a else \
+            "at %d%% of the stroke" % round(100 * a)
     lo, hi = int(np.floor(a + 1e-9)), int(np.ceil(b - 1e-9))
     if hi <= lo:
         return "at control point %d" % (lo + 1) if abs(a - lo) < 1e-9 else \
@@ -110,16 +122,17 @@ def _control_points(where, first, last=None):
     return "between control points %d and %d" % (lo + 1, hi + 1)
 
 
-def in_control_points(message, where, curve_name):
+def in_control_points(message, where, curve_name, kind=CONTROL_POINTS):
     """The core's curve error with its sample indices (points of the evaluated polyline, which
-    the user never sees) replaced by the Bezier or poly control points they fall on."""
+    the user never sees) replaced by the Bezier or poly control points they fall on (or by the
+    share of a sketched stroke)."""
     def run(m):
-        named = _control_points(where, int(m.group(1)), int(m.group(2)))
+        named = _control_points(where, int(m.group(1)), int(m.group(2)), kind)
         return "the straight run %s of '%s'" % (named, curve_name) if named else m.group(0)
 
     def segments(m):
         i, k = int(m.group(1)), int(m.group(2))
-        a, b = _control_points(where, i, i + 1), _control_points(where, k, k + 1)
+        a, b = _control_points(where, i, i + 1, kind), _control_points(where, k, k + 1, kind)
         return "(%s and %s)" % (a, b) if a and b else m.group(0)
 
     message = re.sub(r"the straight run from point (\d+) to point (\d+)", run, message)
@@ -248,8 +261,9 @@ class INFERMOD_OT_generate(JobOperator, bpy.types.Operator):
 
     @staticmethod
     def curve_of(context):
+        """The selected curve, or Grease Pencil sketch, that is not the active template."""
         active = context.active_object
-        curves = [o for o in context.selected_objects if o.type == 'CURVE' and o is not active]
+        curves = [o for o in context.selected_objects if (o.type == 'CURVE' or is_sketch(o)) and o is not active]
         return curves[0] if curves else None
 
     @classmethod
@@ -264,20 +278,25 @@ class INFERMOD_OT_generate(JobOperator, bpy.types.Operator):
         if len(f) == 0:
             raise ValueError("'%s' has no faces" % template.name)
         ann = template_annotations(template)
-        pts, tilt, where = curve_polyline(curve)
         diag = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+        if is_sketch(curve):
+            pts, tilt, where = sketch_polyline(curve, SKETCH_TOLERANCE * diag, context.scene.frame_current)
+            kind = STROKE_SHARE
+        else:
+            pts, tilt, where = curve_polyline(curve)
+            kind = CONTROL_POINTS
         params = core.GenerateParams(sample_spacing=self.sample_fraction * diag,
                                      node_spacing=self.node_fraction * diag, seed=self.seed,
                                      solid=self.solid.lower())
         self._names = template.name, curve.name
-        return self._generate(v, f, pts, ann, tilt, params, where, curve.name)
+        return self._generate(v, f, pts, ann, tilt, params, where, curve.name, kind)
 
     @staticmethod
-    def _generate(v, f, pts, ann, tilt, params, where, curve_name):
+    def _generate(v, f, pts, ann, tilt, params, where, curve_name, kind):
         try:
             return (yield from in_thread(lambda progress: core.generate(v, f, pts, ann, tilt, params, progress)))
         except core.InfermodError as e:
-            text = in_control_points(str(e), where, curve_name)
+            text = in_control_points(str(e), where, curve_name, kind)
             if text == str(e) or isinstance(e, core.Cancelled):
                 raise
             raise core.InfermodError(text) from e
