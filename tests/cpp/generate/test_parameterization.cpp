@@ -114,7 +114,11 @@ TEST(Parameterization, TurtleWalkIsSelfAvoidingAndSeeded) {
   EXPECT_EQ(distinct.size(), 13u);
   EXPECT_EQ(a, turtle_walk(12, 2.0, false, 5));
   bool differs = false;
-  for (std::uint64_t s = 6; s < 10 && !differs; ++s) differs = turtle_walk(12, 2.0, false, s) != a;
+  for (std::uint64_t s = 6; s < 10 && !differs; ++s) {
+    // Walks keep only their corners, so two of them may differ in length (Eigen's != needs equal sizes).
+    const PointsD b = turtle_walk(12, 2.0, false, s);
+    differs = b.rows() != a.rows() || b != a;
+  }
   EXPECT_TRUE(differs);
   EXPECT_NO_THROW(make_parameterization(a));
   EXPECT_THROW(turtle_walk(0, 1.0, false, 1), Error);
