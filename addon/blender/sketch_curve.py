@@ -50,7 +50,7 @@ def _length(p):
 def stroke_points(ob, frame_now):
     """World-space points of the longest stroke shown at frame_now on any visible layer."""
     world = np.array(ob.matrix_world, dtype=np.float64)
-    best = None
+    best, best_length = None, 0.0
     for layer in ob.data.layers:
         if layer.hide:
             continue
@@ -62,9 +62,10 @@ def stroke_points(ob, frame_now):
             if len(p) == 0:
                 continue
             p = p @ m[:3, :3].T + m[:3, 3]
-            if best is None or _length(p) > _length(best):
-                best = p
-    if best is None or _length(best) <= 0.0:
+            length = _length(p)
+            if best is None or length > best_length:
+                best, best_length = p, length
+    if best is None or best_length <= 0.0:
         raise ValueError("Grease Pencil object '%s' has no stroke with a length at frame %d; draw the curve "
                          "the new object should follow" % (ob.name, frame_now))
     return best
