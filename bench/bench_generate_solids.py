@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from common import OUT, REPO, bpy_or_none, core_from, git_revision, machine, write_report
+from mesh_checks import dihedrals, surface_distances
 
 sys.path.insert(0, os.path.join(REPO, "blend_examples"))
 import generate_templates  # noqa: E402
@@ -98,27 +99,6 @@ def ideal_sweep(points, half):
     return v, np.array(tri), loops
 
 
-def sample_surface(v, f, count, rng):
-    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
-    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
-    pick = rng.choice(len(f), size=count, p=area / area.sum())
-    r1, r2 = rng.random(count), rng.random(count)
-    s = np.sqrt(r1)
-    return (1 - s)[:, None] * a[pick] + (s * (1 - r2))[:, None] * b[pick] + (s * r2)[:, None] * c[pick]
-
-
-def surface_distances(v1, f1, v2, f2, rng):
-    """Distances of samples on surface 1 to surface 2 and back."""
-    import open3d as o3d
-
-    def dist(points, v, f):
-        scene = o3d.t.geometry.RaycastingScene()
-        scene.add_triangles(o3d.core.Tensor(v.astype(np.float32)), o3d.core.Tensor(f.astype(np.uint32)))
-        return scene.compute_distance(o3d.core.Tensor(points.astype(np.float32))).numpy()
-
-    return dist(sample_surface(v1, f1, SAMPLES, rng), v2, f2), dist(sample_surface(v2, f2, SAMPLES, rng), v1, f1)
-
-
 def dihedral_probes(points, loops, half):
     """Points on the ideal's four corner lines away from the sharp joints and the ends."""
     t = np.diff(points, axis=0)
@@ -142,30 +122,6 @@ def dihedral_probes(points, loops, half):
     return np.array(probes)
 
 
-def dihedrals(v, f, probes):
-    """Per probe: 180 minus the largest normal turn over the two-face edges within PROBE_RADIUS."""
-    from scipy.spatial import cKDTree
-
-    v = v.astype(float)
-    fn = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
-    fn /= np.maximum(np.linalg.norm(fn, axis=1), 1e-300)[:, None]
-    e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-    owner = np.tile(np.arange(len(f)), 3)
-    key = np.sort(e, axis=1)
-    order = np.lexsort((key[:, 1], key[:, 0]))
-    key, owner = key[order], owner[order]
-    same = (key[1:] == key[:-1]).all(axis=1)
-    i = np.flatnonzero(same)
-    turn = np.degrees(np.arccos(np.clip((fn[owner[i]] * fn[owner[i + 1]]).sum(axis=1), -1, 1)))
-    mid = 0.5 * (v[key[i, 0]] + v[key[i, 1]])
-    tree = cKDTree(mid)
-    out = []
-    for p in probes:
-        near = tree.query_ball_point(p, PROBE_RADIUS)
-        out.append(180.0 - (turn[near].max() if near else 0.0))
-    return np.array(out)
-
-
 def tiled_faces(v, f, ann, repetitions):
     """The template's faces laid along the curve without any cut: head + n slabs + tail."""
     x = v[f].mean(axis=1)[:, 0]
@@ -177,8 +133,8 @@ def tiled_faces(v, f, ann, repetitions):
 def measure(name, v, f, pts, ideal, probes, rng, seconds, tiled, repetitions):
     from infermod import core
     q = core.mesh_quality(v, f)
-    d12, d21 = surface_distances(v, f, ideal[0], ideal[1], rng)
-    dih = dihedrals(v, f, probes)
+    d12, d21 = surface_distances(v, f, ideal[0], ideal[1], rng, SAMPLES)
+    dih = dihedrals(v, f, probes, PROBE_RADIUS)
     dev = np.abs(dih - 90.0)
     return {"solid": name, "seconds": seconds, "faces": int(len(f)), "tiled_faces": tiled, "repetitions": repetitions,
             "face_ratio": len(f) / tiled, "closed": bool(q["watertight"]), "boundary": q["boundary_edges"],

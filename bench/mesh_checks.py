@@ -1,4 +1,4 @@
-"""Mesh checks shared by the generate benchmark and tests (numpy only)."""
+"""Mesh checks shared by the benchmarks and tests (numpy; distances need Open3D, dihedrals SciPy)."""
 import numpy as np
 
 
@@ -57,3 +57,56 @@ def exact_self_intersections(v, f):
         hit = ok & (u > 1e-9) & (w > 1e-9) & (u + w < 1 - 1e-9) & (t > 1e-9) & (t < 1 - 1e-9)
         crossing.update(zip(ea[hit].tolist(), eb[hit].tolist()))
     return len(crossing)
+
+
+def sample_surface(v, f, count, rng):
+    """count area-weighted random points on the triangles f of vertices v."""
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    pick = rng.choice(len(f), size=count, p=area / area.sum())
+    r1, r2 = rng.random(count), rng.random(count)
+    s = np.sqrt(r1)
+    return (1 - s)[:, None] * a[pick] + (s * (1 - r2))[:, None] * b[pick] + (s * r2)[:, None] * c[pick]
+
+
+def surface_distances(v1, f1, v2, f2, rng, samples):
+    """Distances of samples on surface 1 to surface 2 and back (exact point-to-triangle
+    distances, Open3D's RaycastingScene)."""
+    import open3d as o3d
+
+    def dist(points, v, f):
+        scene = o3d.t.geometry.RaycastingScene()
+        scene.add_triangles(o3d.core.Tensor(np.asarray(v, np.float32)), o3d.core.Tensor(np.asarray(f, np.uint32)))
+        return scene.compute_distance(o3d.core.Tensor(points.astype(np.float32))).numpy()
+
+    v1, v2 = np.asarray(v1, np.float64), np.asarray(v2, np.float64)
+    return dist(sample_surface(v1, f1, samples, rng), v2, f2), dist(sample_surface(v2, f2, samples, rng), v1, f1)
+
+
+def edge_turns(v, f):
+    """(midpoints, normal turns in degrees) of the edges shared by two faces."""
+    v = np.asarray(v, np.float64)
+    fn = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    fn /= np.maximum(np.linalg.norm(fn, axis=1), 1e-300)[:, None]
+    e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    owner = np.tile(np.arange(len(f)), 3)
+    key = np.sort(e, axis=1)
+    order = np.lexsort((key[:, 1], key[:, 0]))
+    key, owner = key[order], owner[order]
+    i = np.flatnonzero((key[1:] == key[:-1]).all(axis=1))
+    turn = np.degrees(np.arccos(np.clip((fn[owner[i]] * fn[owner[i + 1]]).sum(axis=1), -1, 1)))
+    return 0.5 * (v[key[i, 0]] + v[key[i, 1]]), turn
+
+
+def dihedrals(v, f, probes, radius):
+    """Per probe: 180 minus the largest normal turn over the two-face edges within radius
+    (180: no edge there, the corner rounded away)."""
+    from scipy.spatial import cKDTree
+
+    mid, turn = edge_turns(v, f)
+    tree = cKDTree(mid)
+    out = []
+    for p in probes:
+        near = tree.query_ball_point(p, radius)
+        out.append(180.0 - (turn[near].max() if near else 0.0))
+    return np.array(out)

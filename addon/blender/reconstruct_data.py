@@ -204,8 +204,8 @@ def object_name(template: str, number: int) -> str:
 
 def build_output(context, inputs: Inputs, objects, output: str):
     """A new collection (COLLECTION_NAME, made unique by Blender) under the scene's with one
-    mesh object per found object: origin at its pose, and either its solid (output "SOLID",
-    the solid's vertices taken into the pose's local frame) or the template's own mesh data,
+    mesh object per found object: origin at its pose, and either its solid (outputs "SOLID" and
+    "FACES", the solid's vertices taken into the pose's local frame) or the template's own mesh data,
     shared (output "INSTANCE", and for an object whose solid could not be built). Returns
     (collection, [objects]); (None, []) when nothing was found, so no empty collection is left."""
     if not objects:
@@ -219,7 +219,7 @@ def build_output(context, inputs: Inputs, objects, output: str):
         out = []
         for i, obj in enumerate(objects):
             name = object_name(obj.template, i + 1)
-            if output == 'SOLID' and obj.vertices is not None and len(obj.faces):
+            if output in ('SOLID', 'FACES') and obj.vertices is not None and len(obj.faces):
                 inv = np.linalg.inv(np.asarray(obj.pose, np.float64))
                 local = obj.vertices.astype(np.float64) @ inv[:3, :3].T + inv[:3, 3]
                 me = new_mesh(name, local, obj.faces)

@@ -21,8 +21,13 @@ CORE_KEYS = {"delta_fraction": "templates.delta_fraction", "ring": "search.ring"
 #: module may be loaded (tests/blender/test_reconstruct.py checks it against the core).
 GROUND_AUTO_SHARE = 0.3
 
-OUTPUTS = [('SOLID', "Solid", "The reconstructed closed mesh of each object"),
+OUTPUTS = [('SOLID', "Solid", "Each object's closed mesh rebuilt from the template's placed patches "
+                                "(the dissertation's Algorithm 4: edges rounded)"),
+           ('FACES', "Faces", "Each object's closed mesh made of the template's own faces, holes capped, at its pose "
+                              "(sharp edges and flat faces kept; a mesh of its own)"),
            ('INSTANCE', "Instance", "The template's own mesh data (shared) at each object's pose")]
+#: The core's solid.mesh for each output that builds solids.
+SOLID_MESH = {'SOLID': "samples", 'FACES': "faces"}
 REMOVALS = [('surface', "Surface", "Points near the posed surface leave the cloud (accurate)"),
             ('box', "Box", "Points inside the posed bounding box leave the cloud (fast)")]
 UNITS = [('auto', "Auto", "Read each template's units off its size against the cloud's (the factor is reported)"),
@@ -39,7 +44,7 @@ GROUNDS = [('auto', "Auto", "Remove the dominant plane when it holds at least %d
 def _option_properties():
     """Fresh property definitions by name (a class's annotations must not share them)."""
     return {
-        "output": EnumProperty(name="Output", items=OUTPUTS, default='SOLID'),
+        "output": EnumProperty(name="Output", items=OUTPUTS, default='FACES'),
         "step": BoolProperty(name="Step Mode", default=False,
                              description="Accept (Enter) or reject (Backspace) each object before it is kept"),
         "delta_fraction": FloatProperty(name="Support Radius", default=0.05, min=0.001, max=1.0, precision=3,

@@ -185,7 +185,9 @@ def run_method(method, case, scene, models, folder, args, pcl_exe, pcl_why):
         cmd = [args.infermod, "reconstruct", scene, "--out", folder, "--report", result, "--priors-cache", "none"]
         for t in case["templates"]:
             cmd += ["--template", "%s=%s" % (t["name"], rc.repo_path(t["path"]))]
-        params = "defaults; templates as given"
+        for kv in args.infermod_set:
+            cmd += ["--set", kv]
+        params = "; ".join(["defaults" if not args.infermod_set else " ".join(args.infermod_set), "templates as given"])
     elif method == "open3d":
         cmd = [sys.executable, os.path.join(HERE, "o3d_peer.py"), "--scene", scene, "--voxel", str(case["open3d"]["voxel"]),
                "--out", result] + sum([["--model", "%s=%s:%g" % (n, p, s)] for n, (p, s) in models.items()], [])
@@ -325,6 +327,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(OUT, "real_scans"))
     ap.add_argument("--no-benchmarks-md", action="store_true", help="write bench/out only")
     ap.add_argument("--note", default="", help="a paragraph for the report's header (e.g. which build ran)")
+    ap.add_argument("--infermod-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="an option for infermod's runs (repeat for several), as its --set takes it")
     ap.add_argument("--rescore", action="store_true", help="score the last run's results (bench/out/real_scans.json) "
                     "against the references present now, without running the methods again")
     args = ap.parse_args()

@@ -176,6 +176,26 @@ def test_instance_output_shares_the_template_mesh(addon, setup):
         assert fi is not None and err < 0.1 and align > 0.95, (ti, fi, err, align)
 
 
+def test_faces_output_is_a_closed_box_of_its_own_at_the_true_pose(addon, setup):
+    cloud, coll = setup
+    before = snapshot()
+    assert bpy.ops.infermod.reconstruct(collection=coll.name, output='FACES') == {'FINISHED'}
+    obs = list(new_collections(before)[0].objects)
+    assert len(obs) == len(scene.INSTANCES)
+    truth = scene.truth_poses()
+    cloud_world = np.array(cloud.matrix_world)
+    for ti, fi, err, align in scene.match_found([(o["infer_template"], np.array(o.matrix_world)) for o in obs]):
+        assert fi is not None and err < 0.1 and align > 0.95, (ti, fi, err, align)
+        o, (name, pose) = obs[fi], truth[ti]
+        assert o.data != bpy.data.objects[name].data and len(o.data.polygons) == 12 and len(o.data.vertices) == 8
+        # Its corners in the world are the true box's corners (the truth is in the cloud's frame).
+        world = np.array(o.matrix_world)
+        got = np.array([world[:3, :3] @ np.array(v.co) + world[:3, 3] for v in o.data.vertices])
+        v, _ = scene.box_mesh(scene.BOXES[name])
+        want = (cloud_world @ pose @ np.c_[v, np.ones(len(v))].T).T[:, :3]
+        assert np.linalg.norm(got[:, None] - want[None], axis=2).min(axis=1).max() < 0.02 * scene.diameter(name)
+
+
 def test_panel_settings_name_the_templates(addon, setup):
     cloud, coll = setup
     bpy.context.scene.infermod_reconstruct.templates = coll

@@ -87,6 +87,31 @@ def test_reconstruct_finds_every_box_at_its_pose(result, cloud):
     assert fractions and all(0.0 <= f <= 1.0 for f in fractions)
 
 
+def test_the_faces_solid_is_the_box_itself_at_the_true_pose(cloud, templates):
+    r = core.reconstruct(cloud, templates, core.ReconstructOptions(options={"solid.mesh": "faces"}))
+    assert_matches_truth([(o.template, o.pose) for o in r.objects])
+    truth = scene.truth_poses()
+    for ti, fi, _, _ in scene.match_found([(o.template, o.pose) for o in r.objects]):
+        o, (name, pose) = r.objects[fi], truth[ti]
+        # Twelve triangles on the eight corners of the true box, each within 2% of its diameter
+        # (the samples solid has thousands of faces and rounded corners).
+        assert len(o.faces) == 12 and len(o.vertices) == 8
+        v, _ = scene.box_mesh(scene.BOXES[name])
+        corners = v.astype(np.float64) @ pose[:3, :3].T + pose[:3, 3]
+        nearest = np.linalg.norm(o.vertices[:, None, :] - corners[None, :, :], axis=2).min(axis=1)
+        assert nearest.max() < 0.02 * scene.diameter(name)
+
+
+def test_a_template_whose_faces_do_not_close_gets_the_samples_solid_and_a_note(cloud, templates):
+    v, f = templates["BigBox"]
+    lidless = dict(templates, BigBox=(v, f[[i for i in range(len(f)) if i not in (5, 11)]]))  # the +z quad gone
+    r = core.reconstruct(cloud, lidless, core.ReconstructOptions(options={"solid.mesh": "faces", "templates.fill_holes": False}))
+    assert [n for n in r.notes if "template BigBox: its faces do not close" in n and "samples" in n]
+    assert not [n for n in r.notes if "template SmallBox: its faces" in n]
+    by_template = {o.template: o for o in r.objects}
+    assert len(by_template["SmallBox"].faces) == 12 and len(by_template["BigBox"].faces) > 1000
+
+
 def test_noise_is_measured_and_allowed_for(tmp_path, templates):
     # 5% of each box's largest side: 1 cm on the big boxes, 8 mm on the small one; the ground
     # takes the median box's (1 cm)

@@ -21,7 +21,7 @@ from .. import reconstruct_data as rs
 from ..modal_job import JobOperator, in_thread, wait_for_key
 from ..preferences import default_units
 from ..prior_cache import cache_path
-from ..reconstruct_settings import CORE_KEYS, with_options
+from ..reconstruct_settings import CORE_KEYS, SOLID_MESH, with_options
 from ..wording import count, length_text, stop_reason
 
 #: The last run's core.ReconstructResult and seconds (for tests and the panel).
@@ -85,9 +85,12 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
 
     def _options(self):
         """The one place the operator's properties become the core's options."""
-        opts = core.ReconstructOptions(viewpoint=self._inputs.viewpoint, build_solids=self.output == 'SOLID' and not self.step)
+        opts = core.ReconstructOptions(viewpoint=self._inputs.viewpoint,
+                                       build_solids=self.output in SOLID_MESH and not self.step)
         for prop, key in CORE_KEYS.items():
             opts[key] = getattr(self, prop)
+        if self.output in SOLID_MESH:
+            opts["solid.mesh"] = SOLID_MESH[self.output]
         return opts
 
     # --- step mode --------------------------------------------------------------------------
@@ -110,7 +113,7 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
                 obj = yield from in_thread(partial(_answer, rec, obj, accept))
         finally:
             rs.remove_candidate()
-        return (yield from in_thread(partial(_solids, rec, kept, self.output == 'SOLID')))
+        return (yield from in_thread(partial(_solids, rec, kept, self.output in SOLID_MESH)))
 
     def _template_collection(self, context):
         if self.collection:

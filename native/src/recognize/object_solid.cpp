@@ -5,11 +5,35 @@
 #include "infermod/eval/mesh_quality.h"
 
 namespace infermod {
+namespace {
+
+Mesh posed(const Mesh& mesh, const Similarity& pose) {
+  Mesh out = mesh;
+  for (Eigen::Index v = 0; v < out.vertices.rows(); ++v)
+    out.vertices.row(v) = pose.apply(out.vertices.row(v).cast<double>().transpose()).cast<float>().transpose();
+  return out;
+}
+
+}  // namespace
+
+std::string faces_solid_problem(const TemplateModel& model) {
+  if (model.closed_mesh.faces.rows() == 0) return "template " + model.name + " has no faces";
+  const MeshTopology t = mesh_topology(model.closed_mesh);
+  if (t.watertight) return "";
+  return "template " + model.name + ": its faces do not close (" + std::to_string(t.boundary_edges) + " boundary and " +
+         std::to_string(t.nonmanifold_edges) + " non-manifold edges after capping its holes)";
+}
 
 ObjectSolid build_object_solid(const TemplateModel& model, const StructureResult& s, const Similarity& pose,
                                const ObjectSolidOptions& o, Progress& progress) {
   INFERMOD_CHECK(o.voxel_fraction > 0.0 && o.thin_fraction >= 0.0 && o.max_patch_offset_fraction >= 0.0,
                  "object solid: voxel_fraction must be > 0, thin_fraction and max_patch_offset_fraction >= 0");
+  if (o.mesh == SolidMesh::Faces && faces_solid_problem(model).empty()) {
+    ObjectSolid out;
+    out.mesh = posed(model.closed_mesh, pose);
+    out.from_template = true;
+    return out;
+  }
   const TemplatePriors& p = model.priors;
   const double radius = p.delta * pose.scale;
   PointCloud merged;
@@ -41,9 +65,7 @@ ObjectSolid build_object_solid(const TemplateModel& model, const StructureResult
   out.mesh = out.surface.mesh;
   if (o.template_fallback && model.closed_mesh.faces.rows() > 0 && !mesh_topology(out.mesh).watertight &&
       mesh_topology(model.closed_mesh).watertight) {
-    out.mesh = model.closed_mesh;
-    for (Eigen::Index v = 0; v < out.mesh.vertices.rows(); ++v)
-      out.mesh.vertices.row(v) = pose.apply(out.mesh.vertices.row(v).cast<double>().transpose()).cast<float>().transpose();
+    out.mesh = posed(model.closed_mesh, pose);
     out.from_template = true;
   }
   return out;

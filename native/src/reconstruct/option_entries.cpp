@@ -185,6 +185,8 @@ std::vector<Entry> remove_and_solid_entries() {
       real("remove.margin", FIELD(remove.margin), at_least(0), "the box grows by this on every side (length); 0 = fraction x delta"),
       real("remove.distance", FIELD(remove.distance), at_least(0), "surface distance (length); 0 = fraction x delta"),
       flag("solid.build", FIELD(solid.build), "build each object's closed mesh (false: poses only)"),
+      choice<SolidMesh>("solid.mesh", FIELD(solid.object.mesh), {{"samples", SolidMesh::Samples}, {"faces", SolidMesh::Faces}},
+                        "samples = Algorithm 4's contoured patch sub-samples (rounded edges); faces = the template's own faces at the pose (sharp)"),
       flag("solid.mls", FIELD(solid.object.surface.project), "project the merged sub-samples onto their MLS surface first (Algorithm 4; they lie on the template already)"),
       real("solid.voxel_fraction", FIELD(solid.object.voxel_fraction), above(0), "voxel edge, fraction of the object's support radius"),
       real("solid.thin_fraction", FIELD(solid.object.thin_fraction), at_least(0), "merged sub-samples thinned to one per cell of this fraction of delta; 0 = all"),

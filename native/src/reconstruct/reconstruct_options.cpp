@@ -29,7 +29,8 @@ ReconstructOptions dissertation_preset() {
   o.compete.point_pairs = 0;
   o.sweep.enabled = false;
   o.remove.mode = RemovalMode::BoundingBox;
-  o.solid.object.surface.project = true;  // Algorithm 4's MLS projection
+  o.solid.object.mesh = SolidMesh::Samples;  // Algorithm 4's solid
+  o.solid.object.surface.project = true;  // with its MLS projection
   o.solid.object.thin_fraction = 0.1;
   o.preset = "dissertation";
   return o;

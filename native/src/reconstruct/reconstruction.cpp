@@ -177,6 +177,9 @@ struct Reconstruction::State {
       models.push_back(prepare_template(ti.name, ti.mesh, options.templates, cache.empty() ? nullptr : &library, progress, density));
       INFERMOD_CHECK(models.back().priors.size() > 0, "template " << ti.name << ": its analysis (Algorithm 1) found no patches to recognize it by; "
                                                                   << "it is too small or too plain for templates.* as set");
+      const std::string problem = faces_solid_problem(models.back());
+      if (options.solid.build && options.solid.object.mesh == SolidMesh::Faces && !problem.empty())
+        notes.push_back(problem + ", so its solids are rebuilt from the placed patches' samples instead of its faces");
     }
     const bool analyzed_any = std::any_of(models.begin(), models.end(), [](const TemplateModel& m) { return !m.priors_reused; });
     if (!cache.empty() && analyzed_any) {

@@ -192,7 +192,9 @@ TEST(ObjectSolid, EveryYcbCanSolidIsClosed) {
     pose.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     pose.translation = Eigen::Vector3d(0.5, -0.2, 0.1);
     s.transforms.assign(s.state.size(), pose);
-    const ObjectSolid solid = build_object_solid(model, s, pose, {});
+    ObjectSolidOptions samples;
+    samples.mesh = SolidMesh::Samples;
+    const ObjectSolid solid = build_object_solid(model, s, pose, samples);
     const MeshTopology topo = mesh_topology(solid.mesh);
     EXPECT_TRUE(topo.watertight) << name << (solid.from_template ? " (template fallback)" : " (patches)");
     EXPECT_EQ(topo.components, 1u) << name;
@@ -201,6 +203,59 @@ TEST(ObjectSolid, EveryYcbCanSolidIsClosed) {
     const Eigen::Vector3d expected = pose.apply(0.5 * (model.box_min + model.box_max));
     EXPECT_LT((center - expected).norm(), 0.05 * model.diameter) << name;
   }
+}
+
+TEST(ObjectSolid, FacesSolidIsTheTemplatesOwnFacesAtThePose) {
+  const Mesh box = test::box_mesh({-0.1f, -0.06f, -0.04f}, {0.1f, 0.06f, 0.04f});
+  const TemplateModel model = prepare_template("box", box, {});
+  StructureResult s;
+  s.state.assign(static_cast<std::size_t>(model.priors.size()), NodeState::Inferred);
+  Similarity pose;
+  pose.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  pose.translation = Eigen::Vector3d(0.5, -0.2, 0.1);
+  pose.scale = 1.25;
+  s.transforms.assign(s.state.size(), pose);
+  ObjectSolidOptions o;
+  o.mesh = SolidMesh::Faces;
+  const ObjectSolid solid = build_object_solid(model, s, pose, o);
+  EXPECT_TRUE(solid.from_template);
+  ASSERT_EQ(solid.mesh.faces.rows(), box.faces.rows());
+  EXPECT_TRUE(mesh_topology(solid.mesh).watertight);
+  // Every corner of the box, moved by the pose by hand, is a vertex of the solid.
+  for (float x : {-0.1f, 0.1f})
+    for (float y : {-0.06f, 0.06f})
+      for (float z : {-0.04f, 0.04f}) {
+        const Eigen::Vector3d want = pose.scale * (pose.rotation * Eigen::Vector3d(x, y, z)) + pose.translation;
+        double nearest = HUGE_VAL;
+        for (Eigen::Index v = 0; v < solid.mesh.vertices.rows(); ++v)
+          nearest = std::min(nearest, (solid.mesh.vertices.row(v).cast<double>().transpose() - want).norm());
+        EXPECT_LT(nearest, 1e-6);
+      }
+  // The samples solid of the same object rounds the edges: many more faces.
+  o.mesh = SolidMesh::Samples;
+  EXPECT_GT(build_object_solid(model, s, pose, o).mesh.faces.rows(), 10 * box.faces.rows());
+}
+
+TEST(ObjectSolid, AnOpenTemplateSaysWhyItsFacesCannotBeTheSolid) {
+  Mesh open = test::box_mesh({-0.1f, -0.06f, -0.04f}, {0.1f, 0.06f, 0.04f});
+  open.faces.conservativeResize(open.faces.rows() - 2, 3);
+  TemplateModelOptions to;
+  to.fill_holes = false;
+  const TemplateModel model = prepare_template("lidless", open, to);
+  const std::string why = faces_solid_problem(model);
+  EXPECT_NE(why.find("lidless"), std::string::npos) << why;
+  EXPECT_NE(why.find("boundary"), std::string::npos) << why;
+  EXPECT_EQ(faces_solid_problem(prepare_template("box", test::box_mesh(), {})), "");
+  // Its objects get the samples solid instead.
+  StructureResult s;
+  s.state.assign(static_cast<std::size_t>(model.priors.size()), NodeState::Inferred);
+  s.transforms.assign(s.state.size(), Similarity{});
+  ObjectSolidOptions o;
+  o.mesh = SolidMesh::Faces;
+  o.template_fallback = false;
+  const ObjectSolid solid = build_object_solid(model, s, Similarity{}, o);
+  EXPECT_FALSE(solid.from_template);
+  EXPECT_GT(solid.mesh.faces.rows(), 10 * open.faces.rows());
 }
 
 }  // namespace

@@ -32,6 +32,8 @@ std::string ground_name(GroundRemoval g) {
 
 std::string removal_name(RemovalMode m) { return m == RemovalMode::Surface ? "surface" : "box"; }
 
+std::string solid_mesh_name(SolidMesh m) { return m == SolidMesh::Faces ? "faces" : "samples"; }
+
 std::string challenge_name(SweepChallenge c) {
   switch (c) {
     case SweepChallenge::Never:
@@ -110,6 +112,7 @@ TEST(OptionTable, DefaultPresetReadsBackTheStructsDefaults) {
   EXPECT_EQ(get_option(p, "prepare.ground"), OptionValue(ground_name(d.prepare.ground)));
   EXPECT_EQ(get_option(p, "remove.mode"), OptionValue(removal_name(d.remove.mode)));
   EXPECT_EQ(get_option(p, "sweep.challenge"), OptionValue(challenge_name(d.sweep.challenge)));
+  EXPECT_EQ(get_option(p, "solid.mesh"), OptionValue(solid_mesh_name(d.solid.object.mesh)));
   // Lists.
   EXPECT_EQ(get_option(p, "search.scales"), list(d.search.scales));
   EXPECT_EQ(get_option(p, "verify.polish_steps"), list(d.verify.polish_steps));
@@ -131,6 +134,7 @@ TEST(OptionTable, EachKeyReadsItsOwnField) {
   o.search.scales = {0.75, 1.5};
   o.prepare.viewpoint = Eigen::Vector3f(1.0f, -2.0f, 0.5f);
   o.solid.object.surface.project = !o.solid.object.surface.project;
+  o.solid.object.mesh = SolidMesh::Samples;
   EXPECT_EQ(get_option(o, "search.ring"), integer(1));
   EXPECT_EQ(get_option(o, "templates.max_ring"), integer(7));
   EXPECT_EQ(get_option(o, "search.min_points"), integer(11));
@@ -141,6 +145,7 @@ TEST(OptionTable, EachKeyReadsItsOwnField) {
   EXPECT_EQ(get_option(o, "search.scales"), list({0.75, 1.5}));
   EXPECT_EQ(get_option(o, "prepare.viewpoint"), list({1.0, -2.0, 0.5}));
   EXPECT_EQ(get_option(o, "solid.mls"), OptionValue(o.solid.object.surface.project));
+  EXPECT_EQ(get_option(o, "solid.mesh"), text("samples"));
 }
 
 TEST(OptionTable, SetOptionRoundTripsEveryType) {
@@ -159,6 +164,10 @@ TEST(OptionTable, SetOptionRoundTripsEveryType) {
   EXPECT_EQ(o.remove.mode, RemovalMode::BoundingBox);
   set_option(o, "sweep.challenge", text("always"));
   EXPECT_EQ(o.sweep.challenge, SweepChallenge::Always);
+  for (const SolidMesh m : {SolidMesh::Samples, SolidMesh::Faces}) {
+    set_option(o, "solid.mesh", OptionValue(solid_mesh_name(m)));
+    EXPECT_EQ(o.solid.object.mesh, m) << solid_mesh_name(m);
+  }
   set_option(o, "search.scales", list({0.8, 1.25}));
   EXPECT_EQ(o.search.scales, (std::vector<double>{0.8, 1.25}));
   set_option(o, "verify.polish_steps", list({}));
@@ -341,6 +350,7 @@ TEST(OptionTable, DissertationPresetChangesExactlyTheFieldsItsCodeSets) {
                                        "compete.point_pairs",
                                        "sweep.enabled",
                                        "remove.mode",
+                                       "solid.mesh",
                                        "solid.mls",
                                        "solid.thin_fraction"};
   const std::vector<std::string> changed = changed_options(ReconstructOptions{}, d);
@@ -350,6 +360,7 @@ TEST(OptionTable, DissertationPresetChangesExactlyTheFieldsItsCodeSets) {
   EXPECT_EQ(get_option(d, "search.tolerance_floor"), OptionValue(0.5));
   EXPECT_EQ(get_option(d, "verify.polish_steps"), list({}));
   EXPECT_EQ(get_option(d, "remove.mode"), text("box"));
+  EXPECT_EQ(get_option(d, "solid.mesh"), text("samples"));
   EXPECT_EQ(get_option(d, "solid.mls"), OptionValue(true));
   EXPECT_EQ(get_option(d, "solid.thin_fraction"), OptionValue(0.1));
   EXPECT_NO_THROW(check_options(d));

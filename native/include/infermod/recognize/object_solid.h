@@ -7,7 +7,17 @@
 
 namespace infermod {
 
+/// Which faces an object's solid is made of.
+enum class SolidMesh {
+  Samples,  ///< Algorithm 4: the placed patches' sub-samples contoured (edges rounded at the voxel size)
+  Faces,    ///< the template's own faces (holes capped) at the object's pose: sharp edges and flat faces kept
+};
+
 struct ObjectSolidOptions {
+  /// Beyond the dissertation: Faces skips Algorithm 4 and places the template's closed mesh,
+  /// which is exact wherever the pose is, at the template's own face count (docs/reconstruct.md).
+  /// A template whose capped faces do not close (faces_solid_problem) gets the Samples solid.
+  SolidMesh mesh = SolidMesh::Faces;
   /// MLS and contouring; voxel size 0 = voxel_fraction x delta x scale. The MLS projection is
   /// off by default here (the dissertation's Algorithm 4 runs it): the merged sub-samples are
   /// points of the template's own surface already, so the projection costs time and changes
@@ -37,8 +47,11 @@ struct ObjectSolid {
   Mesh mesh;                    ///< closed, outward, in cloud coordinates
   std::size_t samples = 0;      ///< merged sub-samples after thinning
   MeshFromSamplesResult surface;
-  bool from_template = false;   ///< the patch-built surface was open: mesh is the posed template (template_fallback)
+  bool from_template = false;   ///< mesh is the posed template: asked for (SolidMesh::Faces) or the patch-built surface was open (template_fallback)
 };
+
+/// Why the template's faces, holes capped, cannot be a closed solid; "" when they can.
+std::string faces_solid_problem(const TemplateModel& model);
 
 /// Builds the solid of a recognized object. delta is the template's support radius (template
 /// units); pose is the object's template -> cloud similarity. Throws Error when the surface
