@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "infermod/base/error.h"
@@ -48,32 +49,47 @@ IcpResult icp_refine(const CloudView& cloud, const PointsD& source, const Points
     Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
     for (const auto& y : ys) centroid += y;
     centroid /= m;
-    Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    // Unknowns: rotation (3), translation (3) and, with estimate_scale, a relative scale step,
+    // all about the centroid: y' = (1 + sigma) dr (y - c) + c + tau.
+    const int dof = o.estimate_scale ? 7 : 6;
+    Eigen::Matrix<double, 7, 7> a = Eigen::Matrix<double, 7, 7>::Zero();
+    Eigen::Matrix<double, 7, 1> b = Eigen::Matrix<double, 7, 1>::Zero();
     double sq = 0.0, wsum = 0.0;
     for (int k = 0; k < m; ++k) {
-      Eigen::Matrix<double, 6, 1> j;
+      Eigen::Matrix<double, 7, 1> j;
       j.head<3>() = (ys[k] - centroid).cross(ns[k]);
-      j.tail<3>() = ns[k];
+      j.segment<3>(3) = ns[k];
+      j[6] = o.estimate_scale ? (ys[k] - centroid).dot(ns[k]) : 0.0;
       const double r = (ys[k] - qs[k]).dot(ns[k]);
       a += ws[k] * j * j.transpose();
       b -= ws[k] * j * r;
       sq += ws[k] * r * r, wsum += ws[k];
     }
     // Damping: a flat patch does not constrain sliding or spinning in its plane.
-    const double lambda = 1e-3 * a.trace() / 6.0 + 1e-12;
-    a.diagonal().array() += lambda;
-    const Eigen::Matrix<double, 6, 1> x = a.ldlt().solve(b);
+    const double lambda = 1e-3 * a.topLeftCorner(dof, dof).trace() / dof + 1e-12;
+    a.diagonal().head(dof).array() += lambda;
+    Eigen::Matrix<double, 7, 1> x = Eigen::Matrix<double, 7, 1>::Zero();
+    if (o.estimate_scale) {
+      x = a.ldlt().solve(b);
+    } else {
+      const Eigen::Matrix<double, 6, 6> rigid = a.topLeftCorner<6, 6>();
+      x.head<6>() = rigid.ldlt().solve(b.head<6>());
+    }
+    const double sigma = std::clamp(x[6], -o.max_scale_step, o.max_scale_step);
     const Eigen::Matrix3d dr = small_rotation(x.head<3>());
-    const Eigen::Vector3d dt = centroid + x.tail<3>() - dr * centroid;
-    // y' = dr y + dt: compose with the current transform.
+    // y' = (1 + sigma) dr (y - c) + c + tau, composed with y = s R p + t.
+    const Eigen::Vector3d tau = x.segment<3>(3);
+    result.transform.scale = (1.0 + sigma) * t.scale;
     result.transform.rotation = dr * t.rotation;
-    result.transform.translation = dr * t.translation + dt;
+    if (o.estimate_scale)
+      result.transform.translation = (1.0 + sigma) * (dr * (t.translation - centroid)) + centroid + tau;
+    else  // the rigid step as it always was, to the last bit
+      result.transform.translation = dr * t.translation + (centroid + tau - dr * centroid);
     result.pairs = m;
     result.rms = std::sqrt(sq / std::max(wsum, 1e-300));
     result.iterations = it + 1;
     result.moved = true;
-    const double step = x.tail<3>().norm() + x.head<3>().norm() * gate;
+    const double step = tau.norm() + (x.head<3>().norm() + std::abs(sigma)) * gate;
     if (step < o.tolerance * gate && it >= o.initial_iterations) break;
   }
   return result;

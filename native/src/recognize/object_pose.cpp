@@ -23,7 +23,9 @@ ObjectPose estimate_object_pose(const CloudView& cloud, const TemplateModel& mod
     out.pose.scale = scale;
   }
   if (o.icp.iterations > 0) {
-    const IcpResult r = icp_refine(cloud, model.dense, model.dense_normals, out.pose, o.icp);
+    IcpOptions icp = o.icp;
+    icp.estimate_scale = icp.estimate_scale || o.estimate_scale;
+    const IcpResult r = icp_refine(cloud, model.dense, model.dense_normals, out.pose, icp);
     out.pose = r.transform;
     out.rms = r.rms;
     out.pairs = r.pairs;

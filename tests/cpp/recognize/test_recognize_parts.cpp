@@ -181,6 +181,39 @@ TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {
   EXPECT_LT(r.transform.translation.norm(), 1e-3);
 }
 
+TEST(IcpRefine, WithScaleRecoversAnInstanceLargerThanItsTemplate) {
+  // The template's own scan as the source; the cloud a scan of the same box 1.15 times larger.
+  ScanOptions so;
+  so.views = 6;
+  so.resolution = 120;
+  so.ground = false;
+  const ScanResult own = simulate_scan({test::box_mesh({-0.1f, -0.06f, -0.04f}, {0.1f, 0.06f, 0.04f})}, so);
+  const ScanResult big = simulate_scan({test::box_mesh({-0.115f, -0.069f, -0.046f}, {0.115f, 0.069f, 0.046f})}, so);
+  const KdTree tree(big.cloud.positions);
+  const std::vector<std::uint8_t> active(big.cloud.size(), 1);
+  const CloudView cv{big.cloud.positions, big.cloud.normals, tree, active};
+  PointsD src((own.cloud.size() + 4) / 5, 3), srcn(src.rows(), 3);
+  for (Eigen::Index k = 0; k < src.rows(); ++k) {
+    src.row(k) = own.cloud.positions.row(5 * k).cast<double>();
+    srcn.row(k) = own.cloud.normals.row(5 * k).cast<double>();
+  }
+  Similarity start;
+  start.rotation = Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  start.translation = Eigen::Vector3d(0.004, -0.003, 0.002);
+  IcpOptions o;
+  o.iterations = 40;
+  o.max_distance = 0.01;
+  o.initial_max_distance = 0.03;
+  o.estimate_scale = true;
+  const IcpResult r = icp_refine(cv, src, srcn, start, o);
+  EXPECT_NEAR(r.transform.scale, 1.15, 0.01);
+  EXPECT_LT(rotation_angle_degrees(r.transform.rotation, Eigen::Matrix3d::Identity()), 0.5);
+  EXPECT_LT(r.transform.translation.norm(), 1e-3);
+  // Without the scale, the same start keeps scale 1.
+  o.estimate_scale = false;
+  EXPECT_EQ(icp_refine(cv, src, srcn, start, o).transform.scale, 1.0);
+}
+
 TEST(ObjectSolid, EveryYcbCanSolidIsClosed) {
   // The YCB cans' thin rims gave open patch-built surfaces; the solid must still be closed.
   for (const char* name : {"YcbTomatoSoupCan", "YcbMasterChefCan", "YcbPottedMeatCan"}) {

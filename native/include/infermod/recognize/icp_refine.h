@@ -15,10 +15,15 @@ struct IcpOptions {
   double normal_angle_degrees = 60.0;  ///< pairs whose normals differ by more are ignored (keeps the far side of thin objects apart)
   int min_pairs = 6;                 ///< fewer pairs than this: stop and keep the last transform
   double tolerance = 1e-5;           ///< stop (after the initial iterations) when a step's translation plus rotation x gate is below tolerance x gate; > 0
+  /// Fit the scale too (a similarity, for instances at another scale than the template): the
+  /// linearized problem gains a scale about the pairs' centroid, limited to max_scale_step of
+  /// the current scale per iteration.
+  bool estimate_scale = false;
+  double max_scale_step = 0.1;
 };
 
 struct IcpResult {
-  Similarity transform;     ///< refined template -> cloud (the scale is kept)
+  Similarity transform;     ///< refined template -> cloud (the scale is kept unless options.estimate_scale)
   int pairs = 0;            ///< correspondences used in the last iteration
   double rms = 0.0;         ///< point-to-plane RMS of those pairs (length)
   int iterations = 0;       ///< iterations run
