@@ -112,6 +112,19 @@ def test_a_template_whose_faces_do_not_close_gets_the_samples_solid_and_a_note(c
     assert len(by_template["SmallBox"].faces) == 12 and len(by_template["BigBox"].faces) > 1000
 
 
+def test_instances_larger_than_their_templates_get_their_scale(cloud, templates):
+    # The scene 1.2 times larger than its boxes (the dissertation's Example 13), no scale listed.
+    r = core.reconstruct((np.asarray(cloud.positions) * 1.2).astype(np.float32), templates,
+                         core.ReconstructOptions(build_solids=False, options={"structure.estimate_scale": True}),
+                         normals=cloud.normals)
+    # The true poses with their translations scaled (match_found compares rotations apart).
+    truth = [(name, np.block([[pose[:3, :3], 1.2 * pose[:3, 3:]], [pose[3:]]])) for name, pose in scene.truth_poses()]
+    pairs = scene.match_found([(o.template, o.pose) for o in r.objects], truth)
+    for ti, fi, err, align in pairs:
+        assert fi is not None and err < 0.1 / 1.2 and align > 0.95, (ti, fi, err, align)
+        assert abs(np.cbrt(np.linalg.det(r.objects[fi].pose[:3, :3])) - 1.2) < 0.02
+
+
 def test_noise_is_measured_and_allowed_for(tmp_path, templates):
     # 5% of each box's largest side: 1 cm on the big boxes, 8 mm on the small one; the ground
     # takes the median box's (1 cm)

@@ -127,6 +127,7 @@ StartPose start_pose(const SceneView& scene, const Hypothesis& h, double beat_qu
     IcpOptions coarse = so.icp;
     coarse.iterations = o.coarse_icp_iterations;
     coarse.initial_iterations = o.coarse_icp_iterations / kCoarseInitialDivisor;
+    coarse.estimate_scale = o.estimate_scale;
     PointsD sub, subn;
     dense_subset(model, h.voted ? o.voted_icp_samples : o.coarse_icp_samples, sub, subn);
     start = icp_refine(scene.cloud, sub, subn, start, coarse).transform;
