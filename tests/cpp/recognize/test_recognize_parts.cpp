@@ -152,30 +152,45 @@ TEST(DominantPlane, WidensToARoughFloor) {
   EXPECT_LT(find_dominant_plane(c, o).spread, 1e-6);
 }
 
-TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {
-  const Mesh box = test::box_mesh({-0.1f, -0.06f, -0.04f}, {0.1f, 0.06f, 0.04f});
+/// A six-view scan of a box centered on the origin, half extents h (no ground).
+ScanResult box_scan(const Eigen::Vector3f& h) {
   ScanOptions so;
   so.views = 6;
   so.resolution = 120;
   so.ground = false;
-  const ScanResult scan = simulate_scan({box}, so);
+  return simulate_scan({test::box_mesh(-h, h)}, so);
+}
+
+/// Every 5th point of a scan, with its normal: an ICP source.
+void every_fifth_point(const ScanResult& scan, PointsD& points, PointsD& normals) {
+  points.resize((scan.cloud.size() + 4) / 5, 3);
+  normals.resize(points.rows(), 3);
+  for (Eigen::Index k = 0; k < points.rows(); ++k) {
+    points.row(k) = scan.cloud.positions.row(5 * k).cast<double>();
+    normals.row(k) = scan.cloud.normals.row(5 * k).cast<double>();
+  }
+}
+
+Similarity small_motion(double angle, const Eigen::Vector3d& shift) {
+  Similarity s;
+  s.rotation = Eigen::AngleAxisd(angle, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
+  s.translation = shift;
+  return s;
+}
+
+TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {
+  const ScanResult scan = box_scan({0.1f, 0.06f, 0.04f});
   const KdTree tree(scan.cloud.positions);
   const std::vector<std::uint8_t> active(scan.cloud.size(), 1);
   const CloudView cv{scan.cloud.positions, scan.cloud.normals, tree, active};
   // The scan itself (every 5th point) as the source, moved by a small rigid motion.
-  PointsD src((scan.cloud.size() + 4) / 5, 3), srcn(src.rows(), 3);
-  for (Eigen::Index k = 0; k < src.rows(); ++k) {
-    src.row(k) = scan.cloud.positions.row(5 * k).cast<double>();
-    srcn.row(k) = scan.cloud.normals.row(5 * k).cast<double>();
-  }
-  Similarity start;
-  start.rotation = Eigen::AngleAxisd(0.08, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
-  start.translation = Eigen::Vector3d(0.006, -0.004, 0.003);
+  PointsD src, srcn;
+  every_fifth_point(scan, src, srcn);
   IcpOptions o;
   o.iterations = 30;
   o.max_distance = 0.01;
   o.initial_max_distance = 0.03;
-  const IcpResult r = icp_refine(cv, src, srcn, start, o);
+  const IcpResult r = icp_refine(cv, src, srcn, small_motion(0.08, {0.006, -0.004, 0.003}), o);
   EXPECT_TRUE(r.moved);
   EXPECT_LT(rotation_angle_degrees(r.transform.rotation, Eigen::Matrix3d::Identity()), 0.5);
   EXPECT_LT(r.transform.translation.norm(), 1e-3);
@@ -183,23 +198,13 @@ TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {
 
 TEST(IcpRefine, WithScaleRecoversAnInstanceLargerThanItsTemplate) {
   // The template's own scan as the source; the cloud a scan of the same box 1.15 times larger.
-  ScanOptions so;
-  so.views = 6;
-  so.resolution = 120;
-  so.ground = false;
-  const ScanResult own = simulate_scan({test::box_mesh({-0.1f, -0.06f, -0.04f}, {0.1f, 0.06f, 0.04f})}, so);
-  const ScanResult big = simulate_scan({test::box_mesh({-0.115f, -0.069f, -0.046f}, {0.115f, 0.069f, 0.046f})}, so);
+  const ScanResult big = box_scan({0.115f, 0.069f, 0.046f});
   const KdTree tree(big.cloud.positions);
   const std::vector<std::uint8_t> active(big.cloud.size(), 1);
   const CloudView cv{big.cloud.positions, big.cloud.normals, tree, active};
-  PointsD src((own.cloud.size() + 4) / 5, 3), srcn(src.rows(), 3);
-  for (Eigen::Index k = 0; k < src.rows(); ++k) {
-    src.row(k) = own.cloud.positions.row(5 * k).cast<double>();
-    srcn.row(k) = own.cloud.normals.row(5 * k).cast<double>();
-  }
-  Similarity start;
-  start.rotation = Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
-  start.translation = Eigen::Vector3d(0.004, -0.003, 0.002);
+  PointsD src, srcn;
+  every_fifth_point(box_scan({0.1f, 0.06f, 0.04f}), src, srcn);
+  const Similarity start = small_motion(0.05, {0.004, -0.003, 0.002});
   IcpOptions o;
   o.iterations = 40;
   o.max_distance = 0.01;
