@@ -64,6 +64,8 @@ int run_eval(const EvalArgs& a) {
               strict ? "ADD over the symmetries" : "closest-point ADD-S", a.options.match.threshold, m.precision,
               m.recall, m.f1);
   std::printf("AR MSSD     %.3f (BOP average recall, thresholds 0.05..0.5 x diameter)\n", m.average_recall);
+  if (!m.recall_mspd.empty())
+    std::printf("AR MSPD     %.3f (BOP average recall, thresholds 5..50 px x width / 640)\n", m.average_recall_mspd);
   for (const auto& [name, sym] : m.symmetries) std::printf("symmetry    %-20s %s\n", name.c_str(), describe(sym).c_str());
   std::printf("errors      %d wrong template, %d wrong orientation, %d missed; %d duplicates, %d spurious\n",
               m.wrong_template, m.wrong_orientation, m.missed, m.duplicates, m.spurious);
@@ -96,6 +98,7 @@ int run_eval(const EvalArgs& a) {
     j["metric"] = to_string(args.options.match.metric);
     j["average_recall_mssd"] = m.average_recall;
     j["recall_mssd"] = m.recall_mssd;
+    if (!m.recall_mspd.empty()) j["average_recall_mspd"] = m.average_recall_mspd, j["recall_mspd"] = m.recall_mspd;
     j["symmetries"] = nlohmann::json::object();
     for (const auto& [name, sym] : m.symmetries) j["symmetries"][name] = symmetry_json(sym);
     j["true_objects"] = truth.objects.size();
@@ -114,12 +117,12 @@ int run_eval(const EvalArgs& a) {
     for (std::size_t i = 0; i < m.truth.size(); ++i) {
       const auto& tm = m.truth[i];
       j["truth_objects"].push_back({{"template", truth.objects[i].template_name}, {"outcome", to_string(tm.outcome)},
-                                    {"found", tm.found}, {"add_s", tm.add_s}, {"add", tm.add}, {"mssd", tm.mssd}, {"rotation_error_deg", tm.rotation_error_deg},
+                                    {"found", tm.found}, {"add_s", tm.add_s}, {"add", tm.add}, {"mssd", tm.mssd}, {"mspd", tm.mspd}, {"rotation_error_deg", tm.rotation_error_deg},
                                     {"translation_error", tm.translation_error}, {"diameter", tm.diameter}});
     }
     j["found"] = nlohmann::json::array();
     for (const auto& fm : m.found) j["found"].push_back({{"outcome", to_string(fm.outcome)}, {"truth", fm.truth}, {"add_s", fm.add_s},
-                                                  {"add", fm.add}, {"mssd", fm.mssd}});
+                                                  {"add", fm.add}, {"mssd", fm.mssd}, {"mspd", fm.mspd}});
     j["meshes"] = nlohmann::json::array();
     for (const auto& om : r.meshes)
       j["meshes"].push_back({{"found", om.found}, {"truth", om.truth}, {"topology", topology_json(om.topology)},
@@ -159,6 +162,16 @@ Verb add_eval_verb(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(10, 10000000));
   sub->add_flag("--no-self-intersections", [a](std::int64_t) { a->options.self_intersections = false; },
                 "Skip counting self-intersections of object meshes");
+  sub->add_option_function<std::vector<double>>(
+         "--camera",
+         [a](const std::vector<double>& v) {
+           if (v.size() != 5 || !(v[0] > 0 && v[1] > 0 && v[4] >= 1))
+             throw CLI::ValidationError("--camera", "takes FX,FY,CX,CY,WIDTH in pixels, with fx, fy > 0 and width >= 1");
+           a->options.match.camera = PinholeCamera{v[0], v[1], v[2], v[3], static_cast<int>(v[4])};
+         },
+         "The depth camera of a one-frame cloud in its own frame, FX,FY,CX,CY,WIDTH: BOP's MSPD and its average recall too")
+      ->delimiter(',')
+      ->expected(5);
   return {sub, [a]() { return run_eval(*a); }};
 }
 

@@ -88,6 +88,7 @@ struct TemplateGeometry {
 
 struct PairError {
   double add_s = -1, add = -1, mssd = -1;  // lengths
+  double mspd = -1;                        // pixels
 };
 
 struct PosedTruth {
@@ -182,6 +183,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     if (ft[i] == tr[j].tmpl) {  // corresponding points only exist for the same template
       e.add = symmetric_add(g.model_d, found[i].pose, truth[j].pose, g.symmetries, pe);
       e.mssd = mssd(g.vertices, found[i].pose, truth[j].pose, g.symmetries, pe);
+      if (o.camera) e.mspd = mspd(g.vertices, found[i].pose, truth[j].pose, g.symmetries, *o.camera, pe);
     }
     return cache.emplace(std::make_pair(i, j), e).first->second;
   };
@@ -208,6 +210,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
     m.add_s = fraction(e.add_s, tr[j].diameter);
     m.add = fraction(e.add, tr[j].diameter);
     m.mssd = fraction(e.mssd, tr[j].diameter);
+    m.mspd = e.mspd;
     m.rotation_error_deg = rotation_angle_deg(fp[i].rotation, tr[j].parts.rotation);
     m.translation_error = (fc[i] - tr[j].center).norm();
   };
@@ -228,7 +231,7 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
       const PairError& e = errors(i, best);
       record(best, i, e, TruthOutcome::Correct);
       const double d = tr[best].diameter;
-      r.found[i] = {FoundOutcome::Correct, best, fraction(e.add_s, d), fraction(e.add, d), fraction(e.mssd, d)};
+      r.found[i] = {FoundOutcome::Correct, best, fraction(e.add_s, d), fraction(e.add, d), fraction(e.mssd, d), e.mspd};
     }
   }
   // Pass 2: the remaining found objects explain the true object they sit at, as errors.
@@ -241,25 +244,25 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
       if (d < nd) nd = d, near = static_cast<int>(j);
     }
     if (near < 0 || nd >= o.location) {
-      r.found[i] = {FoundOutcome::Spurious, -1, -1, -1, -1};
+      r.found[i] = {FoundOutcome::Spurious, -1, -1, -1, -1, -1};
       continue;
     }
     const PairError& e = errors(i, static_cast<std::size_t>(near));
     const double d = tr[near].diameter;
     const bool same = ft[i] == tr[near].tmpl;
     if (explained[near]) {
-      r.found[i] = {FoundOutcome::Duplicate, near, fraction(e.add_s, d), fraction(e.add, d), fraction(e.mssd, d)};
+      r.found[i] = {FoundOutcome::Duplicate, near, fraction(e.add_s, d), fraction(e.add, d), fraction(e.mssd, d), e.mspd};
       continue;
     }
     explained[near] = 1;
     record(near, i, e, same ? TruthOutcome::WrongOrientation : TruthOutcome::WrongTemplate);
     r.found[i] = {same ? FoundOutcome::WrongOrientation : FoundOutcome::WrongTemplate, near, fraction(e.add_s, d),
-                  fraction(e.add, d), fraction(e.mssd, d)};
+                  fraction(e.add, d), fraction(e.mssd, d), e.mspd};
   }
 
-  // BOP's average recall of MSSD: a matching of its own per threshold, blind to the metric above.
-  for (int k = 0; k < kRecallThresholds; ++k) {
-    const double tau = 0.05 * (k + 1);
+  // BOP's average recalls: a matching of their own per threshold, blind to the metric above.
+  // error(i, j) is the pair's error in the threshold's units, or < 0 where it has none.
+  const auto recall_at = [&](double tau, const auto& error) {
     std::vector<char> taken(truth.size(), 0);
     int matched = 0;
     for (std::size_t i : order) {
@@ -267,15 +270,23 @@ MatchResult match_objects(const std::vector<SceneObject>& truth, const std::vect
       double best_err = HUGE_VAL;
       for (std::size_t j = 0; j < truth.size(); ++j) {
         if (taken[j] || tr[j].tmpl != ft[i] || (fc[i] - tr[j].center).norm() > 2 * tr[j].diameter) continue;
-        const double e = errors(i, j).mssd / tr[j].diameter;
-        if (e < tau && e < best_err) best_err = e, best = static_cast<int>(j);
+        const double e = error(i, j);
+        if (e >= 0 && e < tau && e < best_err) best_err = e, best = static_cast<int>(j);
       }
       if (best >= 0) taken[best] = 1, ++matched;
     }
-    r.recall_mssd[k] = truth.empty() ? 0 : static_cast<double>(matched) / truth.size();
-  }
+    return truth.empty() ? 0.0 : static_cast<double>(matched) / truth.size();
+  };
+  for (int k = 0; k < kRecallThresholds; ++k)
+    r.recall_mssd[k] = recall_at(0.05 * (k + 1), [&](std::size_t i, std::size_t j) { return errors(i, j).mssd / tr[j].diameter; });
   // Summed first: ten additions of tenths would leave 1.0 at 0.9999999999999999.
   r.average_recall = std::accumulate(r.recall_mssd.begin(), r.recall_mssd.end(), 0.0) / kRecallThresholds;
+  if (o.camera) {
+    for (int k = 0; k < kRecallThresholds; ++k)
+      r.recall_mspd.push_back(recall_at(5.0 * (k + 1) * o.camera->width / 640.0,
+                                        [&](std::size_t i, std::size_t j) { return errors(i, j).mspd; }));
+    r.average_recall_mspd = std::accumulate(r.recall_mspd.begin(), r.recall_mspd.end(), 0.0) / kRecallThresholds;
+  }
 
   double rot = 0, trans = 0;
   for (const auto& m : r.truth) {

@@ -1,6 +1,7 @@
 #include "infermod/eval/pose_error.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "infermod/base/error.h"
@@ -29,7 +30,32 @@ struct Difference {
   }
 };
 
-double minimize(const Difference& f, const Symmetries& s, const Pose& found, const Pose& truth, const PoseErrorOptions& o) {
+// The same pairs seen through a camera: pixel distances, the largest over the points.
+struct ProjectedDifference {
+  Eigen::Matrix3d af, at;
+  Eigen::Vector3d found_center, true_center;
+  PointsD y;
+  PinholeCamera camera;
+
+  Eigen::Vector2d pixel(const Eigen::Vector3d& p) const {
+    return {camera.fx * p.x() / p.z() + camera.cx, camera.fy * p.y() / p.z() + camera.cy};
+  }
+
+  double operator()(const Eigen::Matrix3d& s) const {
+    const Eigen::Matrix3d m = af * s;
+    double worst = 0;
+    for (Eigen::Index i = 0; i < y.rows(); ++i) {
+      const Eigen::Vector3d v = y.row(i).transpose();
+      const Eigen::Vector3d a = m * v + found_center, b = at * v + true_center;
+      if (a.z() <= 0 || b.z() <= 0) return HUGE_VAL;  // a symmetric twin behind the camera
+      worst = std::max(worst, (pixel(a) - pixel(b)).norm());
+    }
+    return worst;
+  }
+};
+
+template <typename Error>
+double minimize(const Error& f, const Symmetries& s, const Pose& found, const Pose& truth, const PoseErrorOptions& o) {
   INFERMOD_CHECK(o.angle_steps >= 8, "pose error: angle_steps must be >= 8, got " << o.angle_steps);
   if (s.spherical) {
     // Every rotation is a symmetry: the one aligning the orientations.
@@ -83,6 +109,25 @@ double symmetric_add(const PointsD& points, const Pose& found, const Pose& truth
 
 double mssd(const PointsD& vertices, const Pose& found, const Pose& truth, const Symmetries& s, const PoseErrorOptions& o) {
   return minimize(difference(vertices, found, truth, s, true), s, found, truth, o);
+}
+
+double mspd(const PointsD& vertices, const Pose& found, const Pose& truth, const Symmetries& s, const PinholeCamera& camera,
+            const PoseErrorOptions& o) {
+  INFERMOD_CHECK(vertices.rows() > 0, "pose error: no model points");
+  INFERMOD_CHECK(camera.fx > 0 && camera.fy > 0 && camera.width > 0, "MSPD: the camera needs fx, fy and width > 0");
+  ProjectedDifference f;
+  f.af = found.topLeftCorner<3, 3>();
+  f.at = truth.topLeftCorner<3, 3>();
+  f.found_center = f.af * s.center + found.topRightCorner<3, 1>();
+  f.true_center = f.at * s.center + truth.topRightCorner<3, 1>();
+  f.y = vertices.rowwise() - s.center.transpose();
+  f.camera = camera;
+  for (Eigen::Index i = 0; i < f.y.rows(); ++i) {
+    const Eigen::Vector3d v = f.y.row(i).transpose();
+    INFERMOD_CHECK((f.af * v + f.found_center).z() > 0 && (f.at * v + f.true_center).z() > 0,
+                   "MSPD: a vertex of the template lies at or behind the camera (z <= 0); is the cloud in the camera's frame?");
+  }
+  return minimize(f, s, found, truth, o);
 }
 
 }  // namespace infermod

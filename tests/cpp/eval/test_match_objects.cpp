@@ -172,6 +172,32 @@ TEST(Match, AverageRecallOfMssdByHand) {
   EXPECT_EQ(r.correct, 0);  // ADD = 0.17 and 0.42 of the diameter: neither is below 0.1
 }
 
+TEST(Match, AverageRecallOfMspdByHand) {
+  // The true bumped box 3 in front of the camera; the found one shifted sideways by dx, which
+  // moves each vertex's image by fx dx / z: MSPD = fx dx / (the nearest vertex's depth).
+  BumpedFixture f;
+  f.truth[0].pose.topRightCorner<3, 1>() = Eigen::Vector3d(0.2, -0.1, 3.0);
+  const PinholeCamera cam{600, 600, 320, 240, 640};
+  double nearest = HUGE_VAL;
+  for (Eigen::Index v = 0; v < f.t.meshes[0].vertices.rows(); ++v)
+    nearest = std::min(nearest, (f.truth[0].pose * f.t.meshes[0].vertices.row(v).cast<double>().transpose().homogeneous()).z());
+  const double dx = 12.0 * nearest / 600;  // 12 pixels at the nearest vertex
+  Pose p = f.truth[0].pose;
+  p(0, 3) += dx;
+  MatchOptions o;
+  o.camera = cam;
+  const MatchResult r = match_objects(f.truth, {{"bumped", p, "", 1.0}}, f.t, o);
+  EXPECT_NEAR(r.truth[0].mspd, 12.0, 1e-6);
+  // Thresholds 5, 10, 15 .. 50 pixels: passed from 15 on (8 of 10).
+  ASSERT_EQ(r.recall_mspd.size(), static_cast<std::size_t>(kRecallThresholds));
+  for (int k = 0; k < kRecallThresholds; ++k) EXPECT_DOUBLE_EQ(r.recall_mspd[k], k >= 2 ? 1.0 : 0.0) << k;
+  EXPECT_NEAR(r.average_recall_mspd, 0.8, 1e-12);
+  // Without a camera there is none.
+  const MatchResult plain = match_objects(f.truth, {{"bumped", p, "", 1.0}}, f.t);
+  EXPECT_TRUE(plain.recall_mspd.empty());
+  EXPECT_EQ(plain.truth[0].mspd, -1);
+}
+
 TEST(Match, UnknownMetricNameIsAnError) {
   EXPECT_EQ(parse_pose_metric("add-s"), PoseMetric::AddS);
   try {

@@ -46,6 +46,33 @@ TEST(PoseError, AddOfATurnWithoutSymmetry) {
   EXPECT_NEAR(symmetric_add(p, turned(0, {0.3, 0.4, 0}), Pose::Identity(), about(kC)), 0.5, 1e-12);
 }
 
+TEST(PoseError, MspdOfAShiftAcrossTheViewByHand) {
+  // A ring facing the camera at depth 2: a sideways shift of 0.01 moves every vertex's image
+  // by fx x 0.01 / 2 pixels.
+  const Eigen::Vector3d c(0.1, -0.05, 2.0);
+  const PointsD p = ring(0.3, c);
+  const PinholeCamera cam{600, 580, 320, 240, 640};
+  const Pose shift = compose_pose(1.0, Eigen::Matrix3d::Identity(), {0.01, 0, 0});
+  EXPECT_NEAR(mspd(p, shift, Pose::Identity(), about(c), cam), 600 * 0.01 / 2.0, 1e-9);
+  // A shift along the view moves the image of the vertex farthest from the optical axis most.
+  const Pose back = compose_pose(1.0, Eigen::Matrix3d::Identity(), {0, 0, 0.5});
+  double worst = 0;
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    const double x = p(i, 0), y = p(i, 1), z = p(i, 2);
+    worst = std::max(worst, std::hypot(600 * x / (z + 0.5) - 600 * x / z, 580 * y / (z + 0.5) - 580 * y / z));
+  }
+  EXPECT_NEAR(mspd(p, back, Pose::Identity(), about(c), cam), worst, 1e-9);
+  // A ring turned about the view axis through its center, with that turn as a symmetry: 0.
+  Symmetries s = about(c);
+  s.continuous = true;
+  s.axis = kZ;
+  const Eigen::Matrix3d r = rot(40, kZ);
+  EXPECT_LT(mspd(p, compose_pose(1.0, r, c - r * c), Pose::Identity(), s, cam), 1e-6);
+  // Behind the camera, or without focal lengths: an error naming the problem.
+  EXPECT_THROW(mspd(p, compose_pose(1.0, Eigen::Matrix3d::Identity(), {0, 0, -5}), Pose::Identity(), about(c), cam), Error);
+  EXPECT_THROW(mspd(p, shift, Pose::Identity(), about(c), PinholeCamera{}), Error);
+}
+
 TEST(PoseError, DiscreteSymmetryForgivesItsTurnsOnly) {
   Symmetries s = about(kC);
   for (int k = 1; k < 4; ++k) s.discrete.push_back(rot(90 * k, kZ));  // a square's turns

@@ -5,8 +5,10 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <vector>
 
+#include "infermod/eval/pose_error.h"
 #include "infermod/eval/result_json.h"
 #include "infermod/priors/symmetry_detection.h"
 
@@ -28,6 +30,7 @@ struct MatchOptions {
   int reference_points = 20000;    ///< samples of the true posed template standing in for its surface; >= 100
   int angle_steps = 360;           ///< samples of a continuous symmetry axis before refinement (pose_error.h)
   SymmetryOptions symmetry;        ///< how each template's symmetries are found
+  std::optional<PinholeCamera> camera;  ///< the cloud's camera, when it is one depth frame: MSPD too
   std::uint64_t seed = 1;
 };
 
@@ -46,6 +49,7 @@ struct TruthMatch {
   double add_s = -1;               ///< closest-point ADD-S of that found object, fraction of the diameter (-1 when missed)
   double add = -1;                 ///< ADD minimized over the template's symmetries, fraction of the diameter (-1 when missed)
   double mssd = -1;                ///< BOP's MSSD (largest vertex distance, min over symmetries), fraction of the diameter
+  double mspd = -1;                ///< BOP's MSPD in pixels, with a camera (-1 without one, or when missed)
   double rotation_error_deg = -1;  ///< angle of R_found R_true^T (not symmetry-aware), -1 when missed
   double translation_error = -1;   ///< distance between the posed template centers (a length), -1 when missed
   double diameter = 0;             ///< diameter of the true posed template
@@ -57,6 +61,7 @@ struct FoundMatch {
   double add_s = -1;               ///< against that true object, as a fraction of its diameter
   double add = -1;                 ///< symmetry-aware ADD against it, fraction of its diameter
   double mssd = -1;                ///< MSSD against it, fraction of its diameter
+  double mspd = -1;                ///< MSPD against it in pixels, with a camera
 };
 
 struct MatchResult {
@@ -72,6 +77,10 @@ struct MatchResult {
   /// the smallest MSSD below the threshold; matched / true objects.
   std::array<double, kRecallThresholds> recall_mssd{};
   double average_recall = 0;                 ///< mean of recall_mssd (BOP's AR_MSSD)
+  /// With a camera: the same recall of MSPD at thresholds 5 k pixels x width / 640 (k = 1..10),
+  /// and its mean (BOP's AR_MSPD); empty and -1 without one.
+  std::vector<double> recall_mspd;
+  double average_recall_mspd = -1;
   std::map<std::string, Symmetries> symmetries;  ///< of every template in use, by name
   int errors() const { return wrong_template + wrong_orientation + missed; }
 };
