@@ -402,7 +402,7 @@ def detect_symmetries(vertices, faces, mean_tolerance: float = 0.0, tail_toleran
     return native().detect_symmetries(v, f, float(mean_tolerance), float(tail_tolerance), int(seed))
 
 
-def evaluate(truth: str, result: str, metric: str = "strict", threshold: float = 0.1) -> dict:
+def evaluate(truth: str, result: str, metric: str = "strict", threshold: float = 0.1, camera=None) -> dict:
     """Scores RESULT.json (path result) against SCENE.json (path truth) as ``infermod eval``
     does for recognition. metric "strict" (default) calls a found object correct when its ADD,
     minimized over the template's symmetries, is below threshold x the true object's diameter
@@ -413,10 +413,14 @@ def evaluate(truth: str, result: str, metric: str = "strict", threshold: float =
     ``average_recall_mssd`` (BOP's AR of MSSD over thresholds 0.05..0.5 of the diameter) and
     ``recall_mssd`` (per threshold), ``truth_objects`` (outcome, ``add_s``, ``add``, ``mssd`` as
     fractions of the diameter, rotation and translation error) and ``symmetries`` per template.
-    Raises ValueError for an unknown metric, InfermodError for unreadable files."""
+    camera (fx, fy, cx, cy, width), for a cloud that is one depth frame in its camera's frame,
+    adds BOP's MSPD: ``mspd`` per object (pixels) and ``average_recall_mspd`` / ``recall_mspd``
+    over 5..50 pixels x width / 640 (docs/formats.md).
+    Raises ValueError for an unknown metric, InfermodError for unreadable files or a bad camera."""
     if metric not in ("strict", "add-s"):
         raise ValueError("metric must be 'strict' or 'add-s', got %r" % (metric,))
-    return native().evaluate(str(truth), str(result), metric, float(threshold))
+    cam = [] if camera is None else [float(x) for x in camera]
+    return native().evaluate(str(truth), str(result), metric, float(threshold), cam)
 
 
 def sample_surface(vertices, faces, count: int = 0, spacing: float = 0.0, iterations: int = 20, seed: int = 1):

@@ -67,3 +67,26 @@ def test_strict_metric_rejects_a_turn_that_add_s_forgives(tmp_path):
     assert len(strict["recall_mssd"]) == 10
     with pytest.raises(ValueError, match="strict"):
         core.evaluate(tmp_path / "scene.json", tmp_path / "result.json", metric="adds")
+
+
+def test_mspd_of_a_sideways_shift_in_front_of_a_camera(tmp_path):
+    # The bumped box 3 in front of a 640-pixel camera, found shifted sideways by dx: each vertex's
+    # image moves by fx dx / z, so MSPD is fx dx / (the nearest vertex's depth), here 8 pixels.
+    v, f = bumped_box()
+    write_obj(tmp_path / "bumped.obj", v, f)
+    pose = np.eye(4)
+    pose[:3, 3] = (0.2, -0.1, 3.0)
+    fx = 600.0
+    dx = 8.0 * (v[:, 2] + 3.0).min() / fx
+    found = pose.copy()
+    found[0, 3] += dx
+    (tmp_path / "scene.json").write_text(json.dumps({"templates": [{"name": "bumped", "path": "bumped.obj"}],
+                                                     "objects": [{"template": "bumped", "pose": pose.ravel().tolist()}]}))
+    (tmp_path / "result.json").write_text(json.dumps(
+        {"objects": [{"template": "bumped", "pose": found.ravel().tolist(), "score": 1.0}]}))
+    r = core.evaluate(tmp_path / "scene.json", tmp_path / "result.json", camera=(fx, 610.0, 320.0, 240.0, 640))
+    assert r["truth_objects"][0]["mspd"] == pytest.approx(8.0, abs=1e-4)
+    assert r["recall_mspd"] == [0.0] + [1.0] * 9 and r["average_recall_mspd"] == pytest.approx(0.9)
+    assert "recall_mspd" not in core.evaluate(tmp_path / "scene.json", tmp_path / "result.json")
+    with pytest.raises(core.InfermodError, match="camera takes"):
+        core.evaluate(tmp_path / "scene.json", tmp_path / "result.json", camera=(0, 1, 2, 3, 640))
