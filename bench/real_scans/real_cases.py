@@ -116,6 +116,18 @@ def read_truth(case: dict):
     return (uwa_truth(path) if kind == "uwa" else scene_truth(path, templates)), ""
 
 
+def truth_camera(case: dict):
+    """"FX,FY,CX,CY,WIDTH" for `infermod eval --camera` when the case's reference records the
+    frame's pinhole intrinsics (the tabletop frames' do), else None (a laser scan has none)."""
+    spec = case["truth"]
+    if isinstance(spec, dict) or not os.path.exists(repo_path(spec)):
+        return None
+    intr = json.load(open(repo_path(spec))).get("intrinsics")
+    if not intr:
+        return None
+    return ",".join("%g" % intr[k] for k in ("fx", "fy", "cx", "cy", "width"))
+
+
 def eval_scene(objects, geometry: dict) -> dict:
     """The SCENE.json eval reads: objects [(template, file, pose)], geometry: template name ->
     the mesh eval scores it with (the template itself, or a mesh made from a point template).

@@ -151,11 +151,12 @@ def pcl_result(poses_json, models, out):
                "objects": objects}, open(out, "w"), indent=1)
 
 
-def score(exe, truth_scene, result, folder, truth_objects, add_points):
-    """eval's verdict plus ADD / diameter of each correct find."""
+def score(exe, truth_scene, result, folder, truth_objects, add_points, camera=None):
+    """eval's verdict plus ADD / diameter of each correct find; with camera (eval's --camera
+    value) BOP's MSPD too."""
     ev_path = os.path.join(folder, "eval.json")
-    check([exe, "eval", "--truth", truth_scene, "--result", result, "--json", ev_path, "--no-self-intersections"],
-          "infermod eval")
+    cmd = [exe, "eval", "--truth", truth_scene, "--result", result, "--json", ev_path, "--no-self-intersections"]
+    check(cmd + (["--camera", camera] if camera else []), "infermod eval")
     ev = json.load(open(ev_path))
     found = json.load(open(result))["objects"]
     adds = []
@@ -169,7 +170,7 @@ def score(exe, truth_scene, result, folder, truth_objects, add_points):
         fp = np.asarray(found[t["found"]]["pose"], dtype=np.float64).reshape(4, 4)
         adds.append(rc.add_error(add_points[name], truth_pose, fp) / t["diameter"])
     return {"true": ev["true_objects"], "found": ev["found_objects"], "correct": ev["correct"], "recall": ev["recall"],
-            "ar_mssd": ev.get("average_recall_mssd"),
+            "ar_mssd": ev.get("average_recall_mssd"), "ar_mspd": ev.get("average_recall_mspd"),
             "precision": ev["precision"], "add": adds, "spurious": ev["spurious"], "duplicates": ev["duplicates"],
             "wrong_template": ev["errors"]["wrong_template"], "wrong_orientation": ev["errors"]["wrong_orientation"]}
 
@@ -237,7 +238,8 @@ def run_case(case, args, pcl_exe, pcl_why, o3d, previous=None):
         rec.update(case=case["name"], method=method, result=result)
         if result and truth_scene:
             try:
-                rec["score"] = score(args.infermod, truth_scene, result, os.path.join(work, method), truth, add_points)
+                rec["score"] = score(args.infermod, truth_scene, result, os.path.join(work, method), truth, add_points,
+                                     rc.truth_camera(case))
             except RuntimeError as e:
                 rec["why"] = str(e).splitlines()[0][:200]
         elif result:
@@ -265,11 +267,12 @@ def fmt_row(case, rec):
         add = ("%.3f" % np.mean(s["add"]) + (" (max %.3f)" % max(s["add"]) if len(s["add"]) > 1 else "")) if s["add"] else "-"
         errs = ", ".join("%d %s" % (s[k], k.replace("_", " ")) for k in ("wrong_template", "wrong_orientation", "duplicates", "spurious") if s[k])
         ar = "%.2f" % s["ar_mssd"] if s.get("ar_mssd") is not None else "-"
-        return "| %s | %s | %d/%d | %d | %.2f | %.2f | %s | %s | %s | %s | %s | %s |" % (
-            case, LABELS[rec["method"]], s["correct"], s["true"], s["found"], s["recall"], s["precision"], ar, add, wall, cpu,
+        arp = "%.2f" % s["ar_mspd"] if s.get("ar_mspd") is not None else "-"
+        return "| %s | %s | %d/%d | %d | %.2f | %.2f | %s | %s | %s | %s | %s | %s | %s |" % (
+            case, LABELS[rec["method"]], s["correct"], s["true"], s["found"], s["recall"], s["precision"], ar, arp, add, wall, cpu,
             rec["params"], errs or "")
     found = str(rec["found"]) if "found" in rec else "-"
-    return "| %s | %s | - | %s | - | - | - | - | %s | %s | %s | %s |" % (case, LABELS[rec["method"]], found, wall, cpu, rec["params"],
+    return "| %s | %s | - | %s | - | - | - | - | - | %s | %s | %s | %s |" % (case, LABELS[rec["method"]], found, wall, cpu, rec["params"],
                                                                     rec["why"].replace("|", "/"))
 
 
@@ -278,7 +281,7 @@ def report(cases, args, load0, load1, started, seconds):
          "Real scans with reference poses, every method in the same run (bench/real_scans/, docs/real_scans.md). "
          "Recall and precision from `infermod eval` with its strict metric (correct: ADD under 0.1 of the diameter, "
          "minimized over the template's own symmetries, docs/symmetry.md); the pose error is that ADD over the "
-         "diameter, averaged over the correct finds; AR is BOP's average recall of MSSD over thresholds 0.05-0.5. Seconds: wall time of the method's processes (CPU "
+         "diameter, averaged over the correct finds; AR (MSSD) is BOP's average recall of MSSD over thresholds 0.05-0.5 of the diameter; AR (MSPD), where the reference records the camera's intrinsics, that of MSPD over 5-50 px x width/640. Seconds: wall time of the method's processes (CPU "
          "seconds beside it: the machine is shared), per-case timeout %d s. The peers are given the templates in the "
          "scene's units (the parasaurolophus scaled by its known 0.001) as point samples; infermod is given the "
          "files as they are, with no unit and no viewpoint beyond what the file records." % args.timeout, "",
@@ -292,8 +295,8 @@ def report(cases, args, load0, load1, started, seconds):
     if args.note:
         L += [args.note, ""]
     L += [
-         "| case | method | correct | found | recall | precision | AR (MSSD) | ADD / diameter | wall s | CPU s | parameters | notes |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "| case | method | correct | found | recall | precision | AR (MSSD) | AR (MSPD) | ADD / diameter | wall s | CPU s | parameters | notes |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in cases:
         for rec in c["rows"]:
             L.append(fmt_row(c["name"], rec))
