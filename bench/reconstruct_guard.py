@@ -141,7 +141,8 @@ def reconstruct(cli, key, out, solids, work=WORK):
     call(args)
     secs = time.perf_counter() - t
     r = json.load(open(os.path.join(out, "RESULT.json")))
-    return secs, [{"template": o["template"], "pose": o["pose"]} for o in r["objects"]], r.get("timings_s", {})
+    return secs, [{"template": o["template"], "pose": o["pose"], "found_by": o.get("found_by"),
+                   "tolerance_factor": o.get("tolerance_factor")} for o in r["objects"]], r.get("timings_s", {})
 
 
 def run_scenes(cli, keys, work=WORK, other=None):
@@ -242,6 +243,39 @@ def _ply_points(path):
             if line.startswith(b"end_header"):
                 break
     return 0
+
+
+def strict_match_problems(cli, reference, record, work=WORK, threshold=0.05):
+    """Problems found when each scene of record is scored against reference's objects as its
+    truth by `infermod eval`'s strict metric (ADD over the template's symmetries under threshold
+    x the diameter): an object missing, extra or moved farther. Unlike compare_records it
+    ignores the order of the finds and the floating-point differences between CPUs (an Intel
+    Xeon's and an AMD EPYC's runs differ by up to 2e-5 in pose entries, and a can may come out
+    turned by one of its symmetries)."""
+    problems = []
+    for key in sorted(set(reference["scenes"]) | set(record["scenes"])):
+        if key not in reference["scenes"] or key not in record["scenes"]:
+            problems.append("%s: only in one record" % key)
+            continue
+        scene = json.load(open(os.path.join(work, key + ".json")))
+        folder = os.path.join(work, "match", key)
+        os.makedirs(folder, exist_ok=True)
+        truth, result, report = (os.path.join(folder, n) for n in ("reference.json", "RESULT.json", "eval.json"))
+        ref = reference["scenes"][key]["objects"]
+        json.dump({"format": "infermod-scene", "version": 1, "source": "bench/reconstruct_guard.py",
+                   "templates": [{"name": n, "path": p} for n, p in scene["templates"].items()],
+                   "objects": [{"template": o["template"], "pose": o["pose"]} for o in ref], "ground": None},
+                  open(truth, "w"))
+        found = record["scenes"][key]["objects"]
+        json.dump({"format": "infermod-result", "version": 1, "objects": found}, open(result, "w"))
+        call([cli, "eval", "--truth", truth, "--result", result, "--threshold", threshold, "--samples", 1000,
+              "--no-self-intersections", "--json", report])
+        ev = json.load(open(report))
+        moved = ["%s (%s)" % (t["template"], t["outcome"]) for t in ev["truth_objects"] if t["outcome"] != "correct"]
+        if moved or len(found) != len(ref):
+            problems.append("%s: %d of %d reference objects within %g of the diameter, %d found%s" % (
+                key, ev["correct"], len(ref), threshold, len(found), "; not: " + ", ".join(moved) if moved else ""))
+    return problems
 
 
 def compare_records(a, b, tolerance=1e-6):
