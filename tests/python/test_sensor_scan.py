@@ -1,5 +1,5 @@
-"""`infermod scan --sensor` and core.scan(sensor=...) end to end: the ideal sensor's bytes are
-today's, a device view is written as an organized PCD with its viewpoint, and a distractor is
+"""`infermod scan --sensor` and core.scan(sensor=...) end to end: the ideal sensor hits the
+surfaces and adds the noise asked for, a device view is written as an organized PCD with its viewpoint, and a distractor is
 scanned but not in the truth."""
 import hashlib
 import json
@@ -21,18 +21,39 @@ def sha256(path):
     return hashlib.sha256(open(path, "rb").read()).hexdigest()
 
 
-def test_ideal_sensor_gives_the_clouds_of_before(tmp_path):
-    # Digests of the same scans by the CLI of main at 09538fd, before sensor models existed:
-    # three noisy views with PCA normals (PLY), and one exact view written as PCD.
+def box_distances(points):
+    """Each point's distance to the nearest box of the scene or to its ground (z = 0), and
+    whether a box is the nearest."""
+    d_box = np.full(len(points), np.inf)
+    for name, pose in box_scene.truth_poses():
+        local = (points - pose[:3, 3]) @ pose[:3, :3]
+        q = np.abs(local) - np.asarray(box_scene.BOXES[name]) / 2
+        outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
+        d_box = np.minimum(d_box, np.abs(outside + np.minimum(q.max(axis=1), 0.0)))
+    d_ground = np.abs(points[:, 2])
+    return np.minimum(d_box, d_ground), d_box < d_ground
+
+
+def test_ideal_sensor_hits_the_surfaces_and_adds_the_noise_asked_for(tmp_path):
+    # (Until this revision: sha256 digests of these scans by the CLI at 09538fd. The bytes differ
+    # between an Intel Xeon and an AMD EPYC, whose ray casts round their last bits apart.)
+    from infermod import core
+    exact = core.read_point_cloud(box_scene.make_scene(str(tmp_path / "b"), resolution=96, views=1, file_name="cloud.pcd"))
+    d, _ = box_distances(np.asarray(exact.positions, np.float64))
+    assert len(d) > 2000 and d.max() < 1e-5, "an exact hit off the surfaces: %.3g" % d.max()
     a = box_scene.make_scene(str(tmp_path / "a"), resolution=96, views=3, noise=0.01)
-    b = box_scene.make_scene(str(tmp_path / "b"), resolution=96, views=1, file_name="cloud.pcd")
-    assert sha256(a) == "70356330cae59b64645db6ef758a2138283f1cbbede36fc76300617e09e8c698"
-    assert sha256(b) == "4b522bb85779f9967b64ad5a7092f358a9f8c70de9f85c8fcbd7d9c07e9512df"
+    noisy = np.asarray(core.read_point_cloud(a).positions, np.float64)
+    d, on_box = box_distances(noisy)
+    # 1% of each box's largest side: 2 mm on the big boxes, 1.6 mm on the small one. The
+    # distance to the nearest surface folds the Gaussian (median 0.674 sigma) and is smaller
+    # near edges.
+    high = on_box & (noisy[:, 2] > 0.02)
+    assert 0.0008 < np.median(d[high]) < 0.0015, np.median(d[high])
     again = str(tmp_path / "again.ply")
     subprocess.run([CLI, "scan", str(tmp_path / "a" / "SCENE.json"), "--out", again, "--views", "3", "--resolution", "96",
                     "--seed", "3", "--noise", "0.01", "--noise-of", "own", "--normals", "estimated", "--sensor", "ideal"],
                    check=True, capture_output=True)
-    assert sha256(again) == sha256(a)
+    assert sha256(again) == sha256(a), "--sensor ideal is not the scan without --sensor"
 
 
 def test_kinect_view_is_an_organized_pcd_with_its_viewpoint(tmp_path):
