@@ -10,6 +10,7 @@ def count(n: int, noun: str, plural: str = "") -> str:
 #: The core's stop reasons (ReconstructStats.stop_reason), as a user would say them.
 STOP_REASONS = {
     "tolerance floor reached": "searched the whole cloud",
+    "a tolerance step found nothing": "searched the whole cloud",
     "max_objects reached": "stopped at Max Objects",
     "too few points left": "too few points left",
     "time limit reached": "stopped at the Time Limit",

@@ -143,6 +143,8 @@ class FoundObject:
     patches_inferred: int = 0  #: occluded priors placed by the propagated transform
     patches_contradicted: int = 0
     found_by: str = "patches"  #: "patches" (the dissertation's seed search) or "point pairs" (the leftover sweep)
+    #: the search's tolerance factor when it was found (1 = the calibrated tolerances)
+    tolerance_factor: float = 1.0
     coverage: float = 0.0  #: fraction of the template surface explained by cloud points
     #: fraction of the posed template's surface visible from the scan's viewpoint that cloud points
     #: support (the whole surface's, i.e. coverage, when the cloud has no viewpoint)

@@ -284,6 +284,7 @@ class Reconstructor {
     d["handle"] = handle;
     d["template"] = o.template_name;
     d["found_by"] = o.found_by;
+    d["tolerance_factor"] = o.tolerance_factor;
     d["pose"] = pose_array(o.pose);
     d["scale"] = o.pose.scale;
     d["score"] = o.score, d["root_score"] = o.root_score, d["ring_score"] = o.ring_score;

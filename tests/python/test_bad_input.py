@@ -194,6 +194,7 @@ def test_a_search_forced_on_random_points_ends_at_the_time_limit():
     except core.InfermodError as e:
         assert "the time limit of 2 s ran out during the setup" in str(e)
         return
-    assert r.stats["stop_reason"] in ("time limit reached", "tolerance floor reached", "too few points left")
+    assert r.stats["stop_reason"] in ("time limit reached", "tolerance floor reached", "a tolerance step found nothing",
+                                      "too few points left")
     if r.stats["stop_reason"] == "time limit reached":
         assert any("stopped at the time limit of 2 s" in n for n in r.notes)

@@ -90,6 +90,7 @@ std::vector<Entry> search_entries() {
       real("search.tried_fraction", FIELD(search.tried_fraction), half_open(0, 1), "a step comes when this share of the active points was tried without a match"),
       real("search.tried_radius_fraction", FIELD(search.tried_radius_fraction), at_least(0), "points within this fraction of the smallest delta of a seed count as tried with it"),
       real("search.tolerance_floor", FIELD(search.tolerance_floor), half_open(0, 1), "the search stops when the tolerances fall below this share of their start"),
+      integer("search.idle_steps", FIELD(search.idle_steps), at_least(0), "... or after this many tolerance steps in a row that found nothing; 0 = only at the floor (as with structure.estimate_scale)"),
       integer("search.seeds_per_batch", FIELD(search.seeds_per_batch), at_least(1), "seeds searched in parallel before their hypotheses are tried in order"),
       integer("search.min_active_points", FIELD(search.min_active_points), at_least(0), "stop with fewer points left; 0 = what the smallest template would show"),
       integer("search.max_objects", FIELD(search.max_objects), at_least(0), "stop after this many objects; 0 = no limit"),

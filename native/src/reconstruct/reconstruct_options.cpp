@@ -20,6 +20,7 @@ ReconstructOptions dissertation_preset() {
   o.search.sign_flips = false;
   o.search.search_alignments = false;     // Eq. 3.10's one alignment
   o.search.tolerance_floor = 0.5;
+  o.search.idle_steps = 0;                // the tolerances keep falling while points are left
   o.search.repeat_distance_fraction = 0.0;  // every hypothesis is tried
   o.structure.coarse_icp_iterations = 0;  // the walk starts from the root's alignment
   o.structure.precheck_fraction = 0.0;

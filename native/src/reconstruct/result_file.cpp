@@ -11,6 +11,7 @@ namespace {
 ResultFields object_details(const ReconstructedObject& o) {
   const Verification& v = o.verification;
   ResultFields d = {{"found_by", o.found_by},
+                    {"tolerance_factor", o.tolerance_factor},
                     {"turned", o.turned},
                     {"root_score", o.root_score},
                     {"ring_score", o.ring_score},

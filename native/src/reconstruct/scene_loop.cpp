@@ -121,7 +121,17 @@ struct SceneLoop::State {
         prepared(prepare_cloud(cloud, m, o.prepare, o.seed, progress)),
         context(make_context(m, options, prepared)),
         octree(prepared.cloud.positions, SeedOctreeOptions{o.search.octree_leaf_deltas * context.min_delta}),
-        search(start_tolerances(m, o.search), o.search, o.seed, m.size()) {}
+        search(start_tolerances(m, o.search), schedule_options(o), o.seed, m.size()) {}
+
+  /// The search stage's options as the tolerance schedule uses them. An instance at another
+  /// scale than its template matches the calibrated (scale 1) tolerances worse, and the
+  /// leftover sweep votes at the listed scales only, so with estimate_scale the tolerances keep
+  /// falling to the floor: the box scene at 1.2 finds its small box at x0.857 alone.
+  static SearchStageOptions schedule_options(const ReconstructOptions& o) {
+    SearchStageOptions s = o.search;
+    if (o.structure.estimate_scale) s.idle_steps = 0;
+    return s;
+  }
 
   SceneView view() const {
     CloudView cv{prepared.cloud.positions, prepared.cloud.normals, *prepared.tree, octree.active_mask()};
@@ -241,7 +251,7 @@ struct SceneLoop::State {
   /// Relaxes the tolerances one step; the search ends below the floor.
   void step_tolerances() {
     search.step(octree, stats);
-    if (search.exhausted()) stop("tolerance floor reached");
+    if (search.exhausted()) stop(search.end_reason());
   }
 
   bool at_object_limit() const {
@@ -307,7 +317,10 @@ std::optional<ReconstructedObject> SceneLoop::next(Progress& progress) {
       s.stop("too few points left");
       break;
     }
-    if (auto obj = s.try_pending(progress)) return s.handed_out(std::move(obj));
+    if (auto obj = s.try_pending(progress)) {
+      obj->tolerance_factor = s.search.factor();
+      return s.handed_out(std::move(obj));
+    }
     Indices seeds;
     if (s.search.should_step(s.octree) || !s.search.next_seeds(s.octree, seeds)) {
       s.step_tolerances();
@@ -316,7 +329,10 @@ std::optional<ReconstructedObject> SceneLoop::next(Progress& progress) {
     s.search_batch(seeds, progress);
   }
   if (s.options.sweep.enabled && !s.at_object_limit())
-    if (auto obj = s.sweep_next(progress)) return s.handed_out(std::move(obj));
+    if (auto obj = s.sweep_next(progress)) {
+      obj->tolerance_factor = s.search.factor();
+      return s.handed_out(std::move(obj));
+    }
   return std::nullopt;
 }
 

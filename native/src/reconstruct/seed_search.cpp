@@ -48,7 +48,13 @@ void SeedSearch::step(SeedOctree& octree, ReconstructStats& stats) {
   round_.clear();
   round_pos_ = 0;
   pending_.clear();
-  exhausted_ = factor_ < o_.tolerance_floor;
+  ++idle_;
+  exhausted_ = factor_ < o_.tolerance_floor || (o_.idle_steps > 0 && idle_ >= o_.idle_steps);
+}
+
+const char* SeedSearch::end_reason() const {
+  if (!exhausted_) return "";
+  return factor_ < o_.tolerance_floor ? "tolerance floor reached" : "a tolerance step found nothing";
 }
 
 bool SeedSearch::next_seeds(SeedOctree& octree, Indices& seeds) {
@@ -95,6 +101,7 @@ void SeedSearch::failed_from(const Hypothesis& h, const Similarity& start) {
 }
 
 void SeedSearch::cloud_changed() {
+  idle_ = 0;
   for (auto& f : failed_starts_) f.clear();
   for (auto& f : failed_poses_) f.clear();
 }

@@ -341,6 +341,7 @@ TEST(OptionTable, DissertationPresetChangesExactlyTheFieldsItsCodeSets) {
                                        "search.sign_flips",
                                        "search.search_alignments",
                                        "search.tolerance_floor",
+                                       "search.idle_steps",
                                        "search.repeat_distance_fraction",
                                        "structure.coarse_icp_iterations",
                                        "structure.precheck_fraction",
@@ -358,6 +359,7 @@ TEST(OptionTable, DissertationPresetChangesExactlyTheFieldsItsCodeSets) {
   EXPECT_EQ(get_option(d, "prepare.noise"), OptionValue(0.0));
   EXPECT_EQ(get_option(d, "prepare.ground"), text("off"));
   EXPECT_EQ(get_option(d, "search.tolerance_floor"), OptionValue(0.5));
+  EXPECT_EQ(get_option(d, "search.idle_steps"), OptionValue(std::int64_t{0}));
   EXPECT_EQ(get_option(d, "verify.polish_steps"), list({}));
   EXPECT_EQ(get_option(d, "remove.mode"), text("box"));
   EXPECT_EQ(get_option(d, "solid.mesh"), text("samples"));

@@ -47,6 +47,7 @@ TEST(SeedSearch, ToleranceScheduleShrinksByTheStepUntilTheFloor) {
   SearchStageOptions o;
   o.tolerance_step = 0.1;
   o.tolerance_floor = 0.7;
+  o.idle_steps = 0;
   const std::vector<Tolerances> start{{0.4, 0.6}, {0.2, 0.3}};
   SeedSearch search(start, o, 1, 2);
   ClusterOctree c;
@@ -73,6 +74,26 @@ TEST(SeedSearch, ToleranceScheduleShrinksByTheStepUntilTheFloor) {
     EXPECT_EQ(search.exhausted(), factor < 0.7) << n << " steps";  // 0.9, 0.81, 0.729, then 0.656
   }
   EXPECT_TRUE(search.exhausted());
+}
+
+TEST(SeedSearch, TheScheduleEndsAfterIdleStepsWithoutAKeptObject) {
+  SearchStageOptions o;
+  o.tolerance_step = 0.05;
+  o.tolerance_floor = 0.5;  // nine steps away
+  o.idle_steps = 2;
+  SeedSearch search({{0.4, 0.6}}, o, 1, 1);
+  ClusterOctree c;
+  ReconstructStats stats;
+  search.step(c.octree, stats);
+  EXPECT_FALSE(search.exhausted()) << "one step without a find of the two allowed";
+  search.cloud_changed();  // an object was kept: the count starts again
+  search.step(c.octree, stats);
+  EXPECT_FALSE(search.exhausted());
+  EXPECT_STREQ(search.end_reason(), "");
+  search.step(c.octree, stats);
+  EXPECT_TRUE(search.exhausted()) << "two steps in a row kept nothing";
+  EXPECT_STREQ(search.end_reason(), "a tolerance step found nothing");
+  EXPECT_NEAR(search.factor(), std::pow(0.95, 3), 1e-12) << "far above the floor";
 }
 
 TEST(SeedSearch, AStepComesWhenMoreThanTheTriedFractionWasTried) {

@@ -14,6 +14,7 @@ struct ReconstructedObject {
   std::int32_t model = -1;          ///< template index
   std::string template_name;
   std::string found_by = "patches"; ///< "patches" (Algorithm 2's seed search) or "point pairs" (the sweep)
+  double tolerance_factor = 1.0;    ///< the search's tolerance factor when it was found (1 = the calibrated start; Algorithm 1's relaxation)
   Similarity pose;                  ///< template -> cloud
   double score = 0.0;               ///< mean s(p, c) of the fitted patches times (1 - contradicted share); in [0, 1]
   double root_score = 0.0, ring_score = 0.0;

@@ -37,6 +37,7 @@ struct SearchStageOptions {
   double tried_fraction = 0.5;          ///< a step comes when this share of the active points was tried without a match
   double tried_radius_fraction = 0.5;   ///< points within this fraction of the smallest delta of a seed count as tried with it
   double tolerance_floor = 0.8;         ///< the search stops when the tolerances fall below this share of their start
+  std::int32_t idle_steps = 1;          ///< ... or after this many steps in a row that found nothing; 0 = only at the floor (as with structure.estimate_scale)
   std::int32_t seeds_per_batch = 128;   ///< seeds searched in parallel before their hypotheses are tried in order
   std::int32_t min_active_points = 0;   ///< stop with fewer points left; 0 = what the smallest template would show
   std::int32_t max_objects = 0;         ///< stop after this many objects; 0 = no limit
@@ -59,8 +60,10 @@ class SeedSearch {
   std::vector<Tolerances> current() const;
   const std::vector<Tolerances>& start() const { return start_; }
   double factor() const { return factor_; }
-  /// Whether the tolerances fell below the floor.
+  /// Whether the tolerances fell below the floor, or idle_steps steps in a row found nothing.
   bool exhausted() const { return exhausted_; }
+  /// Why the schedule ended ("" while it runs).
+  const char* end_reason() const;
   /// Whether the step rule fires: more than tried_fraction of the active points were tried.
   bool should_step(const SeedOctree& octree) const;
   /// Relaxes the tolerances one step; every active point becomes untried, the queue empties.
@@ -97,6 +100,7 @@ class SeedSearch {
   std::uint64_t seed_;
   double factor_ = 1.0;
   bool exhausted_ = false;
+  std::int32_t idle_ = 0;  // steps since the cloud last changed
   Indices round_;
   std::size_t round_pos_ = 0;
   std::uint64_t round_counter_ = 0;
