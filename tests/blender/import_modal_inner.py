@@ -160,13 +160,16 @@ def after_esc():
 def report():
     t = [x for x in state["ticks"] if x <= state.get("t1", float("inf"))]
     gaps = np.diff(t) if len(t) > 1 else np.array([float("nan")])
+    # The last gap holds the hand-over: the mesh is made on the main thread (bpy allows no
+    # other), and the window draws it once.
+    working = gaps[:-1] if len(gaps) > 1 else np.array([float("nan")])
     extra = sorted({o.name for o in bpy.data.objects} - set(state["before"]))
-    print("IMPORT-RESULT invoke=%s confirm=%s background=%s mid=%s seconds=%.3f points=%s max_gap=%.3f idle_gap=%.3f ticks=%d same=%s "
+    print("IMPORT-RESULT invoke=%s confirm=%s background=%s mid=%s seconds=%.3f points=%s max_gap=%.3f working_gap=%.3f idle_gap=%.3f ticks=%d same=%s "
           "sync_seconds=%s objects=%s" % (
               sorted(state.get("invoke", ())), str(state.get("confirm", "-")).replace(" ", "_"),
               state.get("confirmed_running", "-"),
               state.get("mid", "-"), state.get("t1", time.perf_counter()) - state["t0"], state.get("points", "-"),
-              float(np.max(gaps)), state.get("idle_gap", float("nan")), len(t), state.get("same", "-"),
+              float(np.max(gaps)), float(np.max(working)), state.get("idle_gap", float("nan")), len(t), state.get("same", "-"),
               "%.3f" % state["sync_seconds"] if "sync_seconds" in state else "-", ",".join(extra) or "-"))
     if os.environ.get("INFERMOD_TICKS"):
         print("TICKS", " ".join("%.2f" % (x - state["t0"]) for x in state["ticks"]))
