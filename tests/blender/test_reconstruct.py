@@ -162,12 +162,18 @@ def test_reconstruct_solids_at_the_true_poses(addon, setup):
     assert len(cloud.data.vertices) > 0 and set(o.name for o in coll.objects) == set(scene.BOXES)
 
 
-def test_instance_output_shares_the_template_mesh(addon, setup):
-    cloud, coll = setup
+def reconstruct_output(coll, output):
+    """Runs Reconstruct with output; returns the scene before it and the new objects, one per box."""
     before = snapshot()
-    assert bpy.ops.infermod.reconstruct(collection=coll.name, output='INSTANCE') == {'FINISHED'}
+    assert bpy.ops.infermod.reconstruct(collection=coll.name, output=output) == {'FINISHED'}
     obs = list(new_collections(before)[0].objects)
     assert len(obs) == len(scene.INSTANCES)
+    return before, obs
+
+
+def test_instance_output_shares_the_template_mesh(addon, setup):
+    cloud, coll = setup
+    before, obs = reconstruct_output(coll, 'INSTANCE')
     for o in obs:
         assert o.data == bpy.data.objects[o["infer_template"]].data
     assert sorted(m.name for m in bpy.data.meshes) == before[2]  # no new mesh data
@@ -178,10 +184,7 @@ def test_instance_output_shares_the_template_mesh(addon, setup):
 
 def test_faces_output_is_a_closed_box_of_its_own_at_the_true_pose(addon, setup):
     cloud, coll = setup
-    before = snapshot()
-    assert bpy.ops.infermod.reconstruct(collection=coll.name, output='FACES') == {'FINISHED'}
-    obs = list(new_collections(before)[0].objects)
-    assert len(obs) == len(scene.INSTANCES)
+    _, obs = reconstruct_output(coll, 'FACES')
     truth = scene.truth_poses()
     cloud_world = np.array(cloud.matrix_world)
     for ti, fi, err, align in scene.match_found([(o["infer_template"], np.array(o.matrix_world)) for o in obs]):

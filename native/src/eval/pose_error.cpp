@@ -11,42 +11,58 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// found(c + S y) - truth(c + y) = (A_f S - A_t) y + (found(c) - truth(c)) with A the linear part
-// of a pose and y = x - c: one 3x3 product per symmetry, then a pass over the points.
-struct Difference {
+// The two poses' linear parts A and the images of the symmetry center c, with the points as
+// y = x - c: the pairs found(c + S y), truth(c + y) of every error below.
+struct PosePair {
   Eigen::Matrix3d af, at;
-  Eigen::Vector3d offset;
+  Eigen::Vector3d found_center, true_center;
   PointsD y;
+};
+
+PosePair pose_pair(const PointsD& points, const Pose& found, const Pose& truth, const Symmetries& s) {
+  INFERMOD_CHECK(points.rows() > 0, "pose error: no model points");
+  PosePair p;
+  p.af = found.topLeftCorner<3, 3>();
+  p.at = truth.topLeftCorner<3, 3>();
+  p.found_center = p.af * s.center + found.topRightCorner<3, 1>();
+  p.true_center = p.at * s.center + truth.topRightCorner<3, 1>();
+  p.y = points.rowwise() - s.center.transpose();
+  return p;
+}
+
+// found(c + S y) - truth(c + y) = (A_f S - A_t) y + (found(c) - truth(c)): one 3x3 product per
+// symmetry, then a pass over the points.
+struct Difference {
+  PosePair p;
+  Eigen::Vector3d offset;
   bool max = false;
 
   double operator()(const Eigen::Matrix3d& s) const {
-    const Eigen::Matrix3d m = af * s - at;
+    const Eigen::Matrix3d m = p.af * s - p.at;
     double acc = 0;
-    for (Eigen::Index i = 0; i < y.rows(); ++i) {
-      const double d = (m * y.row(i).transpose() + offset).norm();
+    for (Eigen::Index i = 0; i < p.y.rows(); ++i) {
+      const double d = (m * p.y.row(i).transpose() + offset).norm();
       acc = max ? std::max(acc, d) : acc + d;
     }
-    return max ? acc : acc / static_cast<double>(y.rows());
+    return max ? acc : acc / static_cast<double>(p.y.rows());
   }
 };
 
 // The same pairs seen through a camera: pixel distances, the largest over the points.
 struct ProjectedDifference {
-  Eigen::Matrix3d af, at;
-  Eigen::Vector3d found_center, true_center;
-  PointsD y;
+  PosePair p;
   PinholeCamera camera;
 
-  Eigen::Vector2d pixel(const Eigen::Vector3d& p) const {
-    return {camera.fx * p.x() / p.z() + camera.cx, camera.fy * p.y() / p.z() + camera.cy};
+  Eigen::Vector2d pixel(const Eigen::Vector3d& x) const {
+    return {camera.fx * x.x() / x.z() + camera.cx, camera.fy * x.y() / x.z() + camera.cy};
   }
 
   double operator()(const Eigen::Matrix3d& s) const {
-    const Eigen::Matrix3d m = af * s;
+    const Eigen::Matrix3d m = p.af * s;
     double worst = 0;
-    for (Eigen::Index i = 0; i < y.rows(); ++i) {
-      const Eigen::Vector3d v = y.row(i).transpose();
-      const Eigen::Vector3d a = m * v + found_center, b = at * v + true_center;
+    for (Eigen::Index i = 0; i < p.y.rows(); ++i) {
+      const Eigen::Vector3d v = p.y.row(i).transpose();
+      const Eigen::Vector3d a = m * v + p.found_center, b = p.at * v + p.true_center;
       if (a.z() <= 0 || b.z() <= 0) return HUGE_VAL;  // a symmetric twin behind the camera
       worst = std::max(worst, (pixel(a) - pixel(b)).norm());
     }
@@ -90,13 +106,8 @@ double minimize(const Error& f, const Symmetries& s, const Pose& found, const Po
 }
 
 Difference difference(const PointsD& points, const Pose& found, const Pose& truth, const Symmetries& s, bool max) {
-  INFERMOD_CHECK(points.rows() > 0, "pose error: no model points");
-  Difference f;
-  f.af = found.topLeftCorner<3, 3>();
-  f.at = truth.topLeftCorner<3, 3>();
-  f.offset = (f.af * s.center + found.topRightCorner<3, 1>()) - (f.at * s.center + truth.topRightCorner<3, 1>());
-  f.y = points.rowwise() - s.center.transpose();
-  f.max = max;
+  Difference f{pose_pair(points, found, truth, s), Eigen::Vector3d::Zero(), max};
+  f.offset = f.p.found_center - f.p.true_center;
   return f;
 }
 
@@ -113,20 +124,10 @@ double mssd(const PointsD& vertices, const Pose& found, const Pose& truth, const
 
 double mspd(const PointsD& vertices, const Pose& found, const Pose& truth, const Symmetries& s, const PinholeCamera& camera,
             const PoseErrorOptions& o) {
-  INFERMOD_CHECK(vertices.rows() > 0, "pose error: no model points");
   INFERMOD_CHECK(camera.fx > 0 && camera.fy > 0 && camera.width > 0, "MSPD: the camera needs fx, fy and width > 0");
-  ProjectedDifference f;
-  f.af = found.topLeftCorner<3, 3>();
-  f.at = truth.topLeftCorner<3, 3>();
-  f.found_center = f.af * s.center + found.topRightCorner<3, 1>();
-  f.true_center = f.at * s.center + truth.topRightCorner<3, 1>();
-  f.y = vertices.rowwise() - s.center.transpose();
-  f.camera = camera;
-  for (Eigen::Index i = 0; i < f.y.rows(); ++i) {
-    const Eigen::Vector3d v = f.y.row(i).transpose();
-    INFERMOD_CHECK((f.af * v + f.found_center).z() > 0 && (f.at * v + f.true_center).z() > 0,
-                   "MSPD: a vertex of the template lies at or behind the camera (z <= 0); is the cloud in the camera's frame?");
-  }
+  const ProjectedDifference f{pose_pair(vertices, found, truth, s), camera};
+  INFERMOD_CHECK(f(Eigen::Matrix3d::Identity()) < HUGE_VAL,
+                 "MSPD: a vertex of the template lies at or behind the camera (z <= 0); is the cloud in the camera's frame?");
   return minimize(f, s, found, truth, o);
 }
 

@@ -154,6 +154,7 @@ struct SceneLoop::State {
 
   std::optional<ReconstructedObject> handed_out(std::optional<ReconstructedObject> obj) const {
     if (!obj) return obj;
+    obj->tolerance_factor = search.factor();
     obj->fit_rms = fit_rms(view().cloud, models[static_cast<std::size_t>(obj->model)], obj->pose, obj->removed_points);
     obj->removed_points = prepared.thinning.to_input(obj->removed_points);
     return obj;
@@ -317,10 +318,7 @@ std::optional<ReconstructedObject> SceneLoop::next(Progress& progress) {
       s.stop("too few points left");
       break;
     }
-    if (auto obj = s.try_pending(progress)) {
-      obj->tolerance_factor = s.search.factor();
-      return s.handed_out(std::move(obj));
-    }
+    if (auto obj = s.try_pending(progress)) return s.handed_out(std::move(obj));
     Indices seeds;
     if (s.search.should_step(s.octree) || !s.search.next_seeds(s.octree, seeds)) {
       s.step_tolerances();
@@ -329,10 +327,7 @@ std::optional<ReconstructedObject> SceneLoop::next(Progress& progress) {
     s.search_batch(seeds, progress);
   }
   if (s.options.sweep.enabled && !s.at_object_limit())
-    if (auto obj = s.sweep_next(progress)) {
-      obj->tolerance_factor = s.search.factor();
-      return s.handed_out(std::move(obj));
-    }
+    if (auto obj = s.sweep_next(progress)) return s.handed_out(std::move(obj));
   return std::nullopt;
 }
 

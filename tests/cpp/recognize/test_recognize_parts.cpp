@@ -171,6 +171,25 @@ void every_fifth_point(const ScanResult& scan, PointsD& points, PointsD& normals
   }
 }
 
+/// A box scan with everything an ICP reads it through (every point active).
+struct ScannedBox {
+  ScanResult scan;
+  KdTree tree;
+  std::vector<std::uint8_t> active;
+  CloudView view() const { return {scan.cloud.positions, scan.cloud.normals, tree, active}; }
+  explicit ScannedBox(const Eigen::Vector3f& h)
+      : scan(box_scan(h)), tree(scan.cloud.positions), active(scan.cloud.size(), 1) {}
+};
+
+/// The ICP options of both tests: a rough start's wide first gate, then 1 cm.
+IcpOptions box_icp(int iterations) {
+  IcpOptions o;
+  o.iterations = iterations;
+  o.max_distance = 0.01;
+  o.initial_max_distance = 0.03;
+  return o;
+}
+
 Similarity small_motion(double angle, const Eigen::Vector3d& shift) {
   Similarity s;
   s.rotation = Eigen::AngleAxisd(angle, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix();
@@ -179,18 +198,11 @@ Similarity small_motion(double angle, const Eigen::Vector3d& shift) {
 }
 
 TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {
-  const ScanResult scan = box_scan({0.1f, 0.06f, 0.04f});
-  const KdTree tree(scan.cloud.positions);
-  const std::vector<std::uint8_t> active(scan.cloud.size(), 1);
-  const CloudView cv{scan.cloud.positions, scan.cloud.normals, tree, active};
+  const ScannedBox box({0.1f, 0.06f, 0.04f});
   // The scan itself (every 5th point) as the source, moved by a small rigid motion.
   PointsD src, srcn;
-  every_fifth_point(scan, src, srcn);
-  IcpOptions o;
-  o.iterations = 30;
-  o.max_distance = 0.01;
-  o.initial_max_distance = 0.03;
-  const IcpResult r = icp_refine(cv, src, srcn, small_motion(0.08, {0.006, -0.004, 0.003}), o);
+  every_fifth_point(box.scan, src, srcn);
+  const IcpResult r = icp_refine(box.view(), src, srcn, small_motion(0.08, {0.006, -0.004, 0.003}), box_icp(30));
   EXPECT_TRUE(r.moved);
   EXPECT_LT(rotation_angle_degrees(r.transform.rotation, Eigen::Matrix3d::Identity()), 0.5);
   EXPECT_LT(r.transform.translation.norm(), 1e-3);
@@ -198,17 +210,12 @@ TEST(IcpRefine, PullsAPerturbedBoxBackOntoItsScan) {
 
 TEST(IcpRefine, WithScaleRecoversAnInstanceLargerThanItsTemplate) {
   // The template's own scan as the source; the cloud a scan of the same box 1.15 times larger.
-  const ScanResult big = box_scan({0.115f, 0.069f, 0.046f});
-  const KdTree tree(big.cloud.positions);
-  const std::vector<std::uint8_t> active(big.cloud.size(), 1);
-  const CloudView cv{big.cloud.positions, big.cloud.normals, tree, active};
+  const ScannedBox big({0.115f, 0.069f, 0.046f});
+  const CloudView cv = big.view();
   PointsD src, srcn;
   every_fifth_point(box_scan({0.1f, 0.06f, 0.04f}), src, srcn);
   const Similarity start = small_motion(0.05, {0.004, -0.003, 0.002});
-  IcpOptions o;
-  o.iterations = 40;
-  o.max_distance = 0.01;
-  o.initial_max_distance = 0.03;
+  IcpOptions o = box_icp(40);
   o.estimate_scale = true;
   const IcpResult r = icp_refine(cv, src, srcn, start, o);
   EXPECT_NEAR(r.transform.scale, 1.15, 0.01);
