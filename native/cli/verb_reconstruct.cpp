@@ -139,7 +139,8 @@ void print_setup(const ReconstructResult& r) {
   for (const TemplateSummary& t : r.templates) {
     std::printf("tolerance   %-16s root %.4f ring %.4f", t.name.c_str(), t.start.root, t.start.ring);
     if (t.calibration_seeds > 0)
-      std::printf("  (%d correct of %d seeds on its own scan)\n", t.calibration_matches, t.calibration_seeds);
+      std::printf("  (%d correct of %d seeds on its own scan%s)\n", t.calibration_matches, t.calibration_seeds,
+                  t.calibration_cached ? ", cached" : "");
     else
       std::printf("  (not calibrated)\n");
   }
@@ -184,7 +185,7 @@ int run_reconstruct(const ReconstructArgs& a) {
   const std::string report = write_reconstruction(r, a.out, a.report);
   std::printf("total       %9zu objects %7.3f s  -> %s\n", r.objects.size(), total.seconds(), report.c_str());
   if (r.timings.first_run > 0.0)
-    std::printf("first run   %7.3f s of template analysis; with the cache warm this run takes about %.3f s\n", r.timings.first_run,
+    std::printf("first run   %7.3f s of template analysis and calibration; with the caches warm this run takes about %.3f s\n", r.timings.first_run,
                 r.timings.total - r.timings.first_run);
   return 0;
 }

@@ -234,6 +234,7 @@ class Reconstructor {
       tm["name"] = t.name, tm["source"] = t.source, tm["tol_root"] = t.start.root, tm["tol_ring"] = t.start.ring;
       tm["calibrated_tol_root"] = t.calibrated_tol_root, tm["calibrated_tol_ring"] = t.calibrated_tol_ring;
       tm["calibration_seeds"] = t.calibration_seeds, tm["calibration_matches"] = t.calibration_matches;
+      tm["calibration_cached"] = t.calibration_cached;
       tm["priors"] = t.priors, tm["priors_reused"] = t.priors_reused, tm["winding_flipped"] = t.winding_flipped;
       tm["holes_filled"] = t.holes_filled, tm["delta"] = t.delta, tm["diameter"] = t.diameter, tm["analysis_seconds"] = t.analysis_seconds;
       tm["unit_scale"] = t.unit_scale, tm["units"] = t.units, tm["from_points"] = t.from_points;

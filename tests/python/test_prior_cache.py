@@ -40,9 +40,20 @@ def test_a_second_cli_run_reuses_the_analysis_and_reports_the_first_runs_cost(tm
     assert cache.exists() and str(cache) in stdout and "(cached)" not in stdout
     t = first["timings_s"]
     assert t["first_run"] > 0 and abs(t["warm_total"] - (t["total"] - t["first_run"])) < 1e-9
+    assert not any(t["calibration_cached"] for t in first["templates"])
     stdout, second = run("second")
     assert stdout.count("(cached)") == len(scene.BOXES)
+    # The calibration is kept beside the priors, for this cloud's density and noise.
+    assert stdout.count("seeds on its own scan, cached)") == len(scene.BOXES)
+    assert all(t["calibration_cached"] for t in second["templates"])
     assert second["timings_s"]["first_run"] == 0
+    assert second["timings_s"]["calibration"] < first["timings_s"]["calibration"]
     assert [o["pose"] for o in second["objects"]] == [o["pose"] for o in first["objects"]] == [o["pose"] for o in none["objects"]]
-    # No temporary file is left behind beside the cache.
-    assert os.listdir(cache.parent) == [cache.name]
+    assert [t["tol_root"] for t in second["templates"]] == [t["tol_root"] for t in first["templates"]]
+    # A later stage's option leaves the calibration cached; one that calibration reads does not.
+    stdout, _ = run("later", "--set", "compete.turn_margin=0.02")
+    assert stdout.count("seeds on its own scan, cached)") == len(scene.BOXES)
+    stdout, fewer = run("fewer", "--set", "calibrate.max_seeds=200")
+    assert "seeds on its own scan, cached)" not in stdout and fewer["timings_s"]["first_run"] > 0
+    # No temporary file is left behind beside the caches.
+    assert sorted(os.listdir(cache.parent)) == sorted([cache.name, cache.name + ".calibration"])

@@ -337,8 +337,12 @@ def test_cli_and_python_write_the_same_result(tmp_path, templates):
     def contents(folder):
         d = json.load(open(folder / "RESULT.json"))
         d.pop("timings_s"), d.pop("seconds")
+        # Whether the calibration came from the cache tells the run's history, as the timings do.
+        d["cached"] = [t.pop("calibration_cached") for t in d["templates"]]
         return d
     from_cli, from_python = contents(tmp_path / "cli"), contents(tmp_path / "python")
+    # The two share the per-user caches: the Python run reused the CLI run's calibration.
+    assert from_cli.pop("cached") == [False] * len(paths) and from_python.pop("cached") == [True] * len(paths)
     assert from_cli == from_python
     assert from_cli["format"] == "infermod-result" and from_cli["version"] == 1
     assert from_cli["options"] == {"preset": "default", "search.max_objects": "2", "search.ring": "1"}

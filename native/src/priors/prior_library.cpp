@@ -1,14 +1,11 @@
 #include "infermod/priors/prior_library.h"
 
-#include <chrono>
-#include <cstdio>
-#include <filesystem>
+#include <cstring>
 #include <fstream>
-#include <random>
-#include <sstream>
-#include <thread>
 
+#include "infermod/base/atomic_file.h"
 #include "infermod/base/error.h"
+#include "io/detail/file_bytes.h"
 #include "priors/detail/binary_stream.h"
 
 namespace infermod {
@@ -202,39 +199,14 @@ void PriorLibrary::save(const std::string& path) const {
     w.put(detail::fnv1a(payload.data(), payload.size()));
     w.put_bytes(payload.data(), payload.size());
   }
-  namespace fs = std::filesystem;
-  const fs::path parent = fs::absolute(path).parent_path();
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  INFERMOD_CHECK(!ec, "cannot make the folder " << parent.string() << " for the prior library: " << ec.message());
-  // A temporary name of its own per writer: runs sharing one cache (tile jobs under xargs -P, two
-  // Blender sessions) must not write into the same temporary file. The rename is atomic, so a
-  // reader sees the old library or the new one, never a mix; the last writer's entries win.
-  std::random_device entropy;
-  const std::uint64_t tag = (static_cast<std::uint64_t>(entropy()) << 32) ^ std::hash<std::thread::id>{}(std::this_thread::get_id()) ^
-                            static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
-  char suffix[32];
-  std::snprintf(suffix, sizeof suffix, ".%016llx.tmp", static_cast<unsigned long long>(tag));
-  const std::string tmp = path + suffix;
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    INFERMOD_CHECK(f.good(), "cannot write the prior library " << tmp);
-    f.write(w.bytes().data(), static_cast<std::streamsize>(w.bytes().size()));
-    f.close();
-    INFERMOD_CHECK(!f.fail(), "failed writing the prior library " << tmp << " (disk full?)");
-  }
-  fs::rename(tmp, path, ec);
-  std::error_code ignored;
-  if (ec) fs::remove(tmp, ignored);
-  INFERMOD_CHECK(!ec, "cannot replace the prior library " << path << ": " << ec.message());
+  write_file_atomically(path, w.bytes(), "the prior library");
 }
 
 PriorLibrary PriorLibrary::load(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   INFERMOD_CHECK(f.good(), "cannot open the prior library " << path);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  const std::string bytes = ss.str();
+  f.close();
+  const std::string bytes = detail::read_file_bytes(path);
   detail::Reader r(bytes.data(), bytes.size(), "prior library " + path);
   char magic[sizeof kMagic] = {};
   INFERMOD_CHECK(bytes.size() >= sizeof kMagic, "prior library " << path << " is not a prior library (too short)");

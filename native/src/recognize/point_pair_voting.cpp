@@ -43,6 +43,14 @@ double spin_of(const Eigen::Matrix3d& frame, const Eigen::Vector3d& reference, c
   return std::atan2(v.z(), v.y());
 }
 
+/// alpha - 2 pi floor(alpha / 2 pi), to the bit, without the floor call on the common path: the
+/// difference of two spins lies in (-2 pi, 2 pi) but for float rounding at the ends.
+inline double wrapped_spin(double alpha) {
+  const double wrapped = alpha < 0.0 ? alpha + 2.0 * kPi : alpha;
+  if (wrapped >= 0.0 && wrapped < 2.0 * kPi) return wrapped;
+  return alpha - 2.0 * kPi * std::floor(alpha / (2.0 * kPi));
+}
+
 struct Quantizer {
   double distance_step, angle_step;
   std::uint32_t distance_bins, angle_bins;
@@ -132,17 +140,24 @@ PointPairModel build_point_pair_model(const PointsD& points, const PointsD& norm
       }
     }
   });
-  std::vector<Entry> entries;
-  for (auto& row : rows) entries.insert(entries.end(), row.begin(), row.end());
-  std::stable_sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
-  m.keys.reserve(entries.size());
-  m.reference.reserve(entries.size());
-  m.spin.reserve(entries.size());
-  for (const Entry& e : entries) m.keys.push_back(e.key), m.reference.push_back(e.reference), m.spin.push_back(e.spin);
-  // A table over every feature value: a cloud pair finds its template pairs in one lookup.
+  // Filed by feature, each feature's pairs in row order (a counting sort: the table below is
+  // its bucket list).
   m.key_start.assign(static_cast<std::size_t>(qz.features()) + 1, 0);
-  for (const std::uint32_t k : m.keys) ++m.key_start[static_cast<std::size_t>(k) + 1];
+  std::size_t total = 0;
+  for (const auto& row : rows) {
+    total += row.size();
+    for (const Entry& e : row) ++m.key_start[static_cast<std::size_t>(e.key) + 1];
+  }
   for (std::size_t f = 1; f < m.key_start.size(); ++f) m.key_start[f] += m.key_start[f - 1];
+  m.keys.resize(total);
+  m.reference.resize(total);
+  m.spin.resize(total);
+  std::vector<std::uint32_t> next(m.key_start.begin(), m.key_start.end() - 1);
+  for (const auto& row : rows)
+    for (const Entry& e : row) {
+      const std::uint32_t at = next[e.key]++;
+      m.keys[at] = e.key, m.reference[at] = e.reference, m.spin[at] = e.spin;
+    }
   return m;
 }
 
@@ -179,13 +194,15 @@ std::vector<PoseVote> vote_poses(const PointPairModel& model, const Points& posi
   std::vector<PoseVote> best(static_cast<std::size_t>(refs));
   tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, refs), [&](const tbb::blocked_range<std::int32_t>& r) {
     std::vector<std::int32_t> acc(static_cast<std::size_t>(model_points) * static_cast<std::size_t>(spin_bins));
+    Indices reached;  // the votes are counts, so the order the neighbors come in does not matter
     for (std::int32_t k = r.begin(); k < r.end(); ++k) {
       const auto ref = static_cast<std::size_t>(k * stride);
       const Eigen::Vector3d& pr = sp[ref];
       const Eigen::Vector3d& nr = sn[ref];
       const Eigen::Matrix3d f = frame_of(nr);
       std::fill(acc.begin(), acc.end(), 0);
-      for (const std::int32_t j : reach_tree.radius(pr.cast<float>(), reach)) {
+      reach_tree.radius_unordered(pr.cast<float>(), reach, reached);
+      for (const std::int32_t j : reached) {
         if (static_cast<std::size_t>(j) == ref) continue;
         std::uint32_t key = 0;
         if (!qz.key(pr, nr, sp[static_cast<std::size_t>(j)], sn[static_cast<std::size_t>(j)], key)) continue;
@@ -199,8 +216,7 @@ std::vector<PoseVote> vote_poses(const PointPairModel& model, const Points& posi
         const std::size_t stride = std::max<std::size_t>(1, count / static_cast<std::size_t>(o.max_votes_per_pair));
         for (auto it = range.first; it < range.second; it += static_cast<std::ptrdiff_t>(stride)) {
           const auto e = static_cast<std::size_t>(it - model.keys.begin());
-          double alpha = a_s - model.spin[e];
-          alpha -= 2.0 * kPi * std::floor(alpha / (2.0 * kPi));
+          const double alpha = wrapped_spin(a_s - model.spin[e]);
           const auto bin = std::min(spin_bins - 1, static_cast<std::int32_t>(alpha / model.angle_step));
           ++acc[static_cast<std::size_t>(model.reference[e]) * static_cast<std::size_t>(spin_bins) + static_cast<std::size_t>(bin)];
         }

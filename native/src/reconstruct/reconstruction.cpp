@@ -18,6 +18,7 @@
 #include "infermod/io/read_file.h"
 #include "io/detail/file_bytes.h"
 #include "infermod/priors/prior_library.h"
+#include "infermod/reconstruct/calibration_cache.h"
 #include "infermod/reconstruct/option_table.h"
 #include "infermod/reconstruct/point_template.h"
 #include "infermod/reconstruct/scene_loop.h"
@@ -83,6 +84,7 @@ TemplateSummary summary_of(const TemplateModel& m, const std::string& source, co
   t.start = start;
   t.calibrated_tol_root = m.tol_root, t.calibrated_tol_ring = m.tol_ring;
   t.calibration_seeds = m.calibration_seeds, t.calibration_matches = m.calibration_matches;
+  t.calibration_cached = m.calibration_cached;
   t.priors = m.priors.size();
   t.priors_reused = m.priors_reused, t.winding_flipped = m.winding_flipped, t.holes_filled = m.holes_filled;
   t.delta = m.priors.delta, t.diameter = m.diameter, t.analysis_seconds = m.analysis_seconds;
@@ -156,6 +158,7 @@ struct Reconstruction::State {
   double used = 0.0;
   bool timed_out = false;
   bool not_a_surface = false;  // nothing is searched
+  double calibration_work = 0.0;  // seconds of calibration the calibration cache could not save
 
   void estimate_normals(Progress& progress) {
     if (input.cloud.has_normals()) return;
@@ -262,6 +265,30 @@ struct Reconstruction::State {
     notes.push_back(note.str());
   }
 
+  /// calibrate_tolerances for the models the calibration cache (beside the prior library) lacks.
+  void calibrate_through_cache(double density, Progress& progress) {
+    const std::string path = input.priors_cache.empty() ? "" : calibration_cache_path(input.priors_cache);
+    std::string problem;
+    CalibrationCache cache = path.empty() ? CalibrationCache{} : CalibrationCache::load_or_empty(path, &problem);
+    if (!problem.empty()) cache_problem += (cache_problem.empty() ? "" : "; ") + problem;
+    const std::vector<std::uint64_t> keys = calibration_keys(models, density, options);
+    std::vector<std::uint8_t> cached(models.size(), 0);
+    for (std::size_t i = 0; i < models.size(); ++i)
+      if (const CalibratedTolerances* t = cache.find(keys[i])) apply_calibration(models[i], *t), cached[i] = 1, models[i].calibration_cached = true;
+    if (std::all_of(cached.begin(), cached.end(), [](std::uint8_t c) { return c != 0; })) return;
+    const auto t = Clock::now();
+    calibrate_tolerances(models, density, options, progress, cached);
+    calibration_work = since(t);
+    if (path.empty()) return;
+    for (std::size_t i = 0; i < models.size(); ++i)
+      if (!cached[i]) cache.add(keys[i], calibrated_tolerances(models[i]));
+    try {
+      cache.save(path);
+    } catch (const Error& e) {
+      cache_problem += (cache_problem.empty() ? "" : "; ") + std::string("calibration not saved: ") + e.what();
+    }
+  }
+
   void calibrate(double density, Progress& progress) {
     const auto t = Clock::now();
     progress.step(0.3, "calibrating tolerances");
@@ -271,7 +298,7 @@ struct Reconstruction::State {
     if (!noise.surface)
       give_up_on_a_volume(noise);
     else
-      calibrate_tolerances(models, density, options, progress);
+      calibrate_through_cache(density, progress);
     for (const TemplateModel& m : models)
       if (!not_a_surface && m.calibration_matches < options.calibrate.min_matches)
         notes.push_back("template " + m.name + ": calibration found " + std::to_string(m.calibration_matches) + " correct of " +
@@ -396,6 +423,7 @@ ReconstructResult Reconstruction::result() const {
   r.stats.normal_orientation = s.orientation;
   r.timings.normals = s.setup.normals, r.timings.analysis = s.setup.analysis, r.timings.calibration = s.setup.calibration;
   for (const TemplateModel& m : s.models) r.timings.first_run += m.priors_reused ? 0.0 : m.analysis_seconds;
+  r.timings.first_run += s.calibration_work;
   // The loop's own total started with its setup, which the setup's total includes.
   r.timings.total += s.setup.total - r.timings.prepare - r.timings.ground;
   r.preset = s.options.preset;

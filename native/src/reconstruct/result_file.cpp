@@ -49,6 +49,7 @@ ResultFields template_details(const TemplateSummary& t) {
           {"calibrated_tol_ring", t.calibrated_tol_ring},
           {"calibration_seeds", std::int64_t{t.calibration_seeds}},
           {"calibration_matches", std::int64_t{t.calibration_matches}},
+          {"calibration_cached", t.calibration_cached},
           {"priors", std::int64_t{t.priors}},
           {"delta", t.delta},
           {"diameter", t.diameter},

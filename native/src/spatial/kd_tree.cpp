@@ -200,6 +200,18 @@ Indices KdTree::radius(const Eigen::Vector3f& query, float radius) const {
   return out;
 }
 
+void KdTree::radius_unordered(const Eigen::Vector3f& query, float radius, Indices& out) const {
+  INFERMOD_CHECK(std::isfinite(radius) && radius >= 0.0f,
+                 "KdTree::radius_unordered: radius must be finite and >= 0, got " << radius);
+  INFERMOD_CHECK(query.allFinite(), "KdTree::radius_unordered: the query point is not finite");
+  thread_local std::vector<std::pair<std::uint32_t, float>> found;
+  found.clear();
+  InclusiveRadiusResult result(radius * radius, found);
+  impl_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams());
+  out.resize(found.size());
+  for (std::size_t i = 0; i < found.size(); ++i) out[i] = static_cast<std::int32_t>(impl_->original[found[i].first]);
+}
+
 Indices KdTree::radius(const Eigen::Vector3f& query, float radius, int max_count) const {
   INFERMOD_CHECK(max_count >= 1, "KdTree::radius: max_count must be >= 1, got " << max_count);
   INFERMOD_CHECK(std::isfinite(radius) && radius >= 0.0f,

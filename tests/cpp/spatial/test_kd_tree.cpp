@@ -79,6 +79,13 @@ TEST(KdTree, RadiusMatchesBruteForce) {
     }
     if (ambiguous) continue;
     EXPECT_EQ(tree.radius(query, r), expected) << "query " << q;
+    // The unordered query finds the same set.
+    Indices unordered{-1};  // whatever the buffer held is replaced
+    tree.radius_unordered(query, r, unordered);
+    std::sort(unordered.begin(), unordered.end());
+    Indices sorted_expected = expected;
+    std::sort(sorted_expected.begin(), sorted_expected.end());
+    EXPECT_EQ(unordered, sorted_expected) << "query " << q;
     total += expected.size();
     ++checked;
   }
@@ -94,6 +101,10 @@ TEST(KdTree, RadiusIsInclusiveAndZeroFindsExactPoint) {
   EXPECT_EQ(tree.radius(Eigen::Vector3f(3, 0, 0), 0.0f), (Indices{2}));
   EXPECT_TRUE(tree.radius(Eigen::Vector3f(10, 0, 0), 1.0f).empty());
   EXPECT_THROW(tree.radius(Eigen::Vector3f(0, 0, 0), -1.0f), Error);
+  Indices out;
+  tree.radius_unordered(Eigen::Vector3f(1, 0, 0), 0.0f, out);
+  EXPECT_EQ(out, (Indices{1}));
+  EXPECT_THROW(tree.radius_unordered(Eigen::Vector3f(0, 0, 0), -1.0f, out), Error);
 }
 
 TEST(KdTree, KnnAllRowsStartWithSelfAndMatchSingleQueries) {

@@ -56,6 +56,7 @@ struct TemplateModel {
   double max_skew = 0.0;        ///< structure recognition: skew limit (0 = StructureOptions')
   std::int32_t calibration_seeds = 0;    ///< seeds tried on the template's own synthetic scan
   std::int32_t calibration_matches = 0;  ///< of those, correct hypotheses (their scores set the tolerances)
+  bool calibration_cached = false;       ///< the calibration came from the calibration cache (calibration_cache.h)
   double analysis_seconds = 0.0;
 };
 

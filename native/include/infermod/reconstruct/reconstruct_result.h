@@ -40,8 +40,10 @@ struct ReconstructStats {
 /// Wall seconds by stage.
 struct ReconstructTimings {
   double normals = 0, analysis = 0, calibration = 0;  ///< setup (Reconstruction only)
-  /// Of analysis: the templates analyzed because the prior cache lacked them, a cost paid once
-  /// per template and options (RESULT.json also gives warm_total = total - first_run).
+  /// Of analysis and calibration: the templates analyzed because the prior cache lacked them
+  /// (paid once per template and options) and calibrated because the calibration cache did
+  /// (once per template set, cloud density and noise, and options); RESULT.json also gives
+  /// warm_total = total - first_run.
   double first_run = 0;
   double prepare = 0, ground = 0, search = 0, structure = 0, challenge = 0, sweep = 0, solids = 0, total = 0;
 };
@@ -53,6 +55,7 @@ struct TemplateSummary {
   Tolerances start;                   ///< the tolerances the search started from
   double calibrated_tol_root = 0.0, calibrated_tol_ring = 0.0;
   std::int32_t calibration_seeds = 0, calibration_matches = 0;
+  bool calibration_cached = false;    ///< from the calibration cache beside the prior cache
   std::int32_t priors = 0;
   bool priors_reused = false;         ///< from the prior cache
   bool winding_flipped = false;       ///< its faces were wound inward

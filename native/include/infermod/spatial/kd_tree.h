@@ -33,6 +33,9 @@ class KdTree {
 
   /// All points within radius of query (inclusive), nearest first.
   Indices radius(const Eigen::Vector3f& query, float radius) const;
+  /// All points within radius of query (inclusive) into out (replaced), in no set order: for
+  /// callers whose result does not depend on the order, which then skip radius()'s sort.
+  void radius_unordered(const Eigen::Vector3f& query, float radius, Indices& out) const;
   /// The up to max_count points within radius of query (inclusive), nearest first, ties by
   /// index: the same list as radius() when that holds at most max_count points. Work grows with
   /// max_count rather than with the points in the ball, so a radius taken from a measured
