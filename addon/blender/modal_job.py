@@ -15,6 +15,11 @@ and gets ``execute()``, ``invoke()`` and ``modal()``:
   progress indicator show how far it is, Esc cancels.
 - execute(), and invoke() without a window (``blender -b``, the bpy module, where timers never
   fire), runs the same work synchronously.
+- execute() from the Adjust Last Operation panel (a redo) in a window runs the work modally
+  as well: Blender's redo can only call execute(), so the redo leaves the scene as undone and
+  starts the operator again, invoked with the panel's values, as soon as the redo has returned.
+  A run of the same operator still going is cancelled first. This is what lets Step Mode and a
+  long run work from the redo panel without freezing the UI.
 - A failure or a cancel reports once and returns ``{'CANCELLED'}``: an exception of the
   operator's ``user_errors()`` as ``str(e)``, a cancel as a WARNING, anything else as "<label>
   failed, scene unchanged: ..." with its traceback on the console. The scene is unchanged
@@ -224,6 +229,36 @@ class _Runner:
         self._work.close()
 
 
+#: The modal run of each operator (bl_idname -> _Runner) while it goes on, so that a redo can
+#: cancel it before it starts the next.
+_modal_runs = {}
+
+#: Property types a redo hands on to the operator it invokes.
+_PLAIN_TYPES = {'BOOLEAN', 'INT', 'FLOAT', 'STRING', 'ENUM'}
+
+
+def _operator_call(idname):
+    """bpy.ops' callable for an operator's bl_idname, "infermod.reconstruct" or
+    "INFERMOD_OT_reconstruct"."""
+    group, _, name = idname.partition("_OT_") if "_OT_" in idname else idname.partition(".")
+    return getattr(getattr(bpy.ops, group.lower()), name)
+
+
+def _property_values(op):
+    """The operator's settable properties as keyword arguments for bpy.ops."""
+    values, props = {}, op.properties
+    for prop in props.bl_rna.properties:
+        if prop.identifier.startswith(("rna_", "bl_")) or prop.is_readonly or prop.type not in _PLAIN_TYPES:
+            continue
+        value = getattr(props, prop.identifier)
+        if getattr(prop, "is_array", False):
+            value = tuple(value)
+        elif prop.type == 'ENUM' and getattr(prop, "is_enum_flag", False):
+            value = set(value)
+        values[prop.identifier] = value
+    return values
+
+
 def _is_cancel(e):
     try:
         return isinstance(e, core.Cancelled)
@@ -254,6 +289,8 @@ class JobOperator:
     # --- synchronous ------------------------------------------------------------------------
 
     def execute(self, context):
+        if self.redo_in_window(context):
+            return self._invoke_after_redo(context)
         apply_threads()
         wm = context.window_manager
         wm.progress_begin(0, 1000)
@@ -264,6 +301,31 @@ class JobOperator:
             return self._failed(e)
         finally:
             wm.progress_end()
+
+    # --- a redo, run modally ----------------------------------------------------------------
+
+    def redo_in_window(self, context):
+        """True for a run from the Adjust Last Operation panel of a window."""
+        return self.is_repeat() and context.window is not None and not bpy.app.background
+
+    def _invoke_after_redo(self, context):
+        win = context.window
+        area = context.area if context.area is not None and context.area.type == 'VIEW_3D' else None
+        area = area or next((a for a in win.screen.areas if a.type == 'VIEW_3D'), None) or context.area
+        region = next((r for r in area.regions if r.type == 'WINDOW'), None) if area is not None else None
+        values = _property_values(self)
+        operator = _operator_call(type(self).bl_idname)
+        running = _modal_runs.get(type(self).bl_idname)
+        if running is not None:
+            running.cancel()
+
+        def start():
+            with bpy.context.temp_override(window=win, area=area, region=region):
+                operator('INVOKE_DEFAULT', **values)
+            return None  # once
+
+        bpy.app.timers.register(start, first_interval=0.0)
+        return {'FINISHED'}
 
     # --- modal ------------------------------------------------------------------------------
 
@@ -280,6 +342,7 @@ class JobOperator:
             return self._done(context)
         context.window_manager.progress_begin(0, 1000)
         context.window_manager.modal_handler_add(self)
+        _modal_runs[type(self).bl_idname] = self._runner
         self._show(context)
         return {'RUNNING_MODAL'}
 
@@ -330,6 +393,8 @@ class JobOperator:
             self._timer, self._timer_step = wm.event_timer_add(step, window=context.window), step
 
     def _end(self, context):
+        if _modal_runs.get(type(self).bl_idname) is self._runner:
+            del _modal_runs[type(self).bl_idname]
         wm = context.window_manager
         if self._timer is not None:
             wm.event_timer_remove(self._timer)

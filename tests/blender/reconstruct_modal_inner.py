@@ -1,7 +1,9 @@
 """Run by test_reconstruct_modal.py inside a windowed Blender under Xvfb (not -b): imports the
 synthetic scene's cloud, invokes infermod.reconstruct from a 3D view (the modal path: worker
-thread, timer), then either presses Esc mid-run (argv "esc"), lets it finish ("finish"), or
-runs step mode rejecting the first candidate and accepting the rest with Enter ("step").
+thread, timer), then either presses Esc mid-run (argv "esc"), lets it finish ("finish"),
+runs step mode rejecting the first candidate and accepting the rest with Enter ("step"), or
+lets it finish and then turns Step Mode on in the Adjust Last Operation panel ("redo": the redo
+returns at once and the step run goes modally, every candidate accepted with Enter).
 Prints one "MODAL-RESULT ..." line for the test."""
 import os
 import sys
@@ -55,9 +57,31 @@ def result_collection():
     return next((c for c in bpy.data.collections if c.name.startswith("Reconstruction")), None)
 
 
+def redo_with_step_mode():
+    """The redo panel's edit: the last operation's Step Mode turned on, then Blender's redo."""
+    state["first"] = sorted(o.get("infer_template", "?") for o in result_collection().objects)
+    last = bpy.context.window_manager.operators[-1]
+    last.properties.step = True
+    win = window()
+    area = next(a for a in win.screen.areas if a.type == 'VIEW_3D')
+    t = time.perf_counter()
+    with bpy.context.temp_override(window=win, area=area, region=area.regions[-1]):
+        state["redo"] = bpy.ops.ed.undo_redo()
+    state["redo_seconds"] = time.perf_counter() - t
+    state["after_redo"] = result_collection() is not None  # the first result is undone at once
+    state["t0"] = time.perf_counter()
+
+
 def poll():
     """Waits for the result (step mode: answers each candidate) for at most 240 s."""
     state["polls"] += 1
+    if MODE == "redo" and "redo" not in state:
+        if result_collection() is not None:
+            redo_with_step_mode()
+        return 0.5
+    if MODE == "redo" and any(o.name.startswith("infermod candidate") for o in bpy.data.objects):
+        press('RET')
+        return 0.5
     if result_collection() is not None and MODE == "finish" and "undone" not in state:
         record()
         win = window()
@@ -104,6 +128,11 @@ def record():
 def check():
     if "found" not in state:
         record()
+    if MODE == "redo":
+        print("REDO-RESULT redo=%s redo_seconds=%.3f kept_after_redo=%s first=%s collections=%d"
+              % (sorted(state.get("redo", [])), state.get("redo_seconds", -1.0), state.get("after_redo"),
+                 ",".join(state.get("first", [])) or "-",
+                 sum(c.name.startswith("Reconstruction") for c in bpy.data.collections)))
     print("MODAL-RESULT invoke=%s mid=%s seconds=%.2f found=%s keys=%s undone=%s extra=%s"
           % (sorted(state["invoke"]), state.get("mid"), state["seconds"], ",".join(state["found"]) or "-",
              ",".join(state["keys"]) or "-", state.get("undone"), state["extra"]))

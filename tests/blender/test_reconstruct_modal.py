@@ -20,10 +20,13 @@ def cloud_path(tmp_path_factory):
 
 
 def run_modal(mode, addon, addon_zip, cloud_path):
-    out = run_windowed("reconstruct_modal_inner.py", [cloud_path, mode], addon, addon_zip, timeout=300)
+    return run_modal_result(run_windowed("reconstruct_modal_inner.py", [cloud_path, mode], addon, addon_zip, timeout=300))
+
+
+def run_modal_result(out):
     m = re.search(r"MODAL-RESULT invoke=(\S+) mid=(\S+) seconds=(\S+) found=(\S+) keys=(\S+) undone=(.*?) extra=(.*)", out)
     assert m, out[-3000:]
-    print("\nmodal %s: %s s" % (mode, m.group(3)))
+    print("\nmodal run: %s s" % m.group(3))
     return m.group(1), m.group(2), m.group(4), m.group(5), m.group(6), m.group(7).strip()
 
 
@@ -49,3 +52,23 @@ def test_modal_step_mode_reject_then_accept(addon, addon_zip, cloud_path):
     # the rejected candidate is not kept; every accepted one is, and no candidate is left over
     assert len(found.split(",")) == keys.count("RET") >= len(scene.INSTANCES) - 1
     assert extra == "[]"
+
+
+def test_redo_with_step_mode_runs_modally(addon, addon_zip, cloud_path):
+    """Issue 20: Step Mode turned on in the Adjust Last Operation panel works (it failed with
+    "Step Mode needs Blender's window"), and the redo does not freeze the UI for the run: it
+    returns at once, with the first result undone, and the step run goes on modally."""
+    out = run_windowed("reconstruct_modal_inner.py", [cloud_path, "redo"], addon, addon_zip, timeout=300)
+    m = re.search(r"REDO-RESULT redo=(\S+) redo_seconds=(\S+) kept_after_redo=(\S+) first=(\S+) collections=(\d+)", out)
+    assert m, out[-3000:]
+    invoke, _, found, keys, _undone, extra = run_modal_result(out)
+    assert invoke == "['RUNNING_MODAL']" and m.group(1) == "['FINISHED']"
+    print("\nredo returned in %s s" % m.group(2))
+    assert float(m.group(2)) < 1.0          # the whole run takes several seconds
+    assert m.group(3) == "False"            # the redo undid the first result before the new run
+    first = sorted(m.group(4).split(","))
+    assert first == sorted(n for n, *_ in scene.INSTANCES)
+    # Every candidate accepted with Enter: the step run keeps what the automatic one found, in
+    # one result collection.
+    assert set(keys.split(",")) == {"RET"} and sorted(found.split(",")) == first
+    assert m.group(5) == "1" and extra == "[]"

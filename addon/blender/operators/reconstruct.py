@@ -52,7 +52,7 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
     _inputs = None
 
     def execute(self, context):
-        if self.step:
+        if self.step and not self.redo_in_window(context):
             self.report({'ERROR'}, "Step Mode needs Blender's window: it waits for Enter or Backspace, so it runs "
                                    "only when invoked from the UI (here the operator was executed without one)")
             return {'CANCELLED'}
