@@ -237,6 +237,13 @@ _modal_runs = {}
 _PLAIN_TYPES = {'BOOLEAN', 'INT', 'FLOAT', 'STRING', 'ENUM'}
 
 
+def _redo_in_window(op, context):
+    # options.is_repeat is the Adjust Last Operation panel's run; Operator.is_repeat() is only
+    # "the last operator was of this type". Tests drive execute() with stand-in operators.
+    options = getattr(op, "options", None)
+    return bool(getattr(options, "is_repeat", False)) and context.window is not None and not bpy.app.background
+
+
 def _operator_call(idname):
     """bpy.ops' callable for an operator's bl_idname, "infermod.reconstruct" or
     "INFERMOD_OT_reconstruct"."""
@@ -289,7 +296,7 @@ class JobOperator:
     # --- synchronous ------------------------------------------------------------------------
 
     def execute(self, context):
-        if self.redo_in_window(context):
+        if _redo_in_window(self, context):
             return self._invoke_after_redo(context)
         apply_threads()
         wm = context.window_manager
@@ -306,7 +313,7 @@ class JobOperator:
 
     def redo_in_window(self, context):
         """True for a run from the Adjust Last Operation panel of a window."""
-        return self.is_repeat() and context.window is not None and not bpy.app.background
+        return _redo_in_window(self, context)
 
     def _invoke_after_redo(self, context):
         win = context.window
