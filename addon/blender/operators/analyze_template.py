@@ -3,11 +3,13 @@ as two point overlays, the samples colored by feature-density weight (Eq. 3.5) a
 ambient-occlusion weight (Eq. 3.6), lighter meaning higher (the pictures of Fig. 16): what the
 matcher will trust.
 
-Thin by design: gather the mesh with foreach_get, call core.analyze_cached (all native work),
-build the overlays with cloud_object.create_cloud_object, report. Nothing is created before the
-analysis has succeeded.
+Thin by design: gather the mesh with foreach_get, call core.analyze_cached (all native work)
+through modal_job (a worker thread from the UI, with progress and Esc; synchronous without a
+window), build the overlays with cloud_object.create_cloud_object, report. Nothing is created
+before the analysis has succeeded.
 """
 import time
+from functools import partial
 
 import bpy
 import numpy as np
@@ -15,9 +17,8 @@ from bpy.props import BoolProperty, FloatProperty, IntProperty
 
 from ... import core
 from ..cloud_object import create_cloud_object
-from ..errors import error_text, user_error_types
 from ..mesh_data import mesh_arrays
-from ..preferences import apply_threads
+from ..modal_job import JobOperator, in_thread
 from ..prior_cache import cache_path
 from ..wording import count
 
@@ -32,7 +33,7 @@ def weight_colors(w: np.ndarray) -> np.ndarray:
     return np.repeat(g[:, None], 3, axis=1)
 
 
-class INFERMOD_OT_analyze_template(bpy.types.Operator):
+class INFERMOD_OT_analyze_template(JobOperator, bpy.types.Operator):
     """Analyze the active mesh as a template (samples, patches, signatures, weights, neighbor graph) and show its samples colored by feature and by occlusion weight"""
 
     bl_idname = "infermod.analyze_template"
@@ -64,29 +65,22 @@ class INFERMOD_OT_analyze_template(bpy.types.Operator):
         ob = context.active_object
         return ob is not None and ob.type == 'MESH'
 
-    def execute(self, context):
+    def job(self, context):
         ob = context.active_object
-        wm = context.window_manager
-        t0 = time.perf_counter()
-        apply_threads()
+        self._t0 = time.perf_counter()
+        self._name = ob.name
+        v, f = mesh_arrays(ob)
+        if len(f) == 0:
+            raise ValueError("'%s' has no faces to analyze" % ob.name)
         params = core.AnalysisParams(samples=self.samples, delta_fraction=self.delta_fraction, alpha=self.alpha,
                                      omega=self.omega, seed=self.seed)
-        wm.progress_begin(0, 1000)
-        try:
-            v, f = mesh_arrays(ob)
-            if len(f) == 0:
-                raise ValueError("'%s' has no faces to analyze" % ob.name)
-            progress = lambda fr, _msg: wm.progress_update(int(1000 * fr))
-            if self.use_cache:
-                priors, reused, _problem = core.analyze_cached(cache_path(), ob.name, v, f, params, progress)
-            else:
-                priors, reused = core.analyze(v, f, params, progress), False
-        except user_error_types() as e:
-            self.report({'ERROR'}, error_text(e))
-            return {'CANCELLED'}
-        finally:
-            wm.progress_end()
+        return in_thread(partial(_analyze, ob.name, v, f, params, cache_path() if self.use_cache else ""))
 
+    def job_done(self, context, analyzed):
+        priors, reused = analyzed
+        ob = bpy.data.objects.get(self._name)
+        if ob is None:
+            raise ValueError("'%s' was removed while it was analyzed" % self._name)
         # Overlays in world space, replacing those of an earlier run on this template.
         for other in [o for o in bpy.data.objects if str(o.get(OVERLAY_TAG, "")).startswith(ob.name + "/")]:
             bpy.data.objects.remove(other)
@@ -110,7 +104,14 @@ class INFERMOD_OT_analyze_template(bpy.types.Operator):
         context.view_layer.objects.active = ob
         self.report({'INFO'}, "Analyzed '%s'%s in %.1f s: %s. Added '%s' (lighter = more distinctive) and "
                     "'%s' (hidden; lighter = more often seen)" % (
-                        ob.name, " (from the cache)" if reused else "", time.perf_counter() - t0,
+                        ob.name, " (from the cache)" if reused else "", time.perf_counter() - self._t0,
                         count(len(priors), "surface patch", "surface patches"), made[0].name, made[1].name))
         return {'FINISHED'}
 
+
+def _analyze(name, vertices, faces, params, prior_cache, progress):
+    """The native analysis (in the worker thread: plain data only). Returns (priors, reused)."""
+    if prior_cache:
+        priors, reused, _problem = core.analyze_cached(prior_cache, name, vertices, faces, params, progress)
+        return priors, reused
+    return core.analyze(vertices, faces, params, progress), False
