@@ -19,9 +19,10 @@ import time
 import bpy
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from ui_ticks import fresh_addon, gaps_until, positions_of, start_ticking, when_idle  # noqa: E402
+
 CLOUD, MODE = sys.argv[-2], sys.argv[-1]
-ZIP = os.environ["INFERMOD_ADDON_ZIP"]
-TICK = 0.02
 state = {"ticks": [], "polls": 0}
 
 
@@ -39,45 +40,16 @@ def normals_of(ob):
     return a.reshape(-1, 3)
 
 
-def positions_of(ob):
-    a = np.empty(3 * len(ob.data.vertices), np.float32)
-    ob.data.vertices.foreach_get("co", a)
-    return a.reshape(-1, 3)
-
-
-def tick():
-    state["ticks"].append(time.perf_counter())
-    return TICK if "t1" not in state else None
-
-
 def setup():
-    bpy.ops.preferences.addon_install(filepath=ZIP, overwrite=True)
-    bpy.ops.preferences.addon_enable(module="infermod")
-    for o in list(bpy.data.objects):
-        bpy.data.objects.remove(o)
+    fresh_addon()
     state["before"] = sorted(o.name for o in bpy.data.objects)
-    state["settle"] = [time.perf_counter()]
-    bpy.app.timers.register(settle, first_interval=TICK)
-
-
-def settle():
-    """Waits until the window has drawn and idles (10 ticks in a row under 0.1 s apart, at most
-    120 s): a new window's first redraws in a software renderer take seconds, which would be
-    counted against the import. The idle gap is reported as the baseline."""
-    t = state["settle"]
-    t.append(time.perf_counter())
-    gaps = np.diff(t[-11:])
-    if (len(gaps) == 10 and gaps.max() < 0.1) or t[-1] - t[0] > 120:
-        state["idle_gap"] = float(gaps.max())
-        start()
-        return None
-    return TICK
+    when_idle(state, start)
 
 
 def start():
     win = window()
     area = next(a for a in win.screen.areas if a.type == 'VIEW_3D')
-    bpy.app.timers.register(tick, first_interval=0.0)
+    start_ticking(state)
     state["t0"] = time.perf_counter()
     with bpy.context.temp_override(window=win, area=area, region=area.regions[-1]):
         if MODE == "browser":
@@ -158,18 +130,16 @@ def after_esc():
 
 
 def report():
-    t = [x for x in state["ticks"] if x <= state.get("t1", float("inf"))]
-    gaps = np.diff(t) if len(t) > 1 else np.array([float("nan")])
     # The last gap holds the hand-over: the mesh is made on the main thread (bpy allows no
     # other), and the window draws it once.
-    working = gaps[:-1] if len(gaps) > 1 else np.array([float("nan")])
+    ticks, gaps, working = gaps_until(state, state.get("t1", float("inf")))
     extra = sorted({o.name for o in bpy.data.objects} - set(state["before"]))
     print("IMPORT-RESULT invoke=%s confirm=%s background=%s mid=%s seconds=%.3f points=%s max_gap=%.3f working_gap=%.3f idle_gap=%.3f ticks=%d same=%s "
           "sync_seconds=%s objects=%s" % (
               sorted(state.get("invoke", ())), str(state.get("confirm", "-")).replace(" ", "_"),
               state.get("confirmed_running", "-"),
               state.get("mid", "-"), state.get("t1", time.perf_counter()) - state["t0"], state.get("points", "-"),
-              float(np.max(gaps)), float(np.max(working)), state.get("idle_gap", float("nan")), len(t), state.get("same", "-"),
+              float(np.max(gaps)), float(np.max(working)), state.get("idle_gap", float("nan")), ticks, state.get("same", "-"),
               "%.3f" % state["sync_seconds"] if "sync_seconds" in state else "-", ",".join(extra) or "-"))
     if os.environ.get("INFERMOD_TICKS"):
         print("TICKS", " ".join("%.2f" % (x - state["t0"]) for x in state["ticks"]))
