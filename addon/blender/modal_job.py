@@ -237,7 +237,8 @@ _modal_runs = {}
 _PLAIN_TYPES = {'BOOLEAN', 'INT', 'FLOAT', 'STRING', 'ENUM'}
 
 
-def _redo_in_window(op, context):
+def redo_in_window(op, context):
+    """True for a run of op from the Adjust Last Operation panel of a window."""
     # options.is_repeat is the Adjust Last Operation panel's run; Operator.is_repeat() is only
     # "the last operator was of this type". Tests drive execute() with stand-in operators.
     options = getattr(op, "options", None)
@@ -296,7 +297,7 @@ class JobOperator:
     # --- synchronous ------------------------------------------------------------------------
 
     def execute(self, context):
-        if _redo_in_window(self, context):
+        if redo_in_window(self, context):
             return self._invoke_after_redo(context)
         apply_threads()
         wm = context.window_manager
@@ -310,10 +311,6 @@ class JobOperator:
             wm.progress_end()
 
     # --- a redo, run modally ----------------------------------------------------------------
-
-    def redo_in_window(self, context):
-        """True for a run from the Adjust Last Operation panel of a window."""
-        return _redo_in_window(self, context)
 
     def _invoke_after_redo(self, context):
         win = context.window

@@ -18,7 +18,7 @@ from bpy.props import BoolProperty, FloatProperty, StringProperty
 
 from ... import core
 from .. import reconstruct_data as rs
-from ..modal_job import JobOperator, in_thread, wait_for_key
+from ..modal_job import JobOperator, in_thread, redo_in_window, wait_for_key
 from ..preferences import default_units
 from ..prior_cache import cache_path
 from ..reconstruct_settings import CORE_KEYS, SOLID_MESH, with_options
@@ -52,7 +52,7 @@ class INFERMOD_OT_reconstruct(JobOperator, bpy.types.Operator):
     _inputs = None
 
     def execute(self, context):
-        if self.step and not self.redo_in_window(context):
+        if self.step and not redo_in_window(self, context):
             self.report({'ERROR'}, "Step Mode needs Blender's window: it waits for Enter or Backspace, so it runs "
                                    "only when invoked from the UI (here the operator was executed without one)")
             return {'CANCELLED'}

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 
 #include "infermod/base/atomic_file.h"
+#include "infermod/priors/prior_library.h"
 #include "infermod/reconstruct/option_table.h"
 #include "io/detail/file_bytes.h"
 #include "priors/detail/binary_stream.h"
@@ -22,9 +22,6 @@ bool read_by_calibration(const std::string& key) {
 }
 
 CalibrationCache load(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  INFERMOD_CHECK(f.good(), "cannot open the calibration cache " << path);
-  f.close();
   const std::string bytes = detail::read_file_bytes(path);
   const std::string what = "calibration cache " + path;
   detail::Reader r(bytes.data(), bytes.size(), what);
@@ -102,10 +99,8 @@ std::vector<std::uint64_t> calibration_keys(const std::vector<TemplateModel>& mo
                                             const ReconstructOptions& options) {
   std::uint64_t h = detail::fnv1a(&CalibrationCache::kFormatVersion, sizeof CalibrationCache::kFormatVersion);
   for (const TemplateModel& m : models) {
-    const std::int64_t shape[] = {m.mesh.vertices.rows(), m.mesh.faces.rows()};
-    h = detail::fnv1a(shape, sizeof shape, h);
-    h = detail::fnv1a(m.mesh.vertices.data(), static_cast<std::size_t>(m.mesh.vertices.size()) * sizeof(float), h);
-    h = detail::fnv1a(m.mesh.faces.data(), static_cast<std::size_t>(m.mesh.faces.size()) * sizeof(std::int32_t), h);
+    const std::uint64_t k = template_key(m.mesh.vertices, m.mesh.faces, m.priors.options);
+    h = detail::fnv1a(&k, sizeof k, h);
   }
   h = detail::fnv1a(&cloud_density, sizeof cloud_density, h);
   for (const OptionInfo& o : option_table()) {
@@ -125,6 +120,7 @@ CalibratedTolerances calibrated_tolerances(const TemplateModel& m) {
 void apply_calibration(TemplateModel& m, const CalibratedTolerances& t) {
   m.tol_root = t.tol_root, m.tol_ring = t.tol_ring, m.tol_node = t.tol_node, m.max_skew = t.max_skew;
   m.calibration_seeds = t.seeds, m.calibration_matches = t.matches;
+  m.calibration_cached = true;
 }
 
 }  // namespace infermod

@@ -191,7 +191,7 @@ struct Reconstruction::State {
       try {
         library.save(cache);
       } catch (const Error& e) {
-        cache_problem += (cache_problem.empty() ? "" : "; ") + std::string("not saved: ") + e.what();
+        note_cache_problem(std::string("not saved: ") + e.what());
       }
     }
     setup.analysis = since(t);
@@ -270,23 +270,27 @@ struct Reconstruction::State {
     const std::string path = input.priors_cache.empty() ? "" : calibration_cache_path(input.priors_cache);
     std::string problem;
     CalibrationCache cache = path.empty() ? CalibrationCache{} : CalibrationCache::load_or_empty(path, &problem);
-    if (!problem.empty()) cache_problem += (cache_problem.empty() ? "" : "; ") + problem;
+    note_cache_problem(problem);
     const std::vector<std::uint64_t> keys = calibration_keys(models, density, options);
-    std::vector<std::uint8_t> cached(models.size(), 0);
     for (std::size_t i = 0; i < models.size(); ++i)
-      if (const CalibratedTolerances* t = cache.find(keys[i])) apply_calibration(models[i], *t), cached[i] = 1, models[i].calibration_cached = true;
-    if (std::all_of(cached.begin(), cached.end(), [](std::uint8_t c) { return c != 0; })) return;
+      if (const CalibratedTolerances* t = cache.find(keys[i])) apply_calibration(models[i], *t);
+    if (std::all_of(models.begin(), models.end(), [](const TemplateModel& m) { return m.calibration_cached; })) return;
     const auto t = Clock::now();
-    calibrate_tolerances(models, density, options, progress, cached);
+    calibrate_tolerances(models, density, options, progress);
     calibration_work = since(t);
     if (path.empty()) return;
     for (std::size_t i = 0; i < models.size(); ++i)
-      if (!cached[i]) cache.add(keys[i], calibrated_tolerances(models[i]));
+      if (!models[i].calibration_cached) cache.add(keys[i], calibrated_tolerances(models[i]));
     try {
       cache.save(path);
     } catch (const Error& e) {
-      cache_problem += (cache_problem.empty() ? "" : "; ") + std::string("calibration not saved: ") + e.what();
+      note_cache_problem(std::string("calibration not saved: ") + e.what());
     }
+  }
+
+  /// The caches are a convenience: what kept one from being read or written is reported, not thrown.
+  void note_cache_problem(const std::string& problem) {
+    if (!problem.empty()) cache_problem += (cache_problem.empty() ? "" : "; ") + problem;
   }
 
   void calibrate(double density, Progress& progress) {

@@ -197,16 +197,14 @@ void calibrate_one(TemplateModel& m, const std::vector<TemplateModel>& models, d
 
 }  // namespace
 
-void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_density, const ReconstructOptions& o, Progress& progress,
-                          const std::vector<std::uint8_t>& skip) {
-  INFERMOD_CHECK(skip.empty() || skip.size() == models.size(), "calibrate_tolerances: " << skip.size() << " skip flags for " << models.size() << " models");
+void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_density, const ReconstructOptions& o, Progress& progress) {
   const SignatureComparator comparator(models.empty() ? 5 : models.front().priors.options.omega, o.search.kappa, o.search.sign_flips,
                                        o.search.normal_weight);
   // Templates in parallel (each one's scan and seeds are only partly threaded); progress is
   // reported from this thread only, so once, before they start.
   progress.step(0.0, "calibrating the tolerances of " + std::to_string(models.size()) + " templates");
   tbb::parallel_for(std::size_t{0}, models.size(), [&](std::size_t mi) {
-    if (skip.empty() || !skip[mi]) calibrate_one(models[mi], models, cloud_density, o, comparator);
+    if (!models[mi].calibration_cached) calibrate_one(models[mi], models, cloud_density, o, comparator);
   });
   progress.step(1.0, "tolerances calibrated");
 }

@@ -47,14 +47,15 @@ class CalibrationCache {
 std::string calibration_cache_path(const std::string& prior_cache);
 
 /// The key of each model's calibration: a 64-bit FNV-1a hash of the cache's format version,
-/// every model's mesh (the scan that calibrates one template is thinned to a density that all
-/// of them set), which model it is, the cloud's measured density, the text of every option of
-/// the stages calibration reads (templates, prepare with the measured noise, calibrate, search,
-/// structure) and the seed.
+/// every model's template_key (its mesh and analysis options: the scan that calibrates one
+/// template is thinned to a density all of them set), which model it is, the cloud's measured
+/// density, the text of every option of the stages calibration reads (templates, prepare with
+/// the measured noise, calibrate, search, structure) and the seed.
 std::vector<std::uint64_t> calibration_keys(const std::vector<TemplateModel>& models, double cloud_density,
                                             const ReconstructOptions& options);
 
-/// What a model holds after calibration, and the same put back.
+/// What a model holds after calibration, and the same put back (which marks it
+/// calibration_cached).
 CalibratedTolerances calibrated_tolerances(const TemplateModel& model);
 void apply_calibration(TemplateModel& model, const CalibratedTolerances& tolerances);
 

@@ -28,9 +28,9 @@ struct CalibrateStageOptions {
 /// seeds whose best root alignment is correct, tol_ring the median ring score (Eq. 3.9) of
 /// those; the node test's threshold and skew limit come from the priors' own patches.
 /// options.prepare.noise (>= 0, as measured) gives the scan the scene's noise. Models whose
-/// tolerances are both > 0 already, and those marked in skip (empty, or one flag per model), are
-/// left alone.
+/// tolerances are both > 0 already, and those whose calibration came from the calibration cache
+/// (calibration_cached), are left alone.
 void calibrate_tolerances(std::vector<TemplateModel>& models, double cloud_density, const ReconstructOptions& options,
-                          Progress& progress = no_progress(), const std::vector<std::uint8_t>& skip = {});
+                          Progress& progress = no_progress());
 
 }  // namespace infermod
